@@ -1,0 +1,138 @@
+"""Command-line interface: a thin layer over the library (parse, call, format).
+
+Every user error ends in one line on stderr, ``rollsweep: error: ...``, naming
+the option at fault, and exit code 2; a case that does not converge is not a
+user error: it is reported with its reason and exit code 1.
+"""
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+import sys
+
+import click
+
+from . import __version__
+from .errors import InputError
+from .model import Problem, validate_problem
+
+
+class OneLineErrors(click.Group):
+    """A click Group whose usage errors are printed as a single line."""
+
+    def main(self, *args, **kwargs):
+        kwargs["standalone_mode"] = False
+        try:
+            rv = super().main(*args, **kwargs)
+        except click.exceptions.Exit as exc:
+            sys.exit(exc.exit_code)
+        except click.exceptions.Abort:
+            click.echo("rollsweep: aborted", err=True)
+            sys.exit(130)
+        except click.ClickException as exc:
+            click.echo(f"rollsweep: error: {_one_line(exc)}", err=True)
+            sys.exit(exc.exit_code)
+        except InputError as exc:
+            click.echo(f"rollsweep: error: {exc}", err=True)
+            sys.exit(2)
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
+def _one_line(exc):
+    message = exc.format_message()
+    if isinstance(exc, click.UsageError) and exc.ctx is not None and "--help" not in message:
+        message = f"{message} (see '{exc.ctx.command_path} --help')"
+    return " ".join(message.split())
+
+
+def _finite(name):
+    def check(ctx, param, value):
+        if value is not None and not math.isfinite(value):
+            raise click.BadParameter(f"must be finite, got {value}", param_hint=name)
+        return value
+    return check
+
+
+@click.group(cls=OneLineErrors, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="rollsweep")
+def main():
+    """Rolling friction of a rigid cylinder on or under an adhesive viscoelastic half-plane."""
+
+
+@main.command()
+@click.option("--lam", type=float, required=True, callback=_finite("--lam"),
+              help="Maugis-Tabor parameter lam > 0.")
+@click.option("--k", "k", type=float, required=True, callback=_finite("--k"),
+              help="Modulus ratio E0/E_inf in (0, 1] (1 = elastic).")
+@click.option("--W", "load", type=str, required=True,
+              help="Dimensionless load W (> 0 on, < 0 under the plane), or 'pulloff'.")
+@click.option("--V0", "V0", type=float, required=True, callback=_finite("--V0"),
+              help="Dimensionless speed V0 = v tau / a0 > 0.")
+@click.option("--tol", type=click.FloatRange(min=0, max=1, min_open=True, max_open=True),
+              default=1e-3, show_default=True, help="Relative accuracy asked of F_T*.")
+@click.option("--atol", type=click.FloatRange(min=0, min_open=True), default=1e-6, show_default=True,
+              help="Absolute accuracy floor on F_T* (for F_T* near 0).")
+@click.option("--N", "n_elements", type=click.IntRange(min=8), default=None,
+              help="Uniform mesh of N elements instead of automatic resolution.")
+@click.option("--L", "length", type=click.FloatRange(min=0, min_open=True), default=None,
+              callback=_finite("--L"), help="Domain length (default: chosen from lam, W and tol).")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@click.option("--fields", "fields_path", type=click.Path(dir_okay=False, writable=True), default=None,
+              help="Save X, P, U, H and element widths of the finest mesh to this .npz file.")
+def solve(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path):
+    """Solve one steady rolling case.
+
+    Example: rollsweep solve --lam 3 --k 0.001 --W 0.1 --V0 1
+    """
+    from .solver import solve as solve_case
+
+    problem = Problem(*validate_problem(lam, k, load, V0, names=("--lam", "--k", "--W", "--V0")))
+    result = solve_case(problem, tol=tol, atol=atol, N=n_elements, L=length, fields=fields_path is not None)
+    if fields_path is not None and result.converged:
+        _write_npz(fields_path, result)
+    if as_json:
+        click.echo(json.dumps(result.to_json_dict()))
+    else:
+        click.echo(format_summary(result))
+    return 0 if result.converged else 1
+
+
+def _write_npz(path, result):
+    """Write the fields atomically: a crash never leaves a half-written file."""
+    import numpy as np
+
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, **result.fields.as_dict(), **{
+        key: value for key, value in result.to_json_dict().items()
+        if isinstance(value, (int, float)) and not isinstance(value, bool)})
+    tmp = f"{path}.tmp-{os.getpid()}"
+    with open(tmp, "wb") as fh:
+        fh.write(buffer.getvalue())
+    os.replace(tmp, path)
+
+
+def format_summary(r):
+    """A short readable summary of a SolveResult."""
+    load = f"{r.W:.6g}" + (" (pull-off)" if r.pulloff else "")
+    head = f"lam = {r.lam:g}, k = {r.k:g}, W = {load}, V0 = {r.V0:g} (V = {r.V:.4g})"
+    if not r.converged:
+        return f"{head}\nnot converged: {r.reason}"
+    lines = [
+        head,
+        f"F_T*        = {r.FT_star:.6g} +- {r.error_estimate:.2g}"
+        + (f" (order {r.order:.2f})" if r.order is not None else ""),
+        f"F_T* moment = {r.FT_star_moment:.6g}",
+        f"Delta = {r.Delta:.6g}, H(0) = {r.H0:.6g}",
+        f"tensile peaks at X = {r.x_trailing:.5g} (trailing), {r.x_leading:.5g} (leading)",
+    ]
+    if r.x_trailing_gap is not None and r.x_leading_gap is not None:
+        lines.append(f"compressive contact (H < 0) from X = {r.x_trailing_gap:.5g} to {r.x_leading_gap:.5g}")
+    lines.append(f"N = {r.N}, L = {r.L:.4g}, {r.iterations} Newton iterations, {r.seconds:.3f} s"
+                 + ("" if r.accuracy_met else f"; {r.reason}"))
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()

@@ -1,0 +1,247 @@
+"""Pseudo-arclength continuation of the load-approach curve W(Delta), branch selection, pull-off.
+
+The curve is followed from a separated state (weak attraction, small
+deflection) towards compression.  Arclength is measured in the (Delta, W)
+plane; the bordered tangent stays regular at the folds of Delta (jump-in,
+displacement-controlled pull-off) and of W (load-controlled pull-off).
+
+Along the curve, as the contact grows, W falls (approach, jump-in, unstable
+small contacts) to its minimum -- the pull-off load under load control --
+and then rises.  The physical branch under load control is the rising part
+after that minimum: it is what unloading from compression reaches.  Only the
+sign of dW along the curve is used to tell the branches apart, never the
+sign of dDelta: Delta depends on the datum of the deflection, and the
+viscoelastic kernel's datum carries a constant that grows like ln V and
+shears the W(Delta) curve (at large V the contact branch runs towards
+decreasing Delta).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .model import ZETA
+from .newton import Constraint
+
+
+#: rise of W (relative to |W_min|) that confirms a minimum passed by :func:`trace_to_pulloff`.
+PULLOFF_RISE = 0.02
+#: largest change of s = ln(h/eps) between neighbouring states of one branch.
+MAX_BRANCH_JUMP = 0.5
+
+
+class ContinuationFailure(Exception):
+    """Internal: the curve could not be followed (carries the reason)."""
+
+
+@dataclass
+class CurvePoint:
+    """One converged point of the load-approach curve."""
+
+    s: np.ndarray
+    approach: float
+    load: float
+    t_approach: float = 0.0
+    t_load: float = 0.0
+
+
+@dataclass
+class Curve:
+    """The traced load-approach curve and the cost of tracing it."""
+
+    points: list = field(default_factory=list)
+    newton_iterations: int = 0
+
+    @property
+    def approach(self):
+        return np.array([p.approach for p in self.points])
+
+    @property
+    def load(self):
+        return np.array([p.load for p in self.points])
+
+
+def separated_state(system, gap_ratios=(6.0, 12.0, 30.0)):
+    """Solution at an approach where the closest rigid gap is h = 6 eps (weak interaction).
+
+    Farther starts are tried when Newton does not converge there.
+    """
+    for ratio in gap_ratios:
+        approach = -(ratio - 1.0) / (ZETA * system.tabor)
+        s0 = np.log1p(ZETA * system.tabor * (system.rigid_gap - approach))
+        out = system.newton(s0, approach, Constraint.displacement_control(approach))
+        if out.converged:
+            return out
+    raise ContinuationFailure(f"no separated start: {out.reason}")
+
+
+def follow_curve(system, start, curve, step=0.05, max_step=None, max_steps=2000, max_log_change=0.7,
+                 unload=False):
+    """Yield CurvePoints along W(Delta) from ``start``.
+
+    The curve is followed towards increasing Delta (approach), or with
+    ``unload`` towards decreasing W.
+
+    Step control: the step grows by 1.5 after an easy corrector (<= 4 Newton
+    iterations), halves after a failed one; the predicted change of s = ln(h/eps)
+    is capped at ``max_log_change`` so the jump-in is walked, not jumped.
+    """
+    if max_step is None:
+        max_step = 0.5
+    s, approach = start.s, start.approach
+    load = system.load(s)
+    direction = (1.0, 0.0)
+    ds, tD, tW = system.tangent(s, approach, direction)
+    if (tW > 0) if unload else (tD < 0):
+        ds, tD, tW = -ds, -tD, -tW
+    point = CurvePoint(s, approach, load, tD, tW)
+    curve.points.append(point)
+    yield point
+    h = step
+    for _ in range(max_steps):
+        h = min(h, max_log_change / max(float(np.max(np.abs(ds))), 1e-300))
+        while True:
+            if h < 1e-9:
+                raise ContinuationFailure(f"continuation step collapsed near Delta = {approach:.4g}, W = {load:.4g}")
+            pred_D, pred_W = approach + h * tD, load + h * tW
+            out = system.newton(s + h * ds, pred_D,
+                                Constraint(tW, tD, load=pred_W, approach=pred_D), max_iter=12)
+            curve.newton_iterations += out.iterations
+            if out.converged and math.hypot(out.approach - pred_D, out.load - pred_W) < 0.5 * h + 1e-12:
+                break
+            h *= 0.5
+        new_ds, new_tD, new_tW = system.tangent(out.s, out.approach, (tD, tW))
+        if new_tD * tD + new_tW * tW < 0:
+            new_ds, new_tD, new_tW = -new_ds, -new_tD, -new_tW
+        s, approach, load = out.s, out.approach, out.load
+        ds, tD, tW = new_ds, new_tD, new_tW
+        point = CurvePoint(s, approach, load, tD, tW)
+        curve.points.append(point)
+        yield point
+        if out.iterations <= 4:
+            h = min(1.5 * h, max_step)
+    raise ContinuationFailure(f"no target reached in {max_steps} continuation steps")
+
+
+def trace_to_load(system, target, curve=None, max_step=None):
+    """Follow the curve until it crosses W = target on the stable rising branch.
+
+    Returns the bracketing pair of CurvePoints (before, after).  Raises
+    ContinuationFailure with reason ``"load below pull-off"`` when the curve turns
+    upward at a minimum above the target.
+    """
+    curve = curve if curve is not None else Curve()
+    start = separated_state(system)
+    prev = None
+    minimum = math.inf
+    for point in follow_curve(system, start, curve, max_step=max_step):
+        if prev is not None:
+            minimum = min(minimum, prev.load)
+            rising = point.t_load > 0 and prev.t_load > 0
+            if rising and prev.load < target <= point.load:
+                return prev, point
+            if rising and target < minimum:
+                raise ContinuationFailure(f"load below pull-off: W = {target:g} is below the "
+                                          f"minimum load {minimum:.6g} of the stable branch")
+        prev = point
+    raise ContinuationFailure("curve ended")  # pragma: no cover - follow_curve raises first
+
+
+def trace_to_pulloff(system, curve=None, start=None, max_step=None):
+    """Follow the curve until W has clearly passed its minimum.
+
+    From a separated state (approach), or by unloading from ``start``, a
+    state on the physical branch.  On a mesh that resolves the contact edges
+    only roughly, the edges advance element by element and the curve carries
+    small spurious folds of W ("lattice trapping"); a minimum counts only once
+    W has risen above it by PULLOFF_RISE (relative, at least 0.01) or the
+    curve turns back towards separation.  Returns the CurvePoint with the
+    smallest W, to be refined by :func:`refine_pulloff`.
+    """
+    curve = curve if curve is not None else Curve()
+    unload = start is not None
+    start = start if unload else separated_state(system)
+    best = None
+    for point in follow_curve(system, start, curve, max_step=max_step, unload=unload):
+        if best is None or point.load < best.load:
+            best = point
+        elif point.t_load > 0 and point.load > best.load + max(PULLOFF_RISE * abs(best.load), 0.01):
+            return best
+    raise ContinuationFailure("curve ended")  # pragma: no cover
+
+
+def refine_pulloff(system, s, approach, width=None, xtol=1e-10, max_solves=80):
+    """Locate the minimum of W(Delta) (the pull-off load) near a given state.
+
+    The root of the slope g(Delta) = dW/dDelta is bracketed by walking downhill
+    from ``approach`` and then found by the Illinois variant of regula falsi.
+    Each evaluation is a displacement-controlled Newton solve warm-started
+    from the nearest state already solved, so the branch is kept; a failed
+    solve (a step past the end of the branch) halves the step.  W is
+    stationary there, so W is located far more precisely than Delta.
+
+    Returns the NewtonOutcome at the minimum and the Newton iterations spent.
+    """
+    solved = []
+    iterations = 0
+
+    def solve_at(D):
+        nonlocal iterations
+        s0 = min(solved, key=lambda o: abs(o.approach - D)).s if solved else s
+        out = system.newton(s0, D, Constraint.displacement_control(D), max_iter=100)
+        iterations += out.iterations
+        # a large change of the state means Newton left the branch (past its end)
+        if not out.converged or (solved and np.max(np.abs(out.s - s0)) > MAX_BRANCH_JUMP):
+            return None, None
+        solved.append(out)
+        return out, system.load_slope(out.s, out.approach)
+
+    out, g = solve_at(approach)
+    if out is None:
+        raise ContinuationFailure("pull-off refinement: no solution at the starting approach")
+    step = width if width is not None else 0.05 * (1.0 + abs(approach))
+    step = -math.copysign(step, g)
+    a, ga, oa = approach, g, out
+    b = gb = ob = None
+    while len(solved) < max_solves:
+        out, g = solve_at(a + step)
+        if out is None:
+            step *= 0.5
+            if abs(step) < xtol:
+                raise ContinuationFailure("pull-off refinement: the branch ends before the load minimum")
+            continue
+        if g * ga <= 0:
+            b, gb, ob = a + step, g, out
+            break
+        if abs(g) > abs(ga):  # walking uphill on the slope: the minimum is behind
+            step = -step
+        a, ga, oa = a + step, g, out
+        step *= 1.5
+    if b is None:
+        raise ContinuationFailure("pull-off refinement: no bracket of the load minimum")
+    side = 0
+    best = oa if abs(ga) < abs(gb) else ob
+    while len(solved) < max_solves and abs(b - a) > xtol * (1.0 + abs(a)):
+        c = (a * gb - b * ga) / (gb - ga)
+        out, g = solve_at(c)
+        if out is None:
+            c = 0.5 * (a + b)
+            out, g = solve_at(c)
+            if out is None:
+                raise ContinuationFailure("pull-off refinement: Newton failed inside the bracket")
+        best = out
+        if g * ga > 0:
+            a, ga = c, g
+            if side == -1:
+                gb *= 0.5
+            side = -1
+        else:
+            b, gb = c, g
+            if side == 1:
+                ga *= 0.5
+            side = 1
+        if g == 0:
+            break
+    return best, iterations

@@ -1,0 +1,33 @@
+"""Exceptions of rollsweep.
+
+All of them pickle (``__reduce__``) so that they cross process boundaries
+intact when a sweep runs cases in worker processes.
+"""
+
+
+class RollsweepError(Exception):
+    """Base class of every error rollsweep raises on purpose."""
+
+    def __reduce__(self):
+        return (type(self), self.args)
+
+
+class InputError(RollsweepError, ValueError):
+    """A parameter is out of its domain.
+
+    Parameters
+    ----------
+    where : str
+        Name of the offending parameter as the user wrote it (CLI option or
+        YAML key path), e.g. ``"--k"`` or ``"grid.k"``.
+    message : str
+        What is wrong, e.g. ``"k must be in (0, 1], got 2"``.
+    """
+
+    def __init__(self, where, message):
+        super().__init__(where, message)
+        self.where = where
+        self.message = message
+
+    def __str__(self):
+        return f"{self.where}: {self.message}" if self.where else self.message

@@ -1,0 +1,236 @@
+"""Influence kernel of a steadily moving line load on a standard-linear-solid half-plane.
+
+THEORY.md section 3.  A unit line load at S gives the surface deflection
+U(X) = (2 lam/pi) K(X - S) with
+
+    K(r) = -[ k ln|r| + sum_m w_m int_0^inf e^-q ln|r + V_m q| dq ],
+
+k + sum_m w_m = 1 (one term, w = 1 - k, for the standard linear solid; several
+for a Prony series).  With z = r/V and the regular function
+
+    qt(z) = ln|z| + e^z E1(z) + gamma        (principal value for z < 0)
+
+the integral is ln V - gamma + qt(z); additive constants only shift the
+approach Delta, so the kernel used here is
+
+    K~(r) = -[ k ln|r| + sum_m w_m qt(r/V_m) ],
+
+and its antiderivative (the response to a uniform element) is
+
+    Kint(r) = -[ phi(r) + sum_m w_m V_m qt(r/V_m) ],   phi(r) = r ln|r| - r,
+
+since d/dr [V qt(r/V)] = e^z E1(z) = qt(z) - ln|z| - gamma, so Kint' = K~ up
+to a constant (``tests/test_kernel.py`` checks both against quadrature).  Both stay finite
+and free of cancellation for V -> 0 (qt terms vanish: relaxed modulus E0) and
+V -> inf (V qt(r/V) -> -r (ln|r/V| + gamma - 1): instantaneous modulus E0/k plus
+an additive constant growing like ln V).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import linalg, special
+
+EULER_GAMMA = float(np.euler_gamma)
+
+#: |z| below which qt uses its power series, above which the asymptotic series.
+_SERIES_LIMIT = 0.5
+_ASYMPTOTIC_LIMIT = 40.0
+_SERIES_TERMS = 18
+_ASYMPTOTIC_TERMS = 22
+
+_series_coeff = np.array([(-1.0) ** n / (n * math.factorial(n)) for n in range(1, _SERIES_TERMS + 1)])
+_asym_coeff = np.array([(-1.0) ** n * math.factorial(n) for n in range(_ASYMPTOTIC_TERMS)])
+
+
+def scaled_exp1(z):
+    """e^z E1(z) for real z != 0, principal value (= -e^z Ei(-z)) for z < 0.
+
+    Evaluated without overflow: the asymptotic series sum (-1)^n n!/z^(n+1)
+    for |z| > 40 (error below 1e-16 there), scipy.special otherwise.
+    """
+    z = np.asarray(z, dtype=float)
+    return _qt(z) - np.log(np.abs(z)) - EULER_GAMMA
+
+
+def _qt(z):
+    """qt(z) = ln|z| + e^z E1(z) + gamma for a 1-d array z (no zeros)."""
+    out = np.empty_like(z)
+    a = np.abs(z)
+    log_a = np.log(a)
+    small = a < _SERIES_LIMIT
+    large = a > _ASYMPTOTIC_LIMIT
+    mid = ~(small | large)
+    if small.any():
+        zs = z[small]
+        # e^z E1(z) = -e^z (gamma + ln|z| + S(z)), S(z) = sum_n (-z)^n/(n n!) ... here with
+        # c_n = (-1)^n/(n n!) so that the series reads S(z) = -z * polyval(z, c) ... sign kept in c.
+        S = zs * np.polynomial.polynomial.polyval(zs, _series_coeff)
+        out[small] = -np.expm1(zs) * (EULER_GAMMA + log_a[small]) - np.exp(zs) * S
+    if mid.any():
+        zm = z[mid]
+        pos = zm > 0
+        f = np.empty_like(zm)
+        f[pos] = np.exp(zm[pos]) * special.exp1(zm[pos])
+        f[~pos] = -np.exp(zm[~pos]) * special.expi(-zm[~pos])
+        out[mid] = log_a[mid] + f + EULER_GAMMA
+    if large.any():
+        inv = 1.0 / z[large]
+        # Horner on the asymptotic series; 12 terms suffice beyond |z| = 100
+        terms = _ASYMPTOTIC_TERMS if a[large].min() < 100.0 else 12
+        acc = np.full_like(inv, _asym_coeff[terms - 1])
+        for c in _asym_coeff[terms - 2::-1]:
+            acc *= inv
+            acc += c
+        out[large] = log_a[large] + EULER_GAMMA + inv * acc
+    return out
+
+
+def qt(z):
+    """Regular part qt(z) = ln|z| + e^z E1(z) + gamma of the retarded kernel.
+
+    qt(z) = O(z ln|z|) as z -> 0 and ln|z| + gamma + 1/z + ... as |z| -> inf.
+    """
+    z = np.asarray(z, dtype=float)
+    return _qt(z.ravel()).reshape(z.shape)
+
+
+class Material:
+    """Compliance spectrum in units of 1/E0: instantaneous part k plus retarded terms.
+
+    Parameters
+    ----------
+    k : float
+        E0/E_inf, the instantaneous compliance fraction.
+    weights, times : sequence of float, optional
+        Prony terms (w_m, tau_m/tau): compliance fractions and retardation
+        times relative to the reference time tau; they must satisfy
+        k + sum w_m = 1.  Default: the standard linear solid, one term of
+        weight 1 - k and time 1.
+    """
+
+    def __init__(self, k, weights=None, times=None):
+        self.k = float(k)
+        if weights is None:
+            weights, times = [1.0 - self.k], [1.0]
+        self.weights = np.asarray(weights, dtype=float)
+        self.times = np.asarray(times, dtype=float)
+        if abs(self.k + self.weights.sum() - 1.0) > 1e-12:
+            raise ValueError("k + sum(weights) must be 1")
+
+    def terms(self, V):
+        """(w_m, V_m) pairs with a non-zero weight, V_m = V tau_m/tau."""
+        return [(w, V * t) for w, t in zip(self.weights, self.times) if w > 0]
+
+
+def _retarded_antiderivative(r, V):
+    """V qt(r/V) with its V -> 0 and V -> inf limits (up to constants/linear terms)."""
+    if V == 0:
+        return np.zeros_like(r)
+    if math.isinf(V):
+        # V qt(r/V) -> -r (ln|r| + gamma - 1) + r ln V; the last term is an additive
+        # constant per element and is dropped.
+        return -r * (np.log(np.abs(r)) + EULER_GAMMA - 1.0)
+    return V * qt(r / V)
+
+
+def _retarded_kernel(r, V):
+    """qt(r/V), and its limits up to additive constants: ln|r| (V = 0), 0 (V = inf).
+
+    It is d/dr of :func:`_retarded_antiderivative` up to a constant, so that the
+    deflection and slope matrices stay consistent.
+    """
+    if V == 0:
+        return np.log(np.abs(r))
+    if math.isinf(V):
+        return np.zeros_like(r)
+    return qt(r / V)
+
+
+def point_kernel(r, material, V):
+    """K~(r) = -[k ln|r| + sum_m w_m qt(r/V_m)]: deflection per unit line load at distance r.
+
+    Equal to THEORY.md's K(r) = -[ln|r| + (1-k) e^(r/V) E1(r/V)] up to the
+    additive constant (1-k)(ln V - gamma).
+    """
+    r = np.asarray(r, dtype=float)
+    out = material.k * np.log(np.abs(r))
+    for w, Vm in material.terms(V):
+        out = out + w * _retarded_kernel(r, Vm)
+    return -out
+
+
+def element_antiderivative(r, material, V):
+    """Kint(r) = -[phi(r) + sum_m w_m V_m qt(r/V_m)], phi(r) = r ln|r| - r.
+
+    The deflection at X of a unit pressure on [a, b] is
+    (2 lam/pi) [Kint(X - a) - Kint(X - b)] (THEORY.md section 3, g(X)).
+    """
+    r = np.asarray(r, dtype=float)
+    out = r * np.log(np.abs(r)) - r
+    for w, Vm in material.terms(V):
+        out = out + w * _retarded_antiderivative(r, Vm)
+    return -out
+
+
+def influence_matrices(nodes, edges, material, V, slope=True):
+    """Deflection and slope influence matrices of piecewise-constant pressure elements.
+
+    Parameters
+    ----------
+    nodes : (N,) array
+        Collocation points X_i (element midpoints).
+    edges : (N+1,) array
+        Element edges e_0 < ... < e_N.
+    material : Material
+    V : float
+        Dimensionless speed v tau/beta.
+    slope : bool
+        Also return the slope matrix.
+
+    Returns
+    -------
+    G : (N, N) array
+        G_ij = Kint(X_i - e_j) - Kint(X_i - e_(j+1)), so U = (2 lam/pi) G P.
+    D : (N, N) array or None
+        D_ij = K~(X_i - e_j) - K~(X_i - e_(j+1)) = dG_ij/dX_i, so dU/dX = (2 lam/pi) D P.
+    """
+    r = nodes[:, None] - edges[None, :]
+    log_r = np.log(np.abs(r))
+    F = r * log_r - r                      # phi(r)
+    Kp = material.k * log_r if slope else None
+    for w, Vm in material.terms(V):
+        if Vm == 0:
+            q = log_r
+            F_ret = 0.0
+        elif math.isinf(Vm):
+            q = 0.0
+            F_ret = -r * (log_r + EULER_GAMMA - 1.0)
+        else:
+            q = qt(r / Vm)
+            F_ret = Vm * q
+        F = F + w * F_ret
+        if slope:
+            Kp = Kp + w * q
+    G = F[:, 1:] - F[:, :-1]              # Kint = -F: Kint(X - e_j) - Kint(X - e_(j+1))
+    if not slope:
+        return G, None
+    return G, Kp[:, 1:] - Kp[:, :-1]
+
+
+def uniform_influence_matrices(n, half_width, material, V, slope=True):
+    """Toeplitz influence matrices on a uniform mesh of n elements of width 2B.
+
+    Only the 2n - 1 distinct entries are evaluated; the matrices are then
+    expanded with :func:`scipy.linalg.toeplitz`.
+    """
+    offsets = 2.0 * half_width * np.arange(-(n - 1), n)   # X_i - X_j
+    g = (element_antiderivative(offsets + half_width, material, V)
+         - element_antiderivative(offsets - half_width, material, V))
+    col, row = g[n - 1:], g[n - 1::-1]
+    G = linalg.toeplitz(col, row)
+    if not slope:
+        return G, None
+    d = point_kernel(offsets + half_width, material, V) - point_kernel(offsets - half_width, material, V)
+    return G, linalg.toeplitz(d[n - 1:], d[n - 1::-1])

@@ -1,0 +1,111 @@
+"""Element meshes: uniform (the paper's) and graded by equidistribution.
+
+A mesh is a set of contiguous elements [e_j, e_(j+1)] carrying uniform
+pressure, collocated at their midpoints.  Graded meshes equidistribute a
+density rho(X) = m * sum_f 1/(h_f + g_f d_f(X)) (each feature f asks for
+elements of size h_f at distance d_f = 0, growing linearly away from it), so
+that one density and a resolution multiplier m define a family of meshes
+whose element sizes all scale as 1/m: the discretisation error then behaves
+as C m^-p and Richardson extrapolation in m is meaningful.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import interpolate
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """Contiguous pressure elements.
+
+    Attributes
+    ----------
+    edges : (N+1,) array
+        Element edges, increasing.
+    uniform : bool
+        True for equal elements (Toeplitz influence matrices).
+    """
+
+    edges: np.ndarray
+    uniform: bool = False
+    nodes: np.ndarray = field(init=False, repr=False)
+    widths: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self):
+        e = np.asarray(self.edges, dtype=float)
+        object.__setattr__(self, "edges", e)
+        object.__setattr__(self, "nodes", 0.5 * (e[1:] + e[:-1]))
+        object.__setattr__(self, "widths", np.diff(e))
+
+    @property
+    def size(self) -> int:
+        """Number of elements N."""
+        return self.edges.size - 1
+
+    @property
+    def length(self) -> float:
+        """Domain length L."""
+        return float(self.edges[-1] - self.edges[0])
+
+
+def uniform_mesh(n, length, centre=0.0):
+    """n equal elements of width 2B = L/n on [centre - L/2, centre + L/2] (paper, section 2)."""
+    return Mesh(centre + np.linspace(-0.5 * length, 0.5 * length, n + 1), uniform=True)
+
+
+@dataclass(frozen=True)
+class Feature:
+    """A region asking for fine elements: size `size` on [left, right], growing at rate `growth`."""
+
+    left: float
+    right: float
+    size: float
+    growth: float = 0.25
+    #: what the feature resolves ("contact", "zone_left", ...), for whoever re-meshes
+    name: str = ""
+
+    def density(self, x):
+        d = np.maximum(0.0, np.maximum(self.left - x, x - self.right))
+        return 1.0 / (self.size + self.growth * d)
+
+    def cumulative(self, x):
+        """int_{-inf..x} relative: antiderivative of :meth:`density` (continuous, exact)."""
+        g, h = self.growth, self.size
+        inside = np.clip(x, self.left, self.right) - self.left
+        left = -np.log1p(g * np.maximum(self.left - x, 0.0) / h) / g
+        right = np.log1p(g * np.maximum(x - self.right, 0.0) / h) / g
+        return left + inside / h + right
+
+
+def graded_mesh(features, half_length, multiplier, centre=0.0):
+    """Mesh of [centre - half_length, centre + half_length] equidistributing sum of feature densities.
+
+    Parameters
+    ----------
+    features : sequence of Feature
+    half_length : float
+    multiplier : float
+        Resolution m: the number of elements is about m * int rho dX.
+    """
+    a, b = centre - half_length, centre + half_length
+
+    def cumulative(x):
+        return sum(f.cumulative(x) for f in features)
+
+    total = cumulative(np.array([b]))[0] - cumulative(np.array([a]))[0]
+    n = max(8, int(np.ceil(multiplier * total)))
+    # invert the monotone cumulative on a grid fine near every feature
+    pts = [np.linspace(a, b, 2001)]
+    for f in features:
+        off = np.geomspace(f.size * 1e-2, 2 * half_length, 400)
+        pts += [f.left - off, f.right + off, np.linspace(f.left, f.right, 50)]
+    x = np.unique(np.clip(np.concatenate(pts), a, b))
+    S = cumulative(x)
+    S = (S - S[0]) / (S[-1] - S[0])
+    keep = np.r_[True, np.diff(S) > 0]  # rounding can flatten S where rho is tiny
+    inverse = interpolate.PchipInterpolator(S[keep], x[keep])
+    edges = inverse(np.linspace(0.0, 1.0, n + 1))
+    edges[0], edges[-1] = a, b
+    return Mesh(edges)

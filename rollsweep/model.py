@@ -1,0 +1,147 @@
+"""Dimensionless model: parameters, conversions and the Lennard-Jones law.
+
+Everything inside rollsweep is dimensionless (THEORY.md section 2):
+lengths along the surface in units of beta = (R^2 dgamma / E*)^(1/3), gaps and
+deflections in units of beta^2/R, pressure in units of sigma0.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Union
+
+import numpy as np
+
+from .errors import InputError
+
+#: zeta = 9 sqrt(3)/16, so that dgamma = zeta sigma0 epsilon for the LJ 3-9 law.
+ZETA = 9.0 * math.sqrt(3.0) / 16.0
+#: amplitude 3 sqrt(3)/2 of the LJ 3-9 law in units of sigma0 (peak tension is -1).
+LJ_AMPLITUDE = 1.5 * math.sqrt(3.0)
+#: JKR line-contact pull-off load under load control, -(3/4)(4 pi)^(1/3).
+JKR_PULLOFF_LOAD = -0.75 * (4.0 * math.pi) ** (1.0 / 3.0)
+
+PULLOFF = "pulloff"
+
+Load = Union[float, str]
+
+
+def hertz_half_width(load):
+    """Hertz half-width a0/beta = (2/sqrt(pi)) sqrt(|W|) (THEORY.md section 2)."""
+    return 2.0 / math.sqrt(math.pi) * math.sqrt(abs(load))
+
+
+def speed_from_V0(V0, load):
+    """V = v tau / beta from V0 = v tau / a0, i.e. V = V0 a0/beta (paper eq. 16)."""
+    return V0 * hertz_half_width(load)
+
+
+def V0_from_speed(V, load):
+    """Inverse of :func:`speed_from_V0`."""
+    return V / hertz_half_width(load)
+
+
+def friction_star_factor(tabor, load):
+    """Factor c with F_T* = c * (-int P dU/dX dX) = (sqrt(pi)/2) lam / sqrt(|W|) (eq. 14)."""
+    return 0.5 * math.sqrt(math.pi) * tabor / math.sqrt(abs(load))
+
+
+def lj_pressure(y):
+    """Lennard-Jones 3-9 pressure P = p/sigma0 as a function of y = h/epsilon.
+
+    P(y) = -(3 sqrt(3)/2) (y^-3 - y^-9), compressive positive; y = 1 + zeta lam H
+    (THEORY.md section 2, the corrected eq. 8).
+    """
+    y3 = y ** -3
+    return -LJ_AMPLITUDE * (y3 - y3 ** 3)
+
+
+def lj_pressure_dlogy(y):
+    """dP/d(ln y) = y dP/dy = -(3 sqrt(3)/2) (-3 y^-3 + 9 y^-9)."""
+    y3 = y ** -3
+    return -LJ_AMPLITUDE * (-3.0 * y3 + 9.0 * y3 ** 3)
+
+
+def _require_finite(where, value):
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise InputError(where, f"must be a number, got {value!r}") from None
+    if not math.isfinite(value):
+        raise InputError(where, f"must be finite, got {value}")
+    return value
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One steady rolling case in the paper's four dimensionless groups.
+
+    Parameters
+    ----------
+    tabor : float
+        Maugis-Tabor parameter lam = sigma0 (R/(dgamma E*^2))^(1/3) (corrected eq. 2), > 0.
+    k : float
+        Modulus ratio E0/E_inf in (0, 1]; k = 1 is the elastic solid.
+    load : float or "pulloff"
+        Dimensionless load W = lam int P dX (> 0 rolling on, < 0 rolling under),
+        or ``"pulloff"`` for the minimum load of the stable branch.
+    V0 : float
+        Dimensionless speed v tau / a0 (eq. 16), a0 from |W|, > 0.
+    """
+
+    tabor: float
+    k: float
+    load: Load
+    V0: float
+
+    def __post_init__(self):
+        values = validate_problem(self.tabor, self.k, self.load, self.V0)
+        for name, value in zip(("tabor", "k", "load", "V0"), values):
+            object.__setattr__(self, name, value)
+
+    @property
+    def pulloff(self) -> bool:
+        """True when the load is the pull-off load, to be found."""
+        return isinstance(self.load, str)
+
+    def speed(self, load=None):
+        """V = v tau/beta for this V0 at the numeric load (or ``load`` when given)."""
+        return speed_from_V0(self.V0, self.load if load is None else load)
+
+
+def parse_load(value, where="W"):
+    """A load given as number or ``"pulloff"``; returns float or ``PULLOFF``."""
+    if isinstance(value, str) and value.strip().lower() in (PULLOFF, "pull-off", "pull_off"):
+        return PULLOFF
+    return _require_finite(where, value)
+
+
+def validate_problem(tabor, k, load, V0, names=("lam", "k", "W", "V0")):
+    """Raise :class:`InputError` naming the first parameter out of its domain."""
+    n_lam, n_k, n_W, n_V0 = names
+    tabor = _require_finite(n_lam, tabor)
+    if tabor <= 0:
+        raise InputError(n_lam, f"lam must be > 0, got {tabor:g}")
+    k = _require_finite(n_k, k)
+    if not 0 < k <= 1:
+        raise InputError(n_k, f"k must be in (0, 1], got {k:g}")
+    load = parse_load(load, n_W)
+    if load != PULLOFF and load == 0:
+        raise InputError(n_W, "W must be non-zero (V0 and F_T* are scaled by sqrt(|W|)); "
+                              "use a small load or 'pulloff'")
+    V0 = _require_finite(n_V0, V0)
+    if V0 <= 0:
+        raise InputError(n_V0, f"V0 must be > 0, got {V0:g}")
+    return tabor, k, load, V0
+
+
+def gap_from_logy(s, tabor):
+    """H = (h/eps - 1)/(zeta lam) from s = ln(h/eps), and dH/ds."""
+    y = np.exp(s)
+    zl = ZETA * tabor
+    return (y - 1.0) / zl, y / zl
+
+
+def logy_from_gap(H, tabor):
+    """s = ln(1 + zeta lam H); H must satisfy 1 + zeta lam H > 0."""
+    return np.log1p(ZETA * tabor * np.asarray(H, dtype=float))

@@ -1,0 +1,207 @@
+"""The discrete BEM equations and Newton's method on them (THEORY.md section 4).
+
+Unknowns are s_i = ln(h_i/eps) = ln(1 + zeta lam H_i) at the element midpoints,
+which keeps 1 + zeta lam H > 0 by construction and tames the stiff repulsive
+wall of the Lennard-Jones law, plus the approach Delta.  The N gap equations
+
+    F_i = H_i + Delta - X_i^2/2 - (2 lam/pi) sum_j G_ij P(H_j) = 0
+
+are closed by one scalar constraint
+
+    a (W(s) - W*) + b (Delta - Delta*) = 0,     W(s) = lam sum_j w_j P_j,
+
+which is load control (a, b) = (1, 0), displacement control (0, 1), or the
+pseudo-arclength condition of a continuation step.  The bordered Jacobian is
+dense and small (graded meshes keep N in the hundreds), so it is factorised
+with LAPACK each iteration.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import linalg
+
+from .kernel import Material, influence_matrices, uniform_influence_matrices
+from .model import gap_from_logy, lj_pressure, lj_pressure_dlogy
+
+#: Newton stops when the largest update of s = ln(h/eps) is below this.
+STEP_TOL = 1e-10
+#: Largest allowed update of s in one iteration (a factor e^1.5 on the gap).
+MAX_LOG_STEP = 1.5
+
+
+@dataclass
+class Constraint:
+    """a (W - load) + b (Delta - approach) = 0."""
+
+    a: float
+    b: float
+    load: float = 0.0
+    approach: float = 0.0
+
+    @classmethod
+    def load_control(cls, load):
+        return cls(1.0, 0.0, load=load)
+
+    @classmethod
+    def displacement_control(cls, approach):
+        return cls(0.0, 1.0, approach=approach)
+
+
+@dataclass
+class NewtonOutcome:
+    """What one Newton solve produced."""
+
+    s: np.ndarray
+    approach: float
+    load: float
+    converged: bool
+    iterations: int
+    step: float
+    reason: str = ""
+    #: sign of the determinant of the bordered Jacobian at the last iterate; under
+    #: load control det B > 0 marks the physical branch (see :meth:`BemSystem.newton`).
+    det_sign: int = 0
+
+
+class BemSystem:
+    """Discrete equations of one (lam, material, V) on one mesh.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    tabor : float
+        Maugis-Tabor parameter lam.
+    material : Material
+    speed : float
+        V = v tau / beta.
+    """
+
+    def __init__(self, mesh, tabor, material, speed):
+        self.mesh = mesh
+        self.tabor = float(tabor)
+        self.material = material if isinstance(material, Material) else Material(material)
+        self.speed = float(speed)
+        self.coupling = 2.0 * self.tabor / math.pi
+        self.rigid_gap = 0.5 * mesh.nodes ** 2
+        self.weights = self.tabor * mesh.widths
+        if mesh.uniform:
+            self.G, self.D = uniform_influence_matrices(mesh.size, 0.5 * mesh.widths[0], self.material,
+                                                        self.speed)
+        else:
+            self.G, self.D = influence_matrices(mesh.nodes, mesh.edges, self.material, self.speed)
+
+    @property
+    def size(self):
+        return self.mesh.size
+
+    def pressure(self, s):
+        return lj_pressure(np.exp(s))
+
+    def load(self, s):
+        """W = lam sum_j w_j P_j."""
+        return float(self.weights @ self.pressure(s))
+
+    def deflection(self, s):
+        """U = (2 lam/pi) G P."""
+        return self.coupling * (self.G @ self.pressure(s))
+
+    def residual(self, s, approach):
+        """Gap residual F(s, Delta) and the pieces of its Jacobian."""
+        y = np.exp(s)
+        P = lj_pressure(y)
+        dP = lj_pressure_dlogy(y)
+        H, dH = gap_from_logy(s, self.tabor)
+        F = H + approach - self.rigid_gap - self.coupling * (self.G @ P)
+        return F, P, dP, dH
+
+    def bordered_matrix(self, dP, dH, constraint):
+        """[[J, 1], [a lam w.P', b]] with J = diag(dH/ds) - (2 lam/pi) G diag(dP/ds)."""
+        n = self.size
+        A = np.empty((n + 1, n + 1))
+        A[:n, :n] = self.G * (-self.coupling * dP)[None, :]
+        A[np.arange(n), np.arange(n)] += dH
+        A[:n, n] = 1.0
+        A[n, :n] = constraint.a * self.weights * dP
+        A[n, n] = constraint.b
+        return A
+
+    def newton(self, s0, approach0, constraint, max_iter=40):
+        """Solve F = 0 with the given constraint from (s0, Delta0).
+
+        Globalisation: the update of s is scaled so that no |ds| exceeds
+        MAX_LOG_STEP (a bounded change of every gap).  A backtracking line
+        search on the residual norm was tried and rejected: on coarse meshes
+        it steered Newton to other (unstable) discrete solutions than the
+        plain capped step, and the continuation already keeps Newton close.  The iteration fails with a reason when it does not
+        converge within max_iter or produces non-finite values.
+
+        The outcome carries the sign of det B of the bordered matrix.  Under
+        load control det B = det J dW/dDelta; unlike dW/dDelta or det J alone
+        it does not depend on the datum of the deflection (an additive constant
+        c W in U, which the viscoelastic kernel carries and which shears the
+        W(Delta) curve), and it changes sign exactly at the folds of W such as
+        the pull-off point: det B < 0 on the separated branch, > 0 on the
+        physical branch reached by unloading from compression.
+        """
+        s = np.array(s0, dtype=float)
+        approach = float(approach0)
+        n = self.size
+        step = math.inf
+        for it in range(1, max_iter + 1):
+            F, P, dP, dH = self.residual(s, approach)
+            W = float(self.weights @ P)
+            g = constraint.a * (W - constraint.load) + constraint.b * (approach - constraint.approach)
+            A = self.bordered_matrix(dP, dH, constraint)
+            rhs = -np.append(F, g)
+            try:
+                lu, piv = linalg.lu_factor(A, check_finite=False)
+                delta = linalg.lu_solve((lu, piv), rhs, check_finite=False)
+            except (linalg.LinAlgError, ValueError):
+                return NewtonOutcome(s, approach, W, False, it, step, "singular Jacobian")
+            if not np.all(np.isfinite(delta)):
+                return NewtonOutcome(s, approach, W, False, it, step, "non-finite Newton step")
+            ds, dD = delta[:n], delta[n]
+            step = float(np.max(np.abs(ds)))
+            if step < STEP_TOL and abs(dD) < STEP_TOL * (1.0 + abs(approach)):
+                s, approach = s + ds, approach + dD
+                return NewtonOutcome(s, approach, self.load(s), True, it, step, det_sign=_det_sign(lu, piv))
+            alpha = min(1.0, MAX_LOG_STEP / step) if step > 0 else 1.0
+            s, approach = s + alpha * ds, approach + alpha * dD
+        return NewtonOutcome(s, approach, self.load(s), False, max_iter, step,
+                             f"Newton did not converge in {max_iter} iterations (last |ds| = {step:.2e})")
+
+    def tangent(self, s, approach, direction=None):
+        """Unit tangent (dDelta, dW) of the W(Delta) curve and ds along it.
+
+        Solves the bordered system with the previous tangent as constraint row,
+        which stays regular at folds of Delta and of W.  ``direction`` is the
+        previous (tDelta, tW); the new tangent is oriented along it.
+        """
+        F, P, dP, dH = self.residual(s, approach)
+        tD, tW = direction if direction is not None else (1.0, 0.0)
+        A = self.bordered_matrix(dP, dH, Constraint(tW, tD))
+        rhs = np.zeros(self.size + 1)
+        rhs[-1] = 1.0
+        sol = linalg.solve(A, rhs, check_finite=False)
+        ds, dD = sol[:-1], sol[-1]
+        dW = float(self.weights @ (dP * ds))
+        norm = math.hypot(dD, dW)
+        return ds / norm, dD / norm, dW / norm
+
+
+    def load_slope(self, s, approach):
+        """dW/dDelta of a displacement-controlled solution: -lam w.P' J^-1 1."""
+        F, P, dP, dH = self.residual(s, approach)
+        n = self.size
+        J = self.bordered_matrix(dP, dH, Constraint(0.0, 1.0))[:n, :n]
+        ds = linalg.solve(J, -np.ones(n), check_finite=False)
+        return float(self.weights @ (dP * ds))
+
+
+def _det_sign(lu, piv):
+    """Sign of det A from its LU factorisation (scipy.linalg.lu_factor)."""
+    swaps = int(np.count_nonzero(piv != np.arange(piv.size)))
+    return int(np.prod(np.sign(np.diag(lu)))) * (-1 if swaps % 2 else 1)

@@ -1,0 +1,116 @@
+"""The result of one solve: scalars, diagnostics and (optionally) the fields."""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Optional
+
+import numpy as np
+
+#: the scalar keys of ``rollsweep solve --json``, in order.
+JSON_KEYS = (
+    "lam", "k", "W", "V0", "V", "FT_star", "FT_star_moment", "Delta", "H0",
+    "x_trailing", "x_leading", "x_trailing_gap", "x_leading_gap", "P_max", "P_min",
+    "converged", "reason", "accuracy_met", "iterations", "N", "L", "error_estimate",
+    "order", "seconds", "pulloff", "W_error_estimate",
+)
+
+
+@dataclass
+class Fields:
+    """Nodal fields of the finest mesh: X, pressure P, deflection U, gap H, element widths."""
+
+    X: np.ndarray
+    P: np.ndarray
+    U: np.ndarray
+    H: np.ndarray
+    widths: np.ndarray
+
+    def as_dict(self):
+        return {name: getattr(self, name) for name in ("X", "P", "U", "H", "widths")}
+
+
+@dataclass
+class SolveResult:
+    """One steady rolling solution.
+
+    Attributes
+    ----------
+    lam, k, W, V0, V : float
+        Parameters; W is the load actually carried (the pull-off load when
+        ``pulloff``), V = v tau/beta.
+    FT_star, FT_star_moment : float
+        F_T* = -(sqrt(pi)/2)(lam/sqrt|W|) int P dU/dX dX (eq. 14), and the same
+        from the moment form (sqrt(pi)/2)(lam/sqrt|W|) int P X dX; both
+        Richardson-extrapolated when the resolution is chosen automatically.
+    Delta, H0 : float
+        Approach and central gap H(0).
+    x_trailing, x_leading : float
+        Positions of the tensile-pressure peaks behind (X < 0) and ahead of the contact.
+    x_trailing_gap, x_leading_gap : float or None
+        Outermost points where H crosses 0 (P changes sign); None without contact.
+    P_max, P_min : float
+    converged : bool
+        Every Newton solve converged on the physical branch.
+    reason : str
+        Why not, or a caveat; empty when all is well.
+    accuracy_met : bool
+        error_estimate <= tol * max(|FT_star|, atol/tol).
+    iterations : int
+        Newton iterations in total (continuation included).
+    N, L : int, float
+        Elements and domain length of the finest mesh.
+    error_estimate : float
+        A posteriori estimate of |F_T* error|: the larger of the Richardson
+        estimate (measured order) and |FT_star - FT_star_moment|.
+    order : float or None
+        Observed convergence order of F_T*.
+    seconds : float
+        Wall time of the solve.
+    pulloff : bool
+        The load is the pull-off load (minimum of W on the physical branch).
+    W_error_estimate : float or None
+        For pull-off cases, the estimated error of W (Richardson, as for F_T*).
+    """
+
+    lam: float
+    k: float
+    W: float
+    V0: float
+    V: float
+    FT_star: float = math.nan
+    FT_star_moment: float = math.nan
+    Delta: float = math.nan
+    H0: float = math.nan
+    x_trailing: float = math.nan
+    x_leading: float = math.nan
+    x_trailing_gap: Optional[float] = None
+    x_leading_gap: Optional[float] = None
+    P_max: float = math.nan
+    P_min: float = math.nan
+    converged: bool = False
+    reason: str = ""
+    accuracy_met: bool = False
+    iterations: int = 0
+    N: int = 0
+    L: float = 0.0
+    error_estimate: float = math.nan
+    order: Optional[float] = None
+    seconds: float = 0.0
+    pulloff: bool = False
+    W_error_estimate: Optional[float] = None
+    fields: Optional[Fields] = field(default=None, repr=False)
+
+    def to_json_dict(self):
+        """The scalar results, JSON-ready (NaN becomes None)."""
+        d = asdict(self)
+        out = {}
+        for key in JSON_KEYS:
+            v = d[key]
+            if isinstance(v, (float, np.floating)):
+                v = float(v)
+                v = v if math.isfinite(v) else None
+            elif isinstance(v, np.integer):
+                v = int(v)
+            out[key] = v
+        return out

@@ -1,0 +1,681 @@
+"""One rolling case with resolution control: ``solve(problem, tol=...)``.
+
+Strategy (each step measured in ``scripts/bench_accuracy.py``):
+
+1. cold start: follow the load-approach curve by pseudo-arclength from a
+   separated state on a coarse graded mesh until the target load is crossed on
+   the stable branch (or the pull-off minimum is passed);
+2. adapt: refine the mesh where the solution asks for it -- the tensile peaks
+   at both contact edges (their measured width, and the retardation length V
+   when it is smaller than the contact), the contact itself -- and re-solve
+   from the interpolated state, until the edge positions and widths settle;
+3. Richardson: solve on the same graded family at multipliers m, m r, m r^2
+   (r = sqrt 2), measure the order p of F_T*, extrapolate, and estimate the error;
+   raise m until the estimate meets ``tol``.
+
+A warm start (``initial=`` a neighbouring :class:`SolveResult` with fields)
+replaces step 1 by a load-controlled Newton solve from the interpolated
+neighbour, checked to be on the stable branch; it falls back to the cold start.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .continuation import MAX_BRANCH_JUMP, ContinuationFailure, Curve, refine_pulloff, trace_to_load
+from .kernel import Material
+from .mesh import Feature, graded_mesh, uniform_mesh
+from .model import (JKR_PULLOFF_LOAD, PULLOFF, ZETA, friction_star_factor, gap_from_logy,
+                    hertz_half_width, lj_pressure, speed_from_V0)
+from .newton import BemSystem, Constraint
+from .result import Fields, SolveResult
+
+#: refinement ratio between Richardson levels.
+LEVEL_RATIO = math.sqrt(2.0)
+#: resolution multiplier of the coarsest Richardson level (the adapted mesh has 1).
+FIRST_LEVEL = 0.5
+#: largest number of elements on the finest mesh.
+MAX_ELEMENTS = 2400
+#: growth rate of element size away from a feature (size grows by g per unit distance).
+GROWTH = 0.25
+#: the cold start traces the load-approach curve at lam = min(lam, TRACE_TABOR).
+TRACE_TABOR = 1.0
+#: largest factor on lam per step of the cold start's continuation in lam.
+TABOR_STEP = 1.6
+#: a pull-off case is prepared on the physical branch at this load, then unloaded.
+PULLOFF_REFERENCE_LOAD = 0.0
+#: relative accuracy of the pull-off load.
+PULLOFF_RTOL = 1e-7
+#: first unloading step, relative to max(1, |W|).
+PULLOFF_FIRST_STEP = 0.1
+#: a warm pull-off search starts this fraction above the expected pull-off load.
+PULLOFF_MARGIN = 0.05
+
+
+class SolveFailure(Exception):
+    """Internal: a level could not be solved (carries the reason)."""
+
+
+@dataclass
+class Level:
+    """A converged solution on one mesh."""
+
+    system: BemSystem
+    s: np.ndarray
+    approach: float
+    load: float
+    iterations: int
+
+    @property
+    def mesh(self):
+        return self.system.mesh
+
+    def guess(self):
+        """(X, s, Delta): what a neighbouring solve interpolates from."""
+        return self.mesh.nodes, self.s, self.approach
+
+
+def measure(level):
+    """:func:`contact_measures` of a level."""
+    system = level.system
+    H, _ = gap_from_logy(level.s, system.tabor)
+    return contact_measures(system.mesh.nodes, system.pressure(level.s), H)
+
+
+def friction(level):
+    """F_T* from -int P dU/dX dX (eq. 14) and from the moment form int P X dX."""
+    system = level.system
+    X, widths = system.mesh.nodes, system.mesh.widths
+    P = system.pressure(level.s)
+    slope = system.coupling * (system.D @ P)
+    factor = friction_star_factor(system.tabor, level.load)
+    return -factor * float(widths @ (P * slope)), factor * float(widths @ (P * X))
+
+
+def domain_half_length(tabor, load, tol):
+    """Half-length X_L of the domain so the LJ tail beyond it is negligible.
+
+    For a rigid gap H ~ X^2/2 the attraction beyond X_L carries
+    lam 3 sqrt(3) (2/(zeta lam))^3 / (5 X_L^5) of load (both sides); keep it
+    below 1e-2 tol max(|W|, 0.1), and hold at least four contact half-widths.
+    """
+    scale = 1e-2 * tol * max(abs(load), 0.1)
+    tail = tabor * 3.0 * math.sqrt(3.0) * (2.0 / (ZETA * tabor)) ** 3 / 5.0
+    x_tail = (tail / scale) ** 0.2
+    return max(x_tail, 4.0 * max(hertz_half_width(abs(load)), 1.0), 6.0)
+
+
+def contact_measures(X, P, H):
+    """Edge positions and widths of a pressure distribution.
+
+    Returns a dict with the outermost zero crossings of H (``gap_left``,
+    ``gap_right``; None without contact), the tensile-peak positions behind
+    (``peak_left``) and ahead (``peak_right``) of the contact centre, refined by a
+    parabola through the three nodes around the discrete minimum, and the
+    widths of the regions where P is below half of each peak.
+    """
+    out = {"gap_left": None, "gap_right": None}
+    neg = H < 0
+    if neg.any():
+        i0, i1 = np.flatnonzero(neg)[[0, -1]]
+        if i0 > 0:
+            out["gap_left"] = float(X[i0 - 1] + (X[i0] - X[i0 - 1]) * H[i0 - 1] / (H[i0 - 1] - H[i0]))
+        if i1 < X.size - 1:
+            out["gap_right"] = float(X[i1] + (X[i1 + 1] - X[i1]) * H[i1] / (H[i1] - H[i1 + 1]))
+    if out["gap_left"] is not None and out["gap_right"] is not None:
+        centre = 0.5 * (out["gap_left"] + out["gap_right"])
+    else:
+        centre = _tension_centre(X, P)
+    for side, mask in (("left", X <= centre), ("right", X >= centre)):
+        idx = np.flatnonzero(mask)
+        i = idx[np.argmin(P[idx])]
+        out[f"peak_{side}"] = _parabolic_minimum(X, P, i)
+        out[f"pmin_{side}"] = float(P[i])
+        half = P < 0.5 * P[i]
+        lo = hi = i
+        while lo > 0 and half[lo - 1]:
+            lo -= 1
+        while hi < X.size - 1 and half[hi + 1]:
+            hi += 1
+        out[f"width_{side}"] = float(X[hi] - X[lo] + 0.5 * (X[min(hi + 1, X.size - 1)] - X[max(lo - 1, 0)]) * 0.5)
+    out["centre"] = centre
+    return out
+
+
+def _tension_centre(X, P):
+    """Centre of a contact without compression: between the outermost strong tensile minima.
+
+    Without compressive contact the pressure may still have two tensile peaks
+    (at pull-off) with a weaker tension between them, or a single well (out of
+    contact); the centre is the midpoint of the outermost local minima deeper
+    than half the deepest one.
+    """
+    deep = P < 0.5 * P.min()
+    interior = np.r_[False, (P[1:-1] <= P[:-2]) & (P[1:-1] <= P[2:]), False]
+    minima = np.flatnonzero(deep & interior)
+    if minima.size == 0:
+        return float(X[np.argmin(P)])
+    return float(0.5 * (X[minima[0]] + X[minima[-1]]))
+
+
+def _parabolic_minimum(X, P, i):
+    if i == 0 or i == X.size - 1:
+        return float(X[i])
+    x0, x1, x2 = X[i - 1:i + 2]
+    p0, p1, p2 = P[i - 1:i + 2]
+    denom = (x0 - x1) * (x0 - x2) * (x1 - x2)
+    a = (x2 * (p1 - p0) + x1 * (p0 - p2) + x0 * (p2 - p1)) / denom
+    b = (x2 ** 2 * (p0 - p1) + x1 ** 2 * (p2 - p0) + x0 ** 2 * (p1 - p2)) / denom
+    if a <= 0:
+        return float(x1)
+    return float(np.clip(-b / (2 * a), x0, x2))
+
+
+def initial_features(load):
+    """Features before anything is known: a contact of about the Hertz or JKR size."""
+    a = max(hertz_half_width(abs(load)) if load != PULLOFF else 0.0, 1.0)
+    return [Feature(-a, a, a / 8.0, GROWTH), Feature(-a, -a, a / 30.0, GROWTH), Feature(a, a, a / 30.0, GROWTH)]
+
+
+def features_from_solution(measures, speed, symmetric=False):
+    """Mesh features that resolve a measured solution.
+
+    - the compressive contact [gap_left, gap_right]: elements of 1/12 of its width;
+    - each tensile zone, from the gap crossing out to the tensile peak (the
+      crack tip, where the gap opens): elements of 1/12 of its length;
+    - each tensile peak: elements of 1/20 of its half-minimum width, and of
+      V/2 when the retardation length V is smaller than the contact.  A
+      coarser peak lets the contact edge advance element by element
+      ("lattice trapping"), which puts spurious folds on the load curve and
+      leaves Newton without a solution near its guess.
+
+    ``symmetric`` (an elastic solid, speed-independent) mirrors the features
+    about X = 0 so the discrete problem keeps the mirror symmetry of the
+    continuous one.
+    """
+    peaks = [measures["peak_left"], measures["peak_right"]]
+    gaps = [measures["gap_left"], measures["gap_right"]]
+    gaps = [p if g is None else g for g, p in zip(gaps, peaks)]
+    widths = [measures["width_left"], measures["width_right"]]
+    if symmetric:
+        peaks = [-0.5 * (peaks[1] - peaks[0]), 0.5 * (peaks[1] - peaks[0])]
+        gaps = [-0.5 * (gaps[1] - gaps[0]), 0.5 * (gaps[1] - gaps[0])]
+        widths = [min(widths)] * 2
+    contact = max(gaps[1] - gaps[0], 1e-3)
+    feats = [Feature(gaps[0], gaps[1], contact / 12.0, GROWTH, "contact")]
+    for side, peak, gap, width in zip(("left", "right"), peaks, gaps, widths):
+        size = width / 20.0
+        if not symmetric and speed < contact:
+            size = min(size, 0.5 * speed)
+        zone = abs(peak - gap)
+        feats.append(Feature(min(peak, gap), max(peak, gap), max(zone / 12.0, size), GROWTH, f"zone_{side}"))
+        feats.append(Feature(peak, peak, max(size, 1e-7), GROWTH, f"peak_{side}"))
+    return feats
+
+
+def interpolate_state(mesh, tabor, X_old, s_old, approach):
+    """s on a new mesh from a solution on another one (rigid gap outside the old domain)."""
+    X = mesh.nodes
+    s = np.interp(X, X_old, s_old)
+    outside = (X < X_old[0]) | (X > X_old[-1])
+    if outside.any():
+        s[outside] = np.log1p(ZETA * tabor * np.maximum(0.5 * X[outside] ** 2 - approach, 0.0))
+    return s
+
+
+class CaseSolver:
+    """Solves one Problem on meshes of increasing resolution (see module docstring).
+
+    Attributes that change during a solve: ``tabor`` (lower during the cold
+    start's continuation in lam), ``target`` (the load, ``PULLOFF``, or the
+    reference load while a pull-off case is being prepared) and ``speed_load``
+    (the |W| that turns V0 into V: the load, or the current pull-off estimate).
+    """
+
+    def __init__(self, problem, material=None, tol=1e-3, atol=1e-6):
+        self.problem = problem
+        self.tabor = problem.tabor
+        self.target = problem.load
+        self.speed_load = problem.load if not problem.pulloff else JKR_PULLOFF_LOAD
+        self.material = material or Material(problem.k)
+        #: no retarded compliance: speed-independent and mirror-symmetric
+        self.elastic = not self.material.terms(1.0)
+        self.tol = tol
+        self.atol = atol
+        self.iterations = 0
+        #: caveats for the result's reason (e.g. refinement stopped early)
+        self.notes = []
+
+    def system(self, mesh, speed=None):
+        speed = speed_from_V0(self.problem.V0, self.speed_load) if speed is None else speed
+        return BemSystem(mesh, self.tabor, self.material, speed)
+
+    def solve_level(self, mesh, guess=None, cold=True, near_pulloff=True):
+        """Solve on ``mesh``; ``guess`` = (X, s, Delta) of a neighbouring solution or None.
+
+        With ``cold`` the curve is traced from a separated state when there is
+        no guess or the warm start fails; otherwise that failure is raised.
+        For a pull-off target, ``near_pulloff=False`` says the guess is a state
+        on the physical branch but not near its load minimum: it is unloaded
+        by continuation instead of refined locally.
+        """
+        if self.target == PULLOFF:
+            return self._solve_pulloff(mesh, guess, cold, near_pulloff)
+        return self._solve_load(self.system(mesh), self.target, guess, cold)
+
+    def _solve_load(self, system, target, guess, cold=True):
+        if guess is not None:
+            s0 = interpolate_state(system.mesh, system.tabor, *guess)
+            out = system.newton(s0, guess[2], Constraint.load_control(target))
+            self.iterations += out.iterations
+            if out.converged and out.det_sign > 0:
+                return Level(system, out.s, out.approach, out.load, out.iterations)
+            if not cold:
+                raise SolveFailure(out.reason or "warm start reached an unstable branch")
+        curve = Curve()
+        try:
+            before, after = trace_to_load(system, target, curve)
+        finally:
+            self.iterations += curve.newton_iterations
+        frac = (target - before.load) / (after.load - before.load)
+        s0 = before.s + frac * (after.s - before.s)
+        D0 = before.approach + frac * (after.approach - before.approach)
+        out = system.newton(s0, D0, Constraint.load_control(target))
+        self.iterations += out.iterations
+        if not out.converged:
+            raise SolveFailure(f"load control after continuation: {out.reason}")
+        return Level(system, out.s, out.approach, out.load, out.iterations)
+
+    def _pulloff_on(self, system, guess, cold=True, near_pulloff=True):
+        """Pull-off at fixed V on the given mesh; returns the Level at the load minimum.
+
+        From a pull-off guess: the minimum of W(Delta) under displacement
+        control around the guess (regular at the fold, where load control is
+        singular), or else load-controlled unloading from just above the
+        expected pull-off.  Otherwise, and as the last resort: from the physical
+        branch at the reference load W = 0.
+        """
+        if guess is not None and near_pulloff and self.speed_load < 0:
+            s0 = interpolate_state(system.mesh, system.tabor, *guess)
+            try:
+                out, its = refine_pulloff(system, s0, guess[2])
+                self.iterations += its
+                return Level(system, out.s, out.approach, out.load, its)
+            except ContinuationFailure:
+                pass
+            try:
+                start = self._solve_load(system, (1.0 - PULLOFF_MARGIN) * self.speed_load, guess, cold=False)
+                return self._unload_to_pulloff(start, remesh=False)
+            except (SolveFailure, ContinuationFailure):
+                pass
+        start = self._solve_load(system, PULLOFF_REFERENCE_LOAD, guess, cold)
+        return self._unload_to_pulloff(start, remesh=True)
+
+    def _unload_to_pulloff(self, level, remesh=True, rtol=PULLOFF_RTOL):
+        """Lower the load under load control until the physical branch ends (the pull-off).
+
+        The pull-off is the fold of W on the branch: load-controlled Newton
+        converges (det B > 0, no jump of the state) above it and fails below.
+        The step grows by 1.5 after a success and is halved after a failure, so
+        near the fold it shrinks geometrically and the last converged load
+        approaches the fold from above to ``rtol``.
+        With ``remesh``, after each converged step the mesh is rebuilt around
+        the current edges when they have left their refined zones (the state
+        is carried over under displacement control, which is regular at the
+        fold of W): at large lam a mesh refined at the starting edges would
+        trap the shrinking contact element by element and put spurious folds
+        on the branch.  Without it the mesh stays fixed, so that W_po is a
+        smooth function of V for the secant iteration on V.
+        """
+        half = 0.5 * level.mesh.length
+        feats = features_from_solution(measure(level), level.system.speed, self.elastic)
+        max_step = PULLOFF_FIRST_STEP * max(1.0, abs(level.load))
+        step = max_step
+        for _ in range(1000):
+            if step <= rtol * abs(level.load):
+                return level
+            trial = self._try_load(level, level.load - step)
+            if trial is None:
+                step *= 0.5
+                continue
+            level = trial
+            step = min(1.5 * step, max_step)
+            m = measure(level)
+            if remesh and _edges_moved(feats, m):
+                new_feats = features_from_solution(m, level.system.speed, self.elastic)
+                moved = self._carry_over(level, graded_mesh(new_feats, half, 1.0))
+                if moved is not None:  # else stay on this mesh and try again after the next step
+                    level, feats = moved, new_feats
+        raise SolveFailure("pull-off search did not converge")
+
+    def _try_load(self, level, load):
+        """Load-controlled Newton from ``level`` to ``load``; None unless it stays on the stable branch."""
+        system = level.system
+        out = system.newton(level.s, level.approach, Constraint.load_control(load), max_iter=15)
+        self.iterations += out.iterations
+        if not out.converged or out.det_sign <= 0 or np.max(np.abs(out.s - level.s)) > MAX_BRANCH_JUMP:
+            return None
+        return Level(system, out.s, out.approach, out.load, out.iterations)
+
+    def _carry_over(self, level, mesh):
+        """The state of ``level`` on a new mesh at the same approach (displacement control), or None."""
+        system = self.system(mesh, level.system.speed)
+        s0 = interpolate_state(mesh, system.tabor, *level.guess())
+        out = system.newton(s0, level.approach, Constraint.displacement_control(level.approach))
+        self.iterations += out.iterations
+        if not out.converged:
+            return None
+        return Level(system, out.s, out.approach, out.load, out.iterations)
+
+    def _solve_pulloff(self, mesh, guess, cold=True, near_pulloff=True):
+        """Pull-off with V consistent with it: V = V0 a0(W_po(V))/beta, secant on ln V.
+
+        Each solve starts from the state of the best iterate so far, so that
+        on a mesh with slight lattice trapping the same local minimum of W is
+        followed from one V to the next and W_po(V) stays smooth.
+        """
+        lnV = [math.log(speed_from_V0(self.problem.V0, self.speed_load))]
+        resid = []
+        best = best_resid = None
+        for _ in range(30):
+            out = self._pulloff_on(self.system(mesh, math.exp(lnV[-1])), guess, cold, near_pulloff)
+            mesh = out.mesh
+            resid.append(lnV[-1] - math.log(speed_from_V0(self.problem.V0, out.load)))
+            if best is None or abs(resid[-1]) < best_resid:
+                best, best_resid = out, abs(resid[-1])
+            guess, near_pulloff = best.guess(), True
+            self.speed_load = out.load
+            if abs(resid[-1]) < PULLOFF_RTOL or self.elastic:
+                return out
+            slope = 1.0  # fixed-point step V <- V0 a0(W_po(V))/beta until a secant is available
+            if len(resid) > 1 and lnV[-1] != lnV[-2]:
+                secant = (resid[-1] - resid[-2]) / (lnV[-1] - lnV[-2])
+                slope = secant if 0.1 < secant < 10.0 else slope
+            lnV.append(lnV[-1] - resid[-1] / slope)
+        raise SolveFailure(f"pull-off: V = V0 a0(W)/beta did not settle (ln V residual {best_resid:.1e})")
+
+    def adapt(self, level, half, rounds=4):
+        """Re-mesh on the solution's own features until they settle; returns (level, features).
+
+        Each re-solve starts from the previous mesh's solution and never falls
+        back to a cold trace.  When a re-solve fails, the last solved level is
+        kept with the features that describe it.
+        """
+        feats = features_from_solution(measure(level), level.system.speed, self.elastic)
+        for _ in range(rounds):
+            try:
+                new_level = self.solve_level(graded_mesh(feats, half, 1.0), level.guess(), cold=False)
+            except (SolveFailure, ContinuationFailure):
+                break
+            new_feats = features_from_solution(measure(new_level), new_level.system.speed, self.elastic)
+            level, settled = new_level, _features_settled(feats, new_feats)
+            if settled:
+                break
+            feats = new_feats
+        return level, feats
+
+    def cold_start(self, half):
+        """Trace the curve at lam0 = min(lam, TRACE_TABOR), then continue in lam under load control.
+
+        At large lam the cohesive zones are narrow and a coarse mesh traps the
+        contact edges element by element (the traced curve zig-zags through
+        many small folds); at lam <= 1 the trace is smooth on a coarse mesh,
+        and from there a load-controlled continuation in lam, re-meshing on the
+        way, reaches the target on the same physical branch.  A pull-off case
+        is continued at the reference load W = 0 and unloaded at the end.
+        """
+        goal = self.problem.tabor
+        self.tabor = min(goal, TRACE_TABOR)
+        if self.problem.pulloff and self.tabor < goal:
+            self.target = PULLOFF_REFERENCE_LOAD
+        level = self.solve_level(graded_mesh(initial_features(self.target), half, 1.0))
+        level, _ = self.adapt(level, half, rounds=2)
+        factor = TABOR_STEP
+        while self.tabor < goal:
+            lam_prev = self.tabor
+            self.tabor = min(goal, lam_prev * factor)
+            try:
+                level = self.solve_level(level.mesh, level.guess(), cold=False)
+                level, _ = self.adapt(level, half, rounds=1)
+                factor = min(factor * 1.2, TABOR_STEP)
+            except (SolveFailure, ContinuationFailure):
+                self.tabor = lam_prev
+                factor = math.sqrt(factor)
+                if factor < 1.01:
+                    raise SolveFailure(f"continuation in lam stalled at lam = {lam_prev:.4g}") from None
+        if self.target != self.problem.load:
+            self.target = self.problem.load
+            level = self.solve_level(level.mesh, level.guess(), near_pulloff=False)
+        return level
+
+
+def richardson(values, ratio):
+    """Extrapolate three values on meshes refined by ``ratio``, with the measured order.
+
+    Returns (extrapolated, |extrapolated - finest|, order or None).  The order
+    p = ln(d1/d2)/ln(ratio) is accepted in [0.5, 4]; otherwise (oscillating or
+    diverging differences) the finest value is returned with the largest
+    level-to-level change as its error.
+    """
+    f1, f2, f3 = values
+    d1, d2 = f2 - f1, f3 - f2
+    if d2 == 0:
+        return f3, 0.0, None
+    if d1 * d2 > 0 and abs(d2) < abs(d1):
+        p = math.log(d1 / d2) / math.log(ratio)
+        if 0.5 <= p <= 4.0:
+            err = abs(d2) / (ratio ** p - 1.0)
+            return f3 + math.copysign(err, d2), err, p
+    return f3, max(abs(d1), abs(d2)), None
+
+
+def extrapolate(values, ratio):
+    """Richardson value of a sequence of >= 3 levels and an estimate of *its* error.
+
+    With four or more levels the error of the reported (extrapolated) value is
+    estimated by the change between the last two extrapolations; with three,
+    by the extrapolation's own correction (the error of the finest value).
+    Returns (value, error estimate, order or None).
+    """
+    value, err, p = richardson(values[-3:], ratio)
+    if len(values) >= 4:
+        previous, _, _ = richardson(values[-4:-1], ratio)
+        if p is not None:
+            err = abs(value - previous)
+    return value, err, p
+
+
+def friction_estimate(values):
+    """F_T* (Richardson) and its error estimate from the (F_T*, F_T* moment) pairs of the levels.
+
+    The estimate is the larger of the Richardson estimate (see
+    :func:`extrapolate`) and the gap between the two extrapolated friction
+    formulas, which agree in the continuum: a free check that catches an
+    over-optimistic extrapolation.
+    """
+    ft, err, _ = extrapolate([v[0] for v in values], LEVEL_RATIO)
+    fm, _, _ = extrapolate([v[1] for v in values], LEVEL_RATIO)
+    return ft, max(err, abs(ft - fm))
+
+
+def solve(problem, tol=1e-3, atol=1e-6, N=None, L=None, initial=None, fields=False, material=None):
+    """Solve one steady rolling case (THEORY.md section 4) to a requested accuracy.
+
+    Parameters
+    ----------
+    problem : Problem
+    tol : float
+        Relative accuracy asked of F_T* (default 1e-3).
+    atol : float
+        Absolute floor of the accuracy, for F_T* near 0 (elastic, extreme speeds).
+    N, L : int, float, optional
+        A uniform mesh of N elements on length L (both, or either: the other is
+        chosen); the error estimate then comes from the same mesh at N/4 and N/2.
+    initial : SolveResult, optional
+        A neighbouring solution with fields, used as warm start.
+    fields : bool
+        Keep the fields X, P, U, H of the finest mesh in the result.
+    material : Material, optional
+        A Prony-series material instead of the standard linear solid of k.
+
+    Returns
+    -------
+    SolveResult
+        Never raises for a non-converging case: ``converged`` is False and
+        ``reason`` says why.
+    """
+    t0 = time.perf_counter()
+    cs = CaseSolver(problem, material, tol, atol)
+    numeric_load = None if problem.pulloff else problem.load
+    res = SolveResult(lam=problem.tabor, k=problem.k, W=numeric_load if numeric_load is not None else math.nan,
+                      V0=problem.V0, V=math.nan, pulloff=problem.pulloff)
+    try:
+        levels, values = _run(cs, problem, tol, atol, N, L, initial)
+    except (SolveFailure, ContinuationFailure) as exc:
+        res.reason = str(exc)
+        res.iterations = cs.iterations
+        res.seconds = time.perf_counter() - t0
+        return res
+    except (FloatingPointError, np.linalg.LinAlgError, ValueError) as exc:
+        res.reason = f"numerical failure: {exc}"
+        res.iterations = cs.iterations
+        res.seconds = time.perf_counter() - t0
+        return res
+    _fill(res, cs, levels, values, explicit=N is not None, fields=fields)
+    res.seconds = time.perf_counter() - t0
+    return res
+
+
+def _guess_from(initial, problem):
+    if initial is None or initial.fields is None or not initial.converged:
+        return None, None
+    X = initial.fields.X
+    s = np.log1p(ZETA * problem.tabor * initial.fields.H)
+    return (X, s, initial.Delta), initial.W
+
+
+def _run(cs, problem, tol, atol, N, L, initial):
+    """Levels of increasing resolution; returns (the last three levels, their F_T* pairs)."""
+    guess, load_guess = _guess_from(initial, problem)
+    if problem.pulloff and load_guess is not None:
+        cs.speed_load = load_guess
+    ref_load = problem.load if not problem.pulloff else cs.speed_load
+    half = 0.5 * L if L is not None else domain_half_length(problem.tabor, ref_load, tol)
+    if N is not None:
+        levels = []
+        if guess is None and problem.tabor > TRACE_TABOR:
+            guess = cs.cold_start(half).guess()
+        for n in (max(N // 4, 8), max(N // 2, 8), N):
+            lvl = cs.solve_level(uniform_mesh(n, 2 * half), guess)
+            guess = lvl.guess()
+            levels.append(lvl)
+        return levels, [friction(l) for l in levels]
+
+    level = None
+    if guess is not None:
+        H_old, _ = gap_from_logy(guess[1], problem.tabor)
+        feats = features_from_solution(contact_measures(guess[0], lj_pressure(np.exp(guess[1])), H_old),
+                                       speed_from_V0(problem.V0, cs.speed_load), cs.elastic)
+        try:
+            level = cs.solve_level(graded_mesh(feats, half, 1.0), guess, cold=False)
+        except (SolveFailure, ContinuationFailure):
+            level = None
+    if level is None:
+        level = cs.cold_start(half)
+    adapted, feats = cs.adapt(level, half)
+    levels, values = [], []
+    for k in range(64):
+        mult = FIRST_LEVEL * LEVEL_RATIO ** k
+        if abs(mult - 1.0) < 1e-9:
+            level = adapted
+        else:
+            prev = levels[-1] if levels else adapted
+            try:
+                level = cs.solve_level(graded_mesh(feats, half, mult), prev.guess(), cold=False)
+            except (SolveFailure, ContinuationFailure) as exc:
+                if mult < 1.0:  # too coarse for this case: start the sequence finer
+                    levels.clear()
+                    values.clear()
+                    continue
+                if len(levels) < 3:
+                    raise
+                cs.notes.append(f"refinement stopped at N = {levels[-1].mesh.size}: {exc}")
+                break
+        levels.append(level)
+        values.append(friction(level))
+        if len(levels) >= 4:
+            ext, err = friction_estimate(values)
+            met = err <= max(tol * abs(ext), atol)
+            if met or level.mesh.size * LEVEL_RATIO > MAX_ELEMENTS:
+                break
+    return levels, values
+
+
+def _edges_moved(feats, measures):
+    """True when a tensile peak moved so far that the elements there have doubled in size.
+
+    Elements grow as size + GROWTH d at distance d from the feature, so a
+    peak that moved by more than size/GROWTH is resolved half as finely.
+    """
+    named = {f.name: f for f in feats}
+    for side in ("left", "right"):
+        peak = named[f"peak_{side}"]
+        if abs(measures[f"peak_{side}"] - peak.left) > peak.size / GROWTH:
+            return True
+    return False
+
+
+def _features_settled(old, new, rtol=0.2):
+    if len(old) != len(new):
+        return False
+    for a, b in zip(old, new):
+        scale = max(b.size, 1e-12)
+        if abs(a.size - b.size) > rtol * scale:
+            return False
+        if abs(a.left - b.left) > 2 * scale or abs(a.right - b.right) > 2 * scale:
+            return False
+    return True
+
+
+def _fill(res, cs, levels, values, explicit, fields):
+    finest = levels[-1]
+    system = finest.system
+    ft = [v[0] for v in values]
+    fm = [v[1] for v in values]
+    if explicit:
+        _, err_ft, p = richardson(ft, 2.0)
+        ext_ft, ext_fm = ft[-1], fm[-1]
+        err_ft = max(err_ft, abs(ext_ft - ext_fm))
+    else:
+        ext_ft, err_ft = friction_estimate(values)
+        ext_fm, _, _ = extrapolate(fm, LEVEL_RATIO)
+        p = extrapolate(ft, LEVEL_RATIO)[2]
+    m = measure(finest)
+    P = system.pressure(finest.s)
+    H, _ = gap_from_logy(finest.s, system.tabor)
+    res.W = finest.load
+    if cs.problem.pulloff and not explicit:
+        res.W, res.W_error_estimate, _ = extrapolate([l.load for l in levels], LEVEL_RATIO)
+    res.V = system.speed
+    res.FT_star, res.FT_star_moment = ext_ft, ext_fm
+    res.error_estimate = err_ft
+    res.order = p
+    res.Delta = finest.approach
+    res.H0 = float(np.interp(0.0, system.mesh.nodes, H))
+    res.x_trailing, res.x_leading = m["peak_left"], m["peak_right"]
+    res.x_trailing_gap, res.x_leading_gap = m["gap_left"], m["gap_right"]
+    res.P_max, res.P_min = float(P.max()), float(P.min())
+    res.converged = True
+    res.accuracy_met = err_ft <= max(cs.tol * abs(ext_ft), cs.atol)
+    notes = list(cs.notes)
+    if not res.accuracy_met and not explicit:
+        notes.append(f"error estimate {err_ft:.2e} above tolerance at N = {system.mesh.size}")
+    res.reason = "; ".join(notes)
+    res.iterations = cs.iterations
+    res.N = system.mesh.size
+    res.L = system.mesh.length
+    if fields:
+        res.fields = Fields(system.mesh.nodes.copy(), P, system.deflection(finest.s), H, system.mesh.widths.copy())

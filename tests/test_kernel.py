@@ -1,0 +1,122 @@
+"""The influence kernel (THEORY.md section 3) against quadrature and its limits."""
+import math
+import warnings
+
+import numpy as np
+import pytest
+from scipy import integrate, special
+
+from rollsweep.kernel import (EULER_GAMMA, Material, element_antiderivative, influence_matrices,
+                              point_kernel, qt, scaled_exp1, uniform_influence_matrices)
+from rollsweep.mesh import uniform_mesh
+
+K = 1e-3
+SPEEDS = [1e-3, 0.37, 5.0, 1e3]
+DISTANCES = [-7.0, -3.0, -0.01, 0.02, 0.5, 7.0]
+
+
+def kernel_by_quadrature(r, k, V):
+    """K(r) = -[k ln|r| + (1-k) int_0^inf e^-q ln|r + V q| dq] by adaptive quadrature."""
+    def integrand(q):
+        return math.exp(-q) * math.log(abs(r + V * q))
+    warnings.simplefilter("ignore", integrate.IntegrationWarning)  # 1e-14 asked; ~1e-13 reached
+    if r > 0:
+        I = integrate.quad(integrand, 0, np.inf, limit=500, epsabs=1e-14, epsrel=1e-14)[0]
+    else:  # log singularity at q = -r/V: split there
+        q0 = -r / V
+        I = (integrate.quad(integrand, 0, q0, limit=500, epsabs=1e-14, epsrel=1e-14)[0]
+             + integrate.quad(integrand, q0, np.inf, limit=500, epsabs=1e-14, epsrel=1e-14)[0])
+    return -(k * math.log(abs(r)) + (1 - k) * I)
+
+
+def scipy_scaled_exp1(z):
+    return np.exp(z) * special.exp1(z) if z > 0 else -np.exp(z) * special.expi(-z)
+
+
+@pytest.mark.parametrize("z", [-650.0, -100.0, -40.5, -39.5, -3.0, -0.6, -0.4, -1e-3, -1e-9,
+                               1e-9, 1e-3, 0.4, 0.6, 3.0, 39.5, 40.5, 100.0, 650.0])
+def test_scaled_exp1_matches_scipy_across_all_branches(z):
+    assert scaled_exp1(np.array([z]))[0] == pytest.approx(scipy_scaled_exp1(z), rel=1e-13, abs=1e-15)
+
+
+def test_scaled_exp1_does_not_overflow():
+    z = np.array([-1e6, -800.0, 800.0, 1e6])
+    f = scaled_exp1(z)
+    assert np.all(np.isfinite(f))
+    assert f == pytest.approx(1 / z - 1 / z**2 + 2 / z**3 - 6 / z**4 + 24 / z**5, rel=1e-12)
+
+
+@pytest.mark.parametrize("V", SPEEDS)
+@pytest.mark.parametrize("r", DISTANCES)
+def test_point_kernel_matches_quadrature(r, V):
+    # the closed form drops the additive constant (1 - k)(ln V - gamma)
+    closed = point_kernel(np.array([r]), Material(K), V)[0] - (1 - K) * (math.log(V) - EULER_GAMMA)
+    assert closed == pytest.approx(kernel_by_quadrature(r, K, V), rel=1e-10, abs=1e-10)
+
+
+@pytest.mark.parametrize("V", SPEEDS)
+@pytest.mark.parametrize("x", [-2.3, -0.05, 0.0, 0.05, 1.1])
+def test_element_response_matches_quadrature_of_point_kernel(x, V):
+    """(Kint(x - a) - Kint(x - b)) = int_a^b K~(x - S) dS, up to the constant (b - a) c."""
+    a, b = -0.1, 0.1
+    mat = Material(K)
+    closed = element_antiderivative(np.array([x - a]), mat, V)[0] - element_antiderivative(np.array([x - b]), mat, V)[0]
+    points = [x] if a < x < b else None
+    quad = integrate.quad(lambda S: point_kernel(np.array([x - S]), mat, V)[0], a, b, points=points,
+                          limit=200, epsabs=1e-13, epsrel=1e-13)[0]
+    # Kint' = K~ - (1 - k)(ln V - gamma): the element integral carries that constant times the width
+    assert closed == pytest.approx(quad - (1 - K) * (math.log(V) - EULER_GAMMA) * (b - a), rel=1e-10, abs=1e-11)
+
+
+def test_slope_matrix_is_the_derivative_of_the_deflection_matrix():
+    mat = Material(0.2)
+    mesh = uniform_mesh(12, 3.0)
+    h = 1e-6
+    G_plus, _ = influence_matrices(mesh.nodes + h, mesh.edges, mat, 0.7, slope=False)
+    G_minus, _ = influence_matrices(mesh.nodes - h, mesh.edges, mat, 0.7, slope=False)
+    _, D = influence_matrices(mesh.nodes, mesh.edges, mat, 0.7)
+    assert (G_plus - G_minus) / (2 * h) == pytest.approx(D, abs=1e-7)
+
+
+@pytest.mark.parametrize("V", [0.0, 1e-4, 0.3, 1e4, math.inf])
+def test_toeplitz_assembly_equals_general_assembly(V):
+    mesh = uniform_mesh(9, 4.0)
+    G1, D1 = influence_matrices(mesh.nodes, mesh.edges, Material(K), V)
+    G2, D2 = uniform_influence_matrices(9, 0.5 * mesh.widths[0], Material(K), V)
+    assert G1 == pytest.approx(G2, abs=1e-13)
+    assert D1 == pytest.approx(D2, abs=1e-13)
+
+
+def test_slow_limit_is_the_relaxed_elastic_kernel():
+    """V -> 0: every element sees the relaxed modulus E0 (kernel of k = 1)."""
+    mesh = uniform_mesh(20, 8.0)
+    G_slow, _ = influence_matrices(mesh.nodes, mesh.edges, Material(K), 1e-9, slope=False)
+    G_relaxed, _ = influence_matrices(mesh.nodes, mesh.edges, Material(1.0), 0.3, slope=False)
+    assert G_slow == pytest.approx(G_relaxed, abs=1e-7)
+
+
+def test_fast_limit_is_the_instantaneous_kernel_plus_a_log_constant():
+    """V -> inf: modulus E0/k plus the additive deflection -(1 - k) ln V * width per unit pressure."""
+    mesh = uniform_mesh(20, 8.0)
+    V = 1e9
+    G_fast, _ = influence_matrices(mesh.nodes, mesh.edges, Material(K), V, slope=False)
+    G_inst, _ = influence_matrices(mesh.nodes, mesh.edges, Material(K), math.inf, slope=False)
+    G_elastic, _ = influence_matrices(mesh.nodes, mesh.edges, Material(1.0), 1.0, slope=False)
+    constant = np.broadcast_to(-(1 - K) * math.log(V) * mesh.widths[None, :], G_fast.shape)
+    assert G_fast - G_inst == pytest.approx(constant, abs=1e-6)
+    # the instantaneous kernel is k times the elastic one, up to a constant per element
+    diff = (G_inst - K * G_elastic) / mesh.widths[None, :]
+    assert np.ptp(diff) < 1e-12
+
+
+def test_one_term_prony_series_is_the_standard_linear_solid():
+    mesh = uniform_mesh(15, 5.0)
+    sls = influence_matrices(mesh.nodes, mesh.edges, Material(0.3), 0.8)
+    prony = influence_matrices(mesh.nodes, mesh.edges, Material(0.3, [0.35, 0.35], [1.0, 1.0]), 0.8)
+    assert sls[0] == pytest.approx(prony[0], abs=1e-13)
+    assert sls[1] == pytest.approx(prony[1], abs=1e-13)
+
+
+def test_qt_is_small_and_regular_near_zero():
+    z = np.array([-1e-12, 1e-12])
+    assert np.all(np.abs(qt(z)) < 1e-10)
