@@ -115,8 +115,9 @@ def _write_npz(path, result):
 
 def format_summary(r):
     """A short readable summary of a SolveResult."""
-    load = f"{r.W:.6g}" + (" (pull-off)" if r.pulloff else "")
-    head = f"lam = {r.lam:g}, k = {r.k:g}, W = {load}, V0 = {r.V0:g} (V = {r.V:.4g})"
+    load = "pull-off" if r.W is None else f"{r.W:.6g}" + (" (pull-off)" if r.pulloff else "")
+    speed = "" if r.V is None else f" (V = {r.V:.4g})"
+    head = f"lam = {r.lam:g}, k = {r.k:g}, W = {load}, V0 = {r.V0:g}{speed}"
     if not r.converged:
         return f"{head}\nnot converged: {r.reason}"
     lines = [

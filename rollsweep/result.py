@@ -75,26 +75,26 @@ class SolveResult:
 
     lam: float
     k: float
-    W: float
+    W: Optional[float]
     V0: float
-    V: float
-    FT_star: float = math.nan
-    FT_star_moment: float = math.nan
-    Delta: float = math.nan
-    H0: float = math.nan
-    x_trailing: float = math.nan
-    x_leading: float = math.nan
+    V: Optional[float]
+    FT_star: Optional[float] = None
+    FT_star_moment: Optional[float] = None
+    Delta: Optional[float] = None
+    H0: Optional[float] = None
+    x_trailing: Optional[float] = None
+    x_leading: Optional[float] = None
     x_trailing_gap: Optional[float] = None
     x_leading_gap: Optional[float] = None
-    P_max: float = math.nan
-    P_min: float = math.nan
+    P_max: Optional[float] = None
+    P_min: Optional[float] = None
     converged: bool = False
     reason: str = ""
     accuracy_met: bool = False
     iterations: int = 0
     N: int = 0
     L: float = 0.0
-    error_estimate: float = math.nan
+    error_estimate: Optional[float] = None
     order: Optional[float] = None
     seconds: float = 0.0
     pulloff: bool = False

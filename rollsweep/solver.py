@@ -530,8 +530,9 @@ def solve(problem, tol=1e-3, atol=1e-6, N=None, L=None, initial=None, fields=Fal
     t0 = time.perf_counter()
     cs = CaseSolver(problem, material, tol, atol)
     numeric_load = None if problem.pulloff else problem.load
-    res = SolveResult(lam=problem.tabor, k=problem.k, W=numeric_load if numeric_load is not None else math.nan,
-                      V0=problem.V0, V=math.nan, pulloff=problem.pulloff)
+    res = SolveResult(lam=problem.tabor, k=problem.k, W=numeric_load, V0=problem.V0,
+                      V=None if numeric_load is None else speed_from_V0(problem.V0, numeric_load),
+                      pulloff=problem.pulloff)
     try:
         levels, values = _run(cs, problem, tol, atol, N, L, initial)
     except (SolveFailure, ContinuationFailure) as exc:

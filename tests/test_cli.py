@@ -1,0 +1,85 @@
+"""`rollsweep solve`: output formats, fields file, and one-line errors with exit code 2."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from rollsweep.cli import main
+
+FAST_CASE = ["--lam", "1", "--k", "0.01", "--W", "0.5", "--V0", "1"]
+
+
+def run(args):
+    """Run the CLI in a subprocess, as a user would (exit codes and stderr included)."""
+    return subprocess.run([sys.executable, "-m", "rollsweep.cli", *args], capture_output=True, text=True)
+
+
+def test_json_output_has_the_documented_keys():
+    out = run(["solve", *FAST_CASE, "--json"])
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    for key in ("lam", "k", "W", "V0", "V", "FT_star", "FT_star_moment", "Delta", "H0", "x_trailing",
+                "x_leading", "converged", "reason", "iterations", "N", "L", "error_estimate", "seconds"):
+        assert key in data
+    assert data["converged"] is True and data["FT_star"] > 0
+
+
+def test_readable_summary_and_fields_file(tmp_path):
+    path = tmp_path / "case.npz"
+    result = CliRunner().invoke(main, ["solve", *FAST_CASE, "--fields", str(path)], standalone_mode=False)
+    assert result.exit_code == 0, result.output
+    assert "F_T*" in result.output and "tensile peaks" in result.output
+    with np.load(path) as f:
+        assert {"X", "P", "U", "H", "widths", "FT_star"} <= set(f.files)
+        assert f["X"].shape == f["P"].shape == f["U"].shape == f["H"].shape
+    assert not list(tmp_path.glob("*.tmp-*"))
+
+
+def test_pulloff_is_accepted_as_a_load():
+    out = run(["solve", "--lam", "1", "--k", "1", "--W", "pulloff", "--V0", "1", "--json"])
+    data = json.loads(out.stdout)
+    assert out.returncode == 0 and data["pulloff"] is True and data["W"] < 0
+
+
+def test_explicit_uniform_mesh():
+    out = run(["solve", *FAST_CASE, "--N", "200", "--L", "20", "--json"])
+    data = json.loads(out.stdout)
+    assert data["N"] == 200 and data["L"] == pytest.approx(20.0)
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--lam", "0", "--k", "0.1", "--W", "1", "--V0", "1"], "--lam"),
+    (["--lam", "-2", "--k", "0.1", "--W", "1", "--V0", "1"], "--lam"),
+    (["--lam", "1", "--k", "0", "--W", "1", "--V0", "1"], "--k"),
+    (["--lam", "1", "--k", "1.5", "--W", "1", "--V0", "1"], "--k"),
+    (["--lam", "1", "--k", "0.1", "--W", "0", "--V0", "1"], "--W"),
+    (["--lam", "1", "--k", "0.1", "--W", "1", "--V0", "0"], "--V0"),
+    (["--lam", "1", "--k", "0.1", "--W", "1", "--V0", "-1"], "--V0"),
+    (["--lam", "nan", "--k", "0.1", "--W", "1", "--V0", "1"], "--lam"),
+    (["--lam", "1", "--k", "inf", "--W", "1", "--V0", "1"], "--k"),
+    (["--lam", "1", "--k", "0.1", "--W", "inf", "--V0", "1"], "--W"),
+    (["--lam", "1", "--k", "0.1", "--W", "heavy", "--V0", "1"], "--W"),
+    (["--lam", "1", "--k", "0.1", "--W", "1", "--V0", "1", "--tol", "0"], "--tol"),
+    (["--lam", "1", "--k", "0.1", "--W", "1", "--V0", "1", "--N", "3"], "--N"),
+    (["--lam", "1", "--k", "0.1", "--W", "1", "--V0", "1", "--L", "-5"], "--L"),
+    (["--lam", "1", "--k", "0.1", "--W", "1", "--V0", "1", "--bogus"], "--bogus"),
+    (["--lam", "1", "--k", "0.1", "--V0", "1"], "--W"),
+    (["--lam", "x", "--k", "0.1", "--W", "1", "--V0", "1"], "--lam"),
+])
+def test_bad_input_gives_one_line_naming_the_option_and_exit_2(args, needle, tmp_path):
+    fields = tmp_path / "never.npz"
+    out = run(["solve", *args, "--fields", str(fields)])
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("rollsweep: error:") and needle in lines[0]
+    assert "Traceback" not in out.stderr and out.stdout == ""
+    assert not fields.exists()
+
+
+def test_a_case_that_cannot_be_solved_exits_1_with_its_reason():
+    out = run(["solve", "--lam", "1", "--k", "1", "--W", "-5", "--V0", "1", "--json"])
+    data = json.loads(out.stdout)
+    assert out.returncode == 1 and data["converged"] is False and "pull-off" in data["reason"]

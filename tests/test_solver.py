@@ -1,0 +1,146 @@
+"""The rolling solver against what is known exactly (THEORY.md section 5).
+
+Tolerances come from the convergence studies in scripts/bench_accuracy.py and
+the limits themselves, not from what the code happens to print.
+"""
+import math
+
+import numpy as np
+import pytest
+from scipy import optimize
+
+from rollsweep import Problem, solve
+from rollsweep.model import JKR_PULLOFF_LOAD
+
+
+def jkr_half_width(load, k=1.0):
+    """JKR line contact: W = (pi/(4k)) A^2 - sqrt(2 pi A / k), stable branch."""
+    a_min = (2.0 / math.pi) ** (1.0 / 3.0) * k ** (1.0 / 3.0)
+    return optimize.brentq(lambda A: math.pi / (4 * k) * A * A - math.sqrt(2 * math.pi * A / k) - load, a_min, 100)
+
+
+@pytest.fixture(scope="module")
+def reference_case():
+    """lam = 3, k = 1e-3, W = 0.1, V0 = 1 at the default tolerance and converged (tol 1e-5)."""
+    problem = Problem(3.0, 1e-3, 0.1, 1.0)
+    return solve(problem, fields=True), solve(problem, tol=1e-5)
+
+
+def test_elastic_rolling_has_no_friction_and_a_mirror_symmetric_pressure():
+    res = solve(Problem(3.0, 1.0, 0.5, 1.0), fields=True)
+    assert res.converged
+    assert abs(res.FT_star) < 1e-10 and abs(res.FT_star_moment) < 1e-10
+    X, P = res.fields.X, res.fields.P
+    assert X == pytest.approx(-X[::-1], abs=1e-12)
+    assert P == pytest.approx(P[::-1], abs=1e-10 * np.abs(P).max())
+    assert res.x_trailing == pytest.approx(-res.x_leading, abs=1e-10)
+
+
+@pytest.mark.parametrize("case", [(0.1, 1e-3, 0.1, 1.0), (0.1, 1e-3, -0.1, 1.0), (3.0, 0.5, 1.0, 0.01),
+                                  (1.0, 1e-3, -0.5, 100.0), (10.0, 1e-4, 0.1, 0.03)])
+def test_viscoelastic_rolling_resists(case):
+    res = solve(Problem(*case))
+    assert res.converged and res.FT_star > 0 and res.FT_star_moment > 0
+
+
+def test_pulloff_approaches_jkr_as_lambda_grows():
+    errors = []
+    for tabor in (1.0, 3.0, 10.0):
+        res = solve(Problem(tabor, 1.0, "pulloff", 1.0))
+        assert res.converged and res.pulloff and res.W < 0
+        errors.append(abs(res.W / JKR_PULLOFF_LOAD - 1.0))
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 0.01  # lam = 10 within 1%
+
+
+def test_contact_half_width_approaches_jkr_as_lambda_grows():
+    """Half the distance between the tensile peaks (the crack tips) against JKR's A(W)."""
+    for load in (0.01, 1.0):
+        errors = []
+        for tabor in (3.0, 10.0):
+            res = solve(Problem(tabor, 1.0, load, 1.0))
+            errors.append(abs(0.5 * (res.x_leading - res.x_trailing) / jkr_half_width(load) - 1.0))
+        assert errors[1] < errors[0] and errors[1] < 0.015
+
+
+def test_compressive_half_width_approaches_hertz_at_large_load():
+    """A -> a0/beta = 2 sqrt(W/pi) once the load dwarfs the adhesive forces."""
+    errors = []
+    for load in (10.0, 100.0):
+        res = solve(Problem(1.0, 1.0, load, 1.0))
+        errors.append(abs(0.5 * (res.x_leading_gap - res.x_trailing_gap) / (2 * math.sqrt(load / math.pi)) - 1))
+    assert errors[1] < 0.5 * errors[0] and errors[1] < 0.03
+
+
+def test_relaxed_limit_is_the_elastic_solution_with_E0():
+    slow = solve(Problem(1.0, 0.5, "pulloff", 1e-4))
+    elastic = solve(Problem(1.0, 1.0, "pulloff", 1.0))
+    assert slow.W == pytest.approx(elastic.W, rel=1e-3)
+    assert abs(slow.FT_star) < 1e-3
+
+
+def test_instantaneous_limit_is_the_elastic_solution_with_E_inf():
+    """With E* -> E*/k: lam -> lam k^(2/3) and W -> W k^(-1/3) (THEORY.md section 5)."""
+    k = 0.5
+    fast = solve(Problem(1.0, k, "pulloff", 1e4))
+    elastic = solve(Problem(1.0 * k ** (2 / 3), 1.0, "pulloff", 1.0))
+    assert fast.W == pytest.approx(k ** (-1 / 3) * elastic.W, rel=1e-3)
+    assert abs(fast.FT_star) < 1e-2
+
+
+def test_default_tolerance_is_met_against_a_converged_reference(reference_case):
+    res, ref = reference_case
+    assert res.converged and res.accuracy_met and ref.accuracy_met
+    error = abs(res.FT_star - ref.FT_star)
+    assert error <= 1e-3 * abs(ref.FT_star)
+    assert error <= 2.0 * res.error_estimate  # the estimate is honest within a factor of 2
+    assert ref.error_estimate < 1e-5 * abs(ref.FT_star)
+
+
+def test_the_two_friction_formulas_agree_in_the_limit(reference_case):
+    """-int P U' and int P X differ by discretisation error only: converged, they agree to 1e-5."""
+    _, ref = reference_case
+    assert ref.FT_star == pytest.approx(ref.FT_star_moment, rel=1e-5)
+
+
+def test_mesh_convergence_is_second_order_at_V0_1(reference_case):
+    """THEORY.md section 5: once the mesh resolves the cohesive zone and V, the order is 2.
+
+    The graded family of the converged reference (elements all scaled by 1/m)
+    measures its own order over its last three levels.
+    """
+    _, ref = reference_case
+    assert ref.order == pytest.approx(2.0, abs=0.25)
+
+
+def test_uniform_mesh_error_estimate_brackets_the_reference(reference_case):
+    """An explicit uniform mesh (the paper's) reports its own error from N/4, N/2, N."""
+    _, ref = reference_case
+    res = solve(Problem(3.0, 1e-3, 0.1, 1.0), N=1000, L=16.0)
+    assert res.converged and res.N == 1000 and res.L == pytest.approx(16.0)
+    assert abs(res.FT_star - ref.FT_star) <= res.error_estimate
+
+
+def test_warm_start_from_a_neighbouring_speed(reference_case):
+    previous, _ = reference_case
+    cold = solve(Problem(3.0, 1e-3, 0.1, 1.3))
+    warm = solve(Problem(3.0, 1e-3, 0.1, 1.3), initial=previous)
+    assert warm.converged and warm.iterations < cold.iterations
+    assert warm.FT_star == pytest.approx(cold.FT_star, rel=1e-3)
+
+
+def test_load_below_pulloff_fails_with_a_reason_and_no_nan():
+    res = solve(Problem(1.0, 1.0, -5.0, 1.0))
+    assert not res.converged and "pull-off" in res.reason
+    assert all(v is None or isinstance(v, (bool, str)) or math.isfinite(v)
+               for v in res.to_json_dict().values() if not isinstance(v, str))
+    assert res.FT_star is None
+
+
+def test_result_scalars_are_json_ready(reference_case):
+    res, _ = reference_case
+    d = res.to_json_dict()
+    for key in ("lam", "k", "W", "V0", "V", "FT_star", "FT_star_moment", "Delta", "H0", "x_trailing",
+                "x_leading", "converged", "reason", "iterations", "N", "L", "error_estimate", "seconds"):
+        assert key in d
+    assert d["x_trailing"] < 0 < d["x_leading"]
