@@ -26,6 +26,9 @@ from .model import ZETA
 from .newton import Constraint
 
 
+#: Newton tolerance on the points of a traced curve: they only guide the way to
+#: the solution, which is then converged to the full tolerance.
+PATH_TOL = 1e-7
 #: rise of W (relative to |W_min|) that confirms a minimum passed by :func:`trace_to_pulloff`.
 PULLOFF_RISE = 0.02
 #: largest change of s = ln(h/eps) between neighbouring states of one branch.
@@ -106,8 +109,8 @@ def follow_curve(system, start, curve, step=0.05, max_step=None, max_steps=2000,
             if h < 1e-9:
                 raise ContinuationFailure(f"continuation step collapsed near Delta = {approach:.4g}, W = {load:.4g}")
             pred_D, pred_W = approach + h * tD, load + h * tW
-            out = system.newton(s + h * ds, pred_D,
-                                Constraint(tW, tD, load=pred_W, approach=pred_D), max_iter=12)
+            out = system.newton(s + h * ds, pred_D, Constraint(tW, tD, load=pred_W, approach=pred_D),
+                                max_iter=12, tol=PATH_TOL)
             curve.newton_iterations += out.iterations
             if out.converged and math.hypot(out.approach - pred_D, out.load - pred_W) < 0.5 * h + 1e-12:
                 break

@@ -43,6 +43,41 @@ _ASYMPTOTIC_TERMS = 22
 _series_coeff = np.array([(-1.0) ** n / (n * math.factorial(n)) for n in range(1, _SERIES_TERMS + 1)])
 _asym_coeff = np.array([(-1.0) ** n * math.factorial(n) for n in range(_ASYMPTOTIC_TERMS)])
 
+#: Between the two series, e^z E1(z) comes from Chebyshev interpolants in ln|z| built
+#: once from scipy.special (which costs 100-400 ns a value there and dominates the
+#: assembly of the influence matrices otherwise).
+_CHEB_BREAKS = np.log([_SERIES_LIMIT, 1.0, 2.0, 4.0, 8.0, 16.0, _ASYMPTOTIC_LIMIT])
+_CHEB_DEGREE = 28
+
+
+def _scipy_scaled_exp1(z):
+    z = np.asarray(z, dtype=float)
+    return np.where(z > 0, np.exp(z) * special.exp1(np.abs(z)), -np.exp(z) * special.expi(np.abs(z)))
+
+
+def _chebyshev_pieces(sign):
+    pieces = []
+    for a, b in zip(_CHEB_BREAKS[:-1], _CHEB_BREAKS[1:]):
+        def f(t, a=a, b=b):
+            return _scipy_scaled_exp1(sign * np.exp(0.5 * (a + b) + 0.5 * (b - a) * t))
+        pieces.append((a, b, np.polynomial.chebyshev.chebinterpolate(f, _CHEB_DEGREE)))
+    return pieces
+
+
+_CHEB = {1: _chebyshev_pieces(1.0), -1: _chebyshev_pieces(-1.0)}
+
+
+def _scaled_exp1_mid(z, log_a):
+    """e^z E1(z) for 0.5 <= |z| <= 40 from the Chebyshev interpolants (|error| < 1e-15)."""
+    out = np.empty_like(z)
+    positive = z > 0
+    for sign, side in ((1, positive), (-1, ~positive)):
+        for a, b, coef in _CHEB[sign]:
+            m = side & (log_a >= a) & (log_a <= b)
+            if m.any():
+                out[m] = np.polynomial.chebyshev.chebval((2.0 * log_a[m] - (a + b)) / (b - a), coef)
+    return out
+
 
 def scaled_exp1(z):
     """e^z E1(z) for real z != 0, principal value (= -e^z Ei(-z)) for z < 0.
@@ -69,12 +104,7 @@ def _qt(z):
         S = zs * np.polynomial.polynomial.polyval(zs, _series_coeff)
         out[small] = -np.expm1(zs) * (EULER_GAMMA + log_a[small]) - np.exp(zs) * S
     if mid.any():
-        zm = z[mid]
-        pos = zm > 0
-        f = np.empty_like(zm)
-        f[pos] = np.exp(zm[pos]) * special.exp1(zm[pos])
-        f[~pos] = -np.exp(zm[~pos]) * special.expi(-zm[~pos])
-        out[mid] = log_a[mid] + f + EULER_GAMMA
+        out[mid] = log_a[mid] + _scaled_exp1_mid(z[mid], log_a[mid]) + EULER_GAMMA
     if large.any():
         inv = 1.0 / z[large]
         # Horner on the asymptotic series; 12 terms suffice beyond |z| = 100

@@ -77,9 +77,12 @@ class BemSystem:
     material : Material
     speed : float
         V = v tau / beta.
+    matrices : (G, D), optional
+        Influence matrices of this mesh, material and speed, already built
+        (they do not depend on lam).
     """
 
-    def __init__(self, mesh, tabor, material, speed):
+    def __init__(self, mesh, tabor, material, speed, matrices=None):
         self.mesh = mesh
         self.tabor = float(tabor)
         self.material = material if isinstance(material, Material) else Material(material)
@@ -87,7 +90,9 @@ class BemSystem:
         self.coupling = 2.0 * self.tabor / math.pi
         self.rigid_gap = 0.5 * mesh.nodes ** 2
         self.weights = self.tabor * mesh.widths
-        if mesh.uniform:
+        if matrices is not None:
+            self.G, self.D = matrices
+        elif mesh.uniform:
             self.G, self.D = uniform_influence_matrices(mesh.size, 0.5 * mesh.widths[0], self.material,
                                                         self.speed)
         else:
@@ -128,7 +133,7 @@ class BemSystem:
         A[n, n] = constraint.b
         return A
 
-    def newton(self, s0, approach0, constraint, max_iter=40):
+    def newton(self, s0, approach0, constraint, max_iter=40, tol=STEP_TOL):
         """Solve F = 0 with the given constraint from (s0, Delta0).
 
         Globalisation: the update of s is scaled so that no |ds| exceeds
@@ -165,7 +170,7 @@ class BemSystem:
                 return NewtonOutcome(s, approach, W, False, it, step, "non-finite Newton step")
             ds, dD = delta[:n], delta[n]
             step = float(np.max(np.abs(ds)))
-            if step < STEP_TOL and abs(dD) < STEP_TOL * (1.0 + abs(approach)):
+            if step < tol and abs(dD) < tol * (1.0 + abs(approach)):
                 s, approach = s + ds, approach + dD
                 return NewtonOutcome(s, approach, self.load(s), True, it, step, det_sign=_det_sign(lu, piv))
             alpha = min(1.0, MAX_LOG_STEP / step) if step > 0 else 1.0

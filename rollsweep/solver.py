@@ -248,10 +248,22 @@ class CaseSolver:
         self.iterations = 0
         #: caveats for the result's reason (e.g. refinement stopped early)
         self.notes = []
+        self._matrices = {}
 
     def system(self, mesh, speed=None):
+        """The discrete equations on ``mesh`` at the current lam (V from the current load by default).
+
+        The influence matrices do not depend on lam, so the last few are
+        cached by (mesh, V) and reused along the continuation in lam.
+        """
         speed = speed_from_V0(self.problem.V0, self.speed_load) if speed is None else speed
-        return BemSystem(mesh, self.tabor, self.material, speed)
+        key = (mesh.edges.tobytes(), speed)
+        system = BemSystem(mesh, self.tabor, self.material, speed, self._matrices.get(key))
+        if key not in self._matrices:
+            if len(self._matrices) >= 4:
+                self._matrices.pop(next(iter(self._matrices)))
+            self._matrices[key] = (system.G, system.D)
+        return system
 
     def solve_level(self, mesh, guess=None, cold=True, near_pulloff=True):
         """Solve on ``mesh``; ``guess`` = (X, s, Delta) of a neighbouring solution or None.

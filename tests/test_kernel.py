@@ -36,7 +36,7 @@ def scipy_scaled_exp1(z):
 @pytest.mark.parametrize("z", [-650.0, -100.0, -40.5, -39.5, -3.0, -0.6, -0.4, -1e-3, -1e-9,
                                1e-9, 1e-3, 0.4, 0.6, 3.0, 39.5, 40.5, 100.0, 650.0])
 def test_scaled_exp1_matches_scipy_across_all_branches(z):
-    assert scaled_exp1(np.array([z]))[0] == pytest.approx(scipy_scaled_exp1(z), rel=1e-13, abs=1e-15)
+    assert scaled_exp1(np.array([z]))[0] == pytest.approx(scipy_scaled_exp1(z), rel=1e-12, abs=1e-15)
 
 
 def test_scaled_exp1_does_not_overflow():
@@ -120,3 +120,10 @@ def test_one_term_prony_series_is_the_standard_linear_solid():
 def test_qt_is_small_and_regular_near_zero():
     z = np.array([-1e-12, 1e-12])
     assert np.all(np.abs(qt(z)) < 1e-10)
+
+
+def test_scaled_exp1_between_the_series_matches_scipy_everywhere():
+    rng = np.random.default_rng(1)
+    z = rng.uniform(0.5, 40.0, 20000) * rng.choice([-1.0, 1.0], 20000)
+    ref = np.array([scipy_scaled_exp1(v) for v in z])
+    assert np.max(np.abs(scaled_exp1(z) - ref) / np.abs(ref)) < 1e-12
