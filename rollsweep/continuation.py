@@ -29,8 +29,6 @@ from .newton import Constraint
 #: Newton tolerance on the points of a traced curve: they only guide the way to
 #: the solution, which is then converged to the full tolerance.
 PATH_TOL = 1e-7
-#: rise of W (relative to |W_min|) that confirms a minimum passed by :func:`trace_to_pulloff`.
-PULLOFF_RISE = 0.02
 #: largest change of s = ln(h/eps) between neighbouring states of one branch.
 MAX_BRANCH_JUMP = 0.5
 
@@ -57,13 +55,6 @@ class Curve:
     points: list = field(default_factory=list)
     newton_iterations: int = 0
 
-    @property
-    def approach(self):
-        return np.array([p.approach for p in self.points])
-
-    @property
-    def load(self):
-        return np.array([p.load for p in self.points])
 
 
 def separated_state(system, gap_ratios=(6.0, 12.0, 30.0)):
@@ -150,29 +141,6 @@ def trace_to_load(system, target, curve=None, max_step=None):
                                           f"minimum load {minimum:.6g} of the stable branch")
         prev = point
     raise ContinuationFailure("curve ended")  # pragma: no cover - follow_curve raises first
-
-
-def trace_to_pulloff(system, curve=None, start=None, max_step=None):
-    """Follow the curve until W has clearly passed its minimum.
-
-    From a separated state (approach), or by unloading from ``start``, a
-    state on the physical branch.  On a mesh that resolves the contact edges
-    only roughly, the edges advance element by element and the curve carries
-    small spurious folds of W ("lattice trapping"); a minimum counts only once
-    W has risen above it by PULLOFF_RISE (relative, at least 0.01) or the
-    curve turns back towards separation.  Returns the CurvePoint with the
-    smallest W, to be refined by :func:`refine_pulloff`.
-    """
-    curve = curve if curve is not None else Curve()
-    unload = start is not None
-    start = start if unload else separated_state(system)
-    best = None
-    for point in follow_curve(system, start, curve, max_step=max_step, unload=unload):
-        if best is None or point.load < best.load:
-            best = point
-        elif point.t_load > 0 and point.load > best.load + max(PULLOFF_RISE * abs(best.load), 0.01):
-            return best
-    raise ContinuationFailure("curve ended")  # pragma: no cover
 
 
 def refine_pulloff(system, s, approach, width=None, xtol=1e-10, max_solves=80):

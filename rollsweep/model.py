@@ -104,10 +104,6 @@ class Problem:
         """True when the load is the pull-off load, to be found."""
         return isinstance(self.load, str)
 
-    def speed(self, load=None):
-        """V = v tau/beta for this V0 at the numeric load (or ``load`` when given)."""
-        return speed_from_V0(self.V0, self.load if load is None else load)
-
 
 def parse_load(value, where="W"):
     """A load given as number or ``"pulloff"``; returns float or ``PULLOFF``."""

@@ -2,20 +2,23 @@
 
 Strategy (each step measured in ``scripts/bench_accuracy.py``):
 
-1. cold start: follow the load-approach curve by pseudo-arclength from a
-   separated state on a coarse graded mesh until the target load is crossed on
-   the stable branch (or the pull-off minimum is passed);
-2. adapt: refine the mesh where the solution asks for it -- the tensile peaks
-   at both contact edges (their measured width, and the retardation length V
-   when it is smaller than the contact), the contact itself -- and re-solve
-   from the interpolated state, until the edge positions and widths settle;
-3. Richardson: solve on the same graded family at multipliers m, m r, m r^2
-   (r = sqrt 2), measure the order p of F_T*, extrapolate, and estimate the error;
-   raise m until the estimate meets ``tol``.
+1. cold start (:meth:`CaseSolver.cold_start`): follow the load-approach curve
+   by pseudo-arclength from a separated state at lam0 = min(lam, 1) on a
+   coarse graded mesh until the target load is crossed on the physical
+   branch, then continue in lam under load control, re-meshing on the way;
+2. adapt (:meth:`CaseSolver.adapt`): grade the mesh on the solution's own
+   features (:mod:`rollsweep.adapt`) and re-solve from the interpolated state
+   until the features settle;
+3. Richardson: solve on the graded family at multipliers m = 0.5, 0.5 r,
+   0.5 r^2, ... (r = sqrt 2), measure the order of F_T*, extrapolate, and stop
+   once the error estimate meets ``tol`` (:func:`friction_estimate`).
 
-A warm start (``initial=`` a neighbouring :class:`SolveResult` with fields)
-replaces step 1 by a load-controlled Newton solve from the interpolated
-neighbour, checked to be on the stable branch; it falls back to the cold start.
+A pull-off case finds the fold of W on each mesh (load-controlled unloading,
+refined under displacement control) with V made consistent with the pull-off
+load it defines.  A warm start (``initial=`` a neighbouring
+:class:`SolveResult` with fields) replaces step 1 by a Newton solve from the
+interpolated neighbour, checked to be on the physical branch; it falls back
+to the cold start.
 """
 from __future__ import annotations
 
@@ -25,13 +28,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .adapt import (domain_half_length, edges_moved, features_from_solution, features_settled,
+                    initial_features, interpolate_state)
 from .continuation import MAX_BRANCH_JUMP, ContinuationFailure, Curve, refine_pulloff, trace_to_load
+from .edges import contact_measures
 from .kernel import Material
-from .mesh import Feature, graded_mesh, uniform_mesh
-from .model import (JKR_PULLOFF_LOAD, PULLOFF, ZETA, friction_star_factor, gap_from_logy,
-                    hertz_half_width, lj_pressure, speed_from_V0)
+from .mesh import graded_mesh, uniform_mesh
+from .model import (JKR_PULLOFF_LOAD, PULLOFF, ZETA, friction_star_factor, gap_from_logy, lj_pressure,
+                    speed_from_V0)
 from .newton import BemSystem, Constraint
 from .result import Fields, SolveResult
+from .richardson import extrapolate, richardson
 
 #: refinement ratio between Richardson levels.
 LEVEL_RATIO = math.sqrt(2.0)
@@ -39,8 +46,6 @@ LEVEL_RATIO = math.sqrt(2.0)
 FIRST_LEVEL = 0.5
 #: largest number of elements on the finest mesh.
 MAX_ELEMENTS = 2400
-#: growth rate of element size away from a feature (size grows by g per unit distance).
-GROWTH = 0.25
 #: the cold start traces the load-approach curve at lam = min(lam, TRACE_TABOR).
 TRACE_TABOR = 1.0
 #: largest factor on lam per step of the cold start's continuation in lam.
@@ -93,137 +98,6 @@ def friction(level):
     slope = system.coupling * (system.D @ P)
     factor = friction_star_factor(system.tabor, level.load)
     return -factor * float(widths @ (P * slope)), factor * float(widths @ (P * X))
-
-
-def domain_half_length(tabor, load, tol):
-    """Half-length X_L of the domain so the LJ tail beyond it is negligible.
-
-    For a rigid gap H ~ X^2/2 the attraction beyond X_L carries
-    lam 3 sqrt(3) (2/(zeta lam))^3 / (5 X_L^5) of load (both sides); keep it
-    below 1e-2 tol max(|W|, 0.1), and hold at least four contact half-widths.
-    """
-    scale = 1e-2 * tol * max(abs(load), 0.1)
-    tail = tabor * 3.0 * math.sqrt(3.0) * (2.0 / (ZETA * tabor)) ** 3 / 5.0
-    x_tail = (tail / scale) ** 0.2
-    return max(x_tail, 4.0 * max(hertz_half_width(abs(load)), 1.0), 6.0)
-
-
-def contact_measures(X, P, H):
-    """Edge positions and widths of a pressure distribution.
-
-    Returns a dict with the outermost zero crossings of H (``gap_left``,
-    ``gap_right``; None without contact), the tensile-peak positions behind
-    (``peak_left``) and ahead (``peak_right``) of the contact centre, refined by a
-    parabola through the three nodes around the discrete minimum, and the
-    widths of the regions where P is below half of each peak.
-    """
-    out = {"gap_left": None, "gap_right": None}
-    neg = H < 0
-    if neg.any():
-        i0, i1 = np.flatnonzero(neg)[[0, -1]]
-        if i0 > 0:
-            out["gap_left"] = float(X[i0 - 1] + (X[i0] - X[i0 - 1]) * H[i0 - 1] / (H[i0 - 1] - H[i0]))
-        if i1 < X.size - 1:
-            out["gap_right"] = float(X[i1] + (X[i1 + 1] - X[i1]) * H[i1] / (H[i1] - H[i1 + 1]))
-    if out["gap_left"] is not None and out["gap_right"] is not None:
-        centre = 0.5 * (out["gap_left"] + out["gap_right"])
-    else:
-        centre = _tension_centre(X, P)
-    for side, mask in (("left", X <= centre), ("right", X >= centre)):
-        idx = np.flatnonzero(mask)
-        i = idx[np.argmin(P[idx])]
-        out[f"peak_{side}"] = _parabolic_minimum(X, P, i)
-        out[f"pmin_{side}"] = float(P[i])
-        half = P < 0.5 * P[i]
-        lo = hi = i
-        while lo > 0 and half[lo - 1]:
-            lo -= 1
-        while hi < X.size - 1 and half[hi + 1]:
-            hi += 1
-        out[f"width_{side}"] = float(X[hi] - X[lo] + 0.5 * (X[min(hi + 1, X.size - 1)] - X[max(lo - 1, 0)]) * 0.5)
-    out["centre"] = centre
-    return out
-
-
-def _tension_centre(X, P):
-    """Centre of a contact without compression: between the outermost strong tensile minima.
-
-    Without compressive contact the pressure may still have two tensile peaks
-    (at pull-off) with a weaker tension between them, or a single well (out of
-    contact); the centre is the midpoint of the outermost local minima deeper
-    than half the deepest one.
-    """
-    deep = P < 0.5 * P.min()
-    interior = np.r_[False, (P[1:-1] <= P[:-2]) & (P[1:-1] <= P[2:]), False]
-    minima = np.flatnonzero(deep & interior)
-    if minima.size == 0:
-        return float(X[np.argmin(P)])
-    return float(0.5 * (X[minima[0]] + X[minima[-1]]))
-
-
-def _parabolic_minimum(X, P, i):
-    if i == 0 or i == X.size - 1:
-        return float(X[i])
-    x0, x1, x2 = X[i - 1:i + 2]
-    p0, p1, p2 = P[i - 1:i + 2]
-    denom = (x0 - x1) * (x0 - x2) * (x1 - x2)
-    a = (x2 * (p1 - p0) + x1 * (p0 - p2) + x0 * (p2 - p1)) / denom
-    b = (x2 ** 2 * (p0 - p1) + x1 ** 2 * (p2 - p0) + x0 ** 2 * (p1 - p2)) / denom
-    if a <= 0:
-        return float(x1)
-    return float(np.clip(-b / (2 * a), x0, x2))
-
-
-def initial_features(load):
-    """Features before anything is known: a contact of about the Hertz or JKR size."""
-    a = max(hertz_half_width(abs(load)) if load != PULLOFF else 0.0, 1.0)
-    return [Feature(-a, a, a / 8.0, GROWTH), Feature(-a, -a, a / 30.0, GROWTH), Feature(a, a, a / 30.0, GROWTH)]
-
-
-def features_from_solution(measures, speed, symmetric=False):
-    """Mesh features that resolve a measured solution.
-
-    - the compressive contact [gap_left, gap_right]: elements of 1/12 of its width;
-    - each tensile zone, from the gap crossing out to the tensile peak (the
-      crack tip, where the gap opens): elements of 1/12 of its length;
-    - each tensile peak: elements of 1/20 of its half-minimum width, and of
-      V/2 when the retardation length V is smaller than the contact.  A
-      coarser peak lets the contact edge advance element by element
-      ("lattice trapping"), which puts spurious folds on the load curve and
-      leaves Newton without a solution near its guess.
-
-    ``symmetric`` (an elastic solid, speed-independent) mirrors the features
-    about X = 0 so the discrete problem keeps the mirror symmetry of the
-    continuous one.
-    """
-    peaks = [measures["peak_left"], measures["peak_right"]]
-    gaps = [measures["gap_left"], measures["gap_right"]]
-    gaps = [p if g is None else g for g, p in zip(gaps, peaks)]
-    widths = [measures["width_left"], measures["width_right"]]
-    if symmetric:
-        peaks = [-0.5 * (peaks[1] - peaks[0]), 0.5 * (peaks[1] - peaks[0])]
-        gaps = [-0.5 * (gaps[1] - gaps[0]), 0.5 * (gaps[1] - gaps[0])]
-        widths = [min(widths)] * 2
-    contact = max(gaps[1] - gaps[0], 1e-3)
-    feats = [Feature(gaps[0], gaps[1], contact / 12.0, GROWTH, "contact")]
-    for side, peak, gap, width in zip(("left", "right"), peaks, gaps, widths):
-        size = width / 20.0
-        if not symmetric and speed < contact:
-            size = min(size, 0.5 * speed)
-        zone = abs(peak - gap)
-        feats.append(Feature(min(peak, gap), max(peak, gap), max(zone / 12.0, size), GROWTH, f"zone_{side}"))
-        feats.append(Feature(peak, peak, max(size, 1e-7), GROWTH, f"peak_{side}"))
-    return feats
-
-
-def interpolate_state(mesh, tabor, X_old, s_old, approach):
-    """s on a new mesh from a solution on another one (rigid gap outside the old domain)."""
-    X = mesh.nodes
-    s = np.interp(X, X_old, s_old)
-    outside = (X < X_old[0]) | (X > X_old[-1])
-    if outside.any():
-        s[outside] = np.log1p(ZETA * tabor * np.maximum(0.5 * X[outside] ** 2 - approach, 0.0))
-    return s
 
 
 class CaseSolver:
@@ -356,7 +230,7 @@ class CaseSolver:
             level = trial
             step = min(1.5 * step, max_step)
             m = measure(level)
-            if remesh and _edges_moved(feats, m):
+            if remesh and edges_moved(feats, m):
                 new_feats = features_from_solution(m, level.system.speed, self.elastic)
                 moved = self._carry_over(level, graded_mesh(new_feats, half, 1.0))
                 if moved is not None:  # else stay on this mesh and try again after the next step
@@ -423,7 +297,7 @@ class CaseSolver:
             except (SolveFailure, ContinuationFailure):
                 break
             new_feats = features_from_solution(measure(new_level), new_level.system.speed, self.elastic)
-            level, settled = new_level, _features_settled(feats, new_feats)
+            level, settled = new_level, features_settled(feats, new_feats)
             if settled:
                 break
             feats = new_feats
@@ -462,42 +336,6 @@ class CaseSolver:
             self.target = self.problem.load
             level = self.solve_level(level.mesh, level.guess(), near_pulloff=False)
         return level
-
-
-def richardson(values, ratio):
-    """Extrapolate three values on meshes refined by ``ratio``, with the measured order.
-
-    Returns (extrapolated, |extrapolated - finest|, order or None).  The order
-    p = ln(d1/d2)/ln(ratio) is accepted in [0.5, 4]; otherwise (oscillating or
-    diverging differences) the finest value is returned with the largest
-    level-to-level change as its error.
-    """
-    f1, f2, f3 = values
-    d1, d2 = f2 - f1, f3 - f2
-    if d2 == 0:
-        return f3, 0.0, None
-    if d1 * d2 > 0 and abs(d2) < abs(d1):
-        p = math.log(d1 / d2) / math.log(ratio)
-        if 0.5 <= p <= 4.0:
-            err = abs(d2) / (ratio ** p - 1.0)
-            return f3 + math.copysign(err, d2), err, p
-    return f3, max(abs(d1), abs(d2)), None
-
-
-def extrapolate(values, ratio):
-    """Richardson value of a sequence of >= 3 levels and an estimate of *its* error.
-
-    With four or more levels the error of the reported (extrapolated) value is
-    estimated by the change between the last two extrapolations; with three,
-    by the extrapolation's own correction (the error of the finest value).
-    Returns (value, error estimate, order or None).
-    """
-    value, err, p = richardson(values[-3:], ratio)
-    if len(values) >= 4:
-        previous, _, _ = richardson(values[-4:-1], ratio)
-        if p is not None:
-            err = abs(value - previous)
-    return value, err, p
 
 
 def friction_estimate(values):
@@ -625,32 +463,6 @@ def _run(cs, problem, tol, atol, N, L, initial):
             if met or level.mesh.size * LEVEL_RATIO > MAX_ELEMENTS:
                 break
     return levels, values
-
-
-def _edges_moved(feats, measures):
-    """True when a tensile peak moved so far that the elements there have doubled in size.
-
-    Elements grow as size + GROWTH d at distance d from the feature, so a
-    peak that moved by more than size/GROWTH is resolved half as finely.
-    """
-    named = {f.name: f for f in feats}
-    for side in ("left", "right"):
-        peak = named[f"peak_{side}"]
-        if abs(measures[f"peak_{side}"] - peak.left) > peak.size / GROWTH:
-            return True
-    return False
-
-
-def _features_settled(old, new, rtol=0.2):
-    if len(old) != len(new):
-        return False
-    for a, b in zip(old, new):
-        scale = max(b.size, 1e-12)
-        if abs(a.size - b.size) > rtol * scale:
-            return False
-        if abs(a.left - b.left) > 2 * scale or abs(a.right - b.right) > 2 * scale:
-            return False
-    return True
 
 
 def _fill(res, cs, levels, values, explicit, fields):

@@ -65,11 +65,12 @@ def main():
         rel_est = ref.error_estimate / abs(ref.FT_star)
         print(f"{case['lam']:4g} {case['W']:5g} {case['V0']:6g} {ref.FT_star:16.9g} {rel_est:9.1e} | " + " ".join(row),
               flush=True)
-    print(f"\n{'method':18s} {'median err':>10s} {'worst err':>10s} {'median s':>9s} {'total s':>8s} {'median N':>8s}")
+    print(f"\n{'method':18s} {'median err':>10s} {'worst err':>10s} {'failed':>6s} {'median s':>9s} {'total s':>8s} "
+          f"{'median N':>8s}")
     for name, rows in table.items():
         err, sec, n = (np.array(v, dtype=float) for v in zip(*rows))
-        print(f"{name:18s} {np.nanmedian(err):10.1e} {np.nanmax(err):10.1e} {np.median(sec):9.3f} "
-              f"{sec.sum():8.1f} {np.median(n):8.0f}")
+        print(f"{name:18s} {np.nanmedian(err):10.1e} {np.nanmax(err):10.1e} {int(np.isnan(err).sum()):6d} "
+              f"{np.median(sec):9.3f} {sec.sum():8.1f} {np.median(n):8.0f}")
     try:
         import matplotlib
         matplotlib.use("Agg")

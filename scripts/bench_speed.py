@@ -15,7 +15,6 @@ against Richardson on the uniform meshes).
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import time
 
