@@ -268,13 +268,13 @@ class CaseSolver:
         best = best_resid = None
         for _ in range(30):
             out = self._pulloff_on(self.system(mesh, math.exp(lnV[-1])), guess, cold, near_pulloff)
-            mesh = out.mesh
+            mesh, cold = out.mesh, False  # later V are a small step away: no trace from separation
             resid.append(lnV[-1] - math.log(speed_from_V0(self.problem.V0, out.load)))
             if best is None or abs(resid[-1]) < best_resid:
                 best, best_resid = out, abs(resid[-1])
             guess, near_pulloff = best.guess(), True
             self.speed_load = out.load
-            if abs(resid[-1]) < PULLOFF_RTOL or self.elastic:
+            if abs(resid[-1]) < 10 * PULLOFF_RTOL or self.elastic:
                 return out
             slope = 1.0  # fixed-point step V <- V0 a0(W_po(V))/beta until a secant is available
             if len(resid) > 1 and lnV[-1] != lnV[-2]:
