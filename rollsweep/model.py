@@ -31,6 +31,28 @@ def hertz_half_width(load):
     return 2.0 / math.sqrt(math.pi) * math.sqrt(abs(load))
 
 
+def jkr_half_width(load, k=1.0):
+    """JKR line-contact half-width A/beta on the stable branch (THEORY.md section 5).
+
+    Solves W = (pi/(4k)) A^2 - sqrt(2 pi A/k) for A >= (2k/pi)^(1/3), the
+    half-width at the pull-off; k = E0/E* ratio of the modulus in use (1 for
+    the relaxed, k for the instantaneous modulus E0/k).
+    """
+    from scipy import optimize
+
+    a_pulloff = (2.0 * k / math.pi) ** (1.0 / 3.0)
+
+    def excess(A):
+        return math.pi / (4.0 * k) * A * A - math.sqrt(2.0 * math.pi * A / k) - load
+
+    if excess(a_pulloff) > 0:
+        raise ValueError(f"load {load} is below the JKR pull-off load")
+    upper = 2.0 * a_pulloff + 2.0 * math.sqrt(abs(load) * k)
+    while excess(upper) < 0:
+        upper *= 2.0
+    return optimize.brentq(excess, a_pulloff, upper)
+
+
 def speed_from_V0(V0, load):
     """V = v tau / beta from V0 = v tau / a0, i.e. V = V0 a0/beta (paper eq. 16)."""
     return V0 * hertz_half_width(load)

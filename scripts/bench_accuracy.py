@@ -46,7 +46,7 @@ def timed(problem, **kwargs):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--plot", default="bench_accuracy.png")
+    parser.add_argument("--plot", default="docs/bench_accuracy.png")
     parser.add_argument("--quick", action="store_true", help="fewer methods, for a smoke run")
     parser.add_argument("--ref-tol", type=float, default=1e-6)
     args = parser.parse_args()

@@ -65,3 +65,14 @@ def test_input_error_pickles():
 
 def test_problem_accepts_pulloff():
     assert Problem(1.0, 0.5, "pulloff", 1.0).pulloff
+
+
+def test_jkr_half_width_solves_the_jkr_relation_and_starts_at_pulloff():
+    from rollsweep.model import JKR_PULLOFF_LOAD, jkr_half_width
+
+    A = jkr_half_width(0.3)
+    assert math.pi / 4 * A * A - math.sqrt(2 * math.pi * A) == pytest.approx(0.3, rel=1e-12)
+    assert jkr_half_width(JKR_PULLOFF_LOAD) == pytest.approx((2 / math.pi) ** (1 / 3), rel=1e-6)
+    k = 0.1
+    A = jkr_half_width(5.0, k)
+    assert math.pi / (4 * k) * A * A - math.sqrt(2 * math.pi * A / k) == pytest.approx(5.0, rel=1e-12)

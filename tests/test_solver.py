@@ -7,16 +7,9 @@ import math
 
 import numpy as np
 import pytest
-from scipy import optimize
 
 from rollsweep import Problem, solve
-from rollsweep.model import JKR_PULLOFF_LOAD
-
-
-def jkr_half_width(load, k=1.0):
-    """JKR line contact: W = (pi/(4k)) A^2 - sqrt(2 pi A / k), stable branch."""
-    a_min = (2.0 / math.pi) ** (1.0 / 3.0) * k ** (1.0 / 3.0)
-    return optimize.brentq(lambda A: math.pi / (4 * k) * A * A - math.sqrt(2 * math.pi * A / k) - load, a_min, 100)
+from rollsweep.model import JKR_PULLOFF_LOAD, jkr_half_width
 
 
 @pytest.fixture(scope="module")
