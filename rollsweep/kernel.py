@@ -99,8 +99,7 @@ def _qt(z):
     mid = ~(small | large)
     if small.any():
         zs = z[small]
-        # e^z E1(z) = -e^z (gamma + ln|z| + S(z)), S(z) = sum_n (-z)^n/(n n!) ... here with
-        # c_n = (-1)^n/(n n!) so that the series reads S(z) = -z * polyval(z, c) ... sign kept in c.
+        # e^z E1(z) = -e^z (gamma + ln|z| + S(z)), S(z) = sum_n>=1 (-z)^n/(n n!)
         S = zs * np.polynomial.polynomial.polyval(zs, _series_coeff)
         out[small] = -np.expm1(zs) * (EULER_GAMMA + log_a[small]) - np.exp(zs) * S
     if mid.any():
@@ -154,28 +153,34 @@ class Material:
         return [(w, V * t) for w, t in zip(self.weights, self.times) if w > 0]
 
 
-def _retarded_antiderivative(r, V):
-    """V qt(r/V) with its V -> 0 and V -> inf limits (up to constants/linear terms)."""
-    if V == 0:
-        return np.zeros_like(r)
-    if math.isinf(V):
-        # V qt(r/V) -> -r (ln|r| + gamma - 1) + r ln V; the last term is an additive
-        # constant per element and is dropped.
-        return -r * (np.log(np.abs(r)) + EULER_GAMMA - 1.0)
-    return V * qt(r / V)
+def _retarded_term(r, log_r, V):
+    """(V qt(r/V), qt(r/V)): one retarded term of the element antiderivative and of the kernel.
 
-
-def _retarded_kernel(r, V):
-    """qt(r/V), and its limits up to additive constants: ln|r| (V = 0), 0 (V = inf).
-
-    It is d/dr of :func:`_retarded_antiderivative` up to a constant, so that the
-    deflection and slope matrices stay consistent.
+    The limits are taken up to additive constants and terms linear in r
+    (which only add a constant deflection): V = 0 gives (0, ln|r|), the
+    relaxed response; V = inf gives (-r (ln|r| + gamma - 1), 0), the
+    instantaneous one, dropping the constant r ln V per element.  The second
+    is d/dr of the first up to a constant, so the deflection and slope
+    matrices stay consistent.
     """
     if V == 0:
-        return np.log(np.abs(r))
+        return np.zeros_like(r), log_r
     if math.isinf(V):
-        return np.zeros_like(r)
-    return qt(r / V)
+        return -r * (log_r + EULER_GAMMA - 1.0), np.zeros_like(r)
+    q = qt(r / V)
+    return V * q, q
+
+
+def _kernels(r, material, V):
+    """(phi(r) + sum w V qt, k ln|r| + sum w qt) = (-Kint(r), -K~(r)), sharing each qt evaluation."""
+    log_r = np.log(np.abs(r))
+    antiderivative = r * log_r - r
+    kernel = material.k * log_r
+    for w, Vm in material.terms(V):
+        a, q = _retarded_term(r, log_r, Vm)
+        antiderivative = antiderivative + w * a
+        kernel = kernel + w * q
+    return antiderivative, kernel
 
 
 def point_kernel(r, material, V):
@@ -184,11 +189,7 @@ def point_kernel(r, material, V):
     Equal to THEORY.md's K(r) = -[ln|r| + (1-k) e^(r/V) E1(r/V)] up to the
     additive constant (1-k)(ln V - gamma).
     """
-    r = np.asarray(r, dtype=float)
-    out = material.k * np.log(np.abs(r))
-    for w, Vm in material.terms(V):
-        out = out + w * _retarded_kernel(r, Vm)
-    return -out
+    return -_kernels(np.asarray(r, dtype=float), material, V)[1]
 
 
 def element_antiderivative(r, material, V):
@@ -197,14 +198,10 @@ def element_antiderivative(r, material, V):
     The deflection at X of a unit pressure on [a, b] is
     (2 lam/pi) [Kint(X - a) - Kint(X - b)] (THEORY.md section 3, g(X)).
     """
-    r = np.asarray(r, dtype=float)
-    out = r * np.log(np.abs(r)) - r
-    for w, Vm in material.terms(V):
-        out = out + w * _retarded_antiderivative(r, Vm)
-    return -out
+    return -_kernels(np.asarray(r, dtype=float), material, V)[0]
 
 
-def influence_matrices(nodes, edges, material, V, slope=True):
+def influence_matrices(nodes, edges, material, V):
     """Deflection and slope influence matrices of piecewise-constant pressure elements.
 
     Parameters
@@ -216,51 +213,26 @@ def influence_matrices(nodes, edges, material, V, slope=True):
     material : Material
     V : float
         Dimensionless speed v tau/beta.
-    slope : bool
-        Also return the slope matrix.
 
     Returns
     -------
     G : (N, N) array
         G_ij = Kint(X_i - e_j) - Kint(X_i - e_(j+1)), so U = (2 lam/pi) G P.
-    D : (N, N) array or None
+    D : (N, N) array
         D_ij = K~(X_i - e_j) - K~(X_i - e_(j+1)) = dG_ij/dX_i, so dU/dX = (2 lam/pi) D P.
     """
-    r = nodes[:, None] - edges[None, :]
-    log_r = np.log(np.abs(r))
-    F = r * log_r - r                      # phi(r)
-    Kp = material.k * log_r if slope else None
-    for w, Vm in material.terms(V):
-        if Vm == 0:
-            q = log_r
-            F_ret = 0.0
-        elif math.isinf(Vm):
-            q = 0.0
-            F_ret = -r * (log_r + EULER_GAMMA - 1.0)
-        else:
-            q = qt(r / Vm)
-            F_ret = Vm * q
-        F = F + w * F_ret
-        if slope:
-            Kp = Kp + w * q
-    G = F[:, 1:] - F[:, :-1]              # Kint = -F: Kint(X - e_j) - Kint(X - e_(j+1))
-    if not slope:
-        return G, None
-    return G, Kp[:, 1:] - Kp[:, :-1]
+    minus_kint, minus_k = _kernels(nodes[:, None] - edges[None, :], material, V)
+    return minus_kint[:, 1:] - minus_kint[:, :-1], minus_k[:, 1:] - minus_k[:, :-1]
 
 
-def uniform_influence_matrices(n, half_width, material, V, slope=True):
-    """Toeplitz influence matrices on a uniform mesh of n elements of width 2B.
+def uniform_influence_matrices(n, half_width, material, V):
+    """Toeplitz influence matrices (G, D) on a uniform mesh of n elements of width 2B.
 
-    Only the 2n - 1 distinct entries are evaluated; the matrices are then
-    expanded with :func:`scipy.linalg.toeplitz`.
+    Only the 2n distinct element-edge offsets are evaluated; the matrices are
+    then expanded with :func:`scipy.linalg.toeplitz`.
     """
     offsets = 2.0 * half_width * np.arange(-(n - 1), n)   # X_i - X_j
-    g = (element_antiderivative(offsets + half_width, material, V)
-         - element_antiderivative(offsets - half_width, material, V))
-    col, row = g[n - 1:], g[n - 1::-1]
-    G = linalg.toeplitz(col, row)
-    if not slope:
-        return G, None
-    d = point_kernel(offsets + half_width, material, V) - point_kernel(offsets - half_width, material, V)
-    return G, linalg.toeplitz(d[n - 1:], d[n - 1::-1])
+    minus_kint, minus_k = _kernels(np.concatenate([offsets - half_width, [offsets[-1] + half_width]]),
+                                   material, V)
+    g, d = minus_kint[:-1] - minus_kint[1:], minus_k[:-1] - minus_k[1:]   # r = off + B, then off - B
+    return (linalg.toeplitz(g[n - 1:], g[n - 1::-1]), linalg.toeplitz(d[n - 1:], d[n - 1::-1]))

@@ -196,7 +196,6 @@ class BemSystem:
         norm = math.hypot(dD, dW)
         return ds / norm, dD / norm, dW / norm
 
-
     def load_slope(self, s, approach):
         """dW/dDelta of a displacement-controlled solution: -lam w.P' J^-1 1."""
         F, P, dP, dH = self.residual(s, approach)

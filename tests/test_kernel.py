@@ -72,8 +72,8 @@ def test_slope_matrix_is_the_derivative_of_the_deflection_matrix():
     mat = Material(0.2)
     mesh = uniform_mesh(12, 3.0)
     h = 1e-6
-    G_plus, _ = influence_matrices(mesh.nodes + h, mesh.edges, mat, 0.7, slope=False)
-    G_minus, _ = influence_matrices(mesh.nodes - h, mesh.edges, mat, 0.7, slope=False)
+    G_plus, _ = influence_matrices(mesh.nodes + h, mesh.edges, mat, 0.7)
+    G_minus, _ = influence_matrices(mesh.nodes - h, mesh.edges, mat, 0.7)
     _, D = influence_matrices(mesh.nodes, mesh.edges, mat, 0.7)
     assert (G_plus - G_minus) / (2 * h) == pytest.approx(D, abs=1e-7)
 
@@ -90,8 +90,8 @@ def test_toeplitz_assembly_equals_general_assembly(V):
 def test_slow_limit_is_the_relaxed_elastic_kernel():
     """V -> 0: every element sees the relaxed modulus E0 (kernel of k = 1)."""
     mesh = uniform_mesh(20, 8.0)
-    G_slow, _ = influence_matrices(mesh.nodes, mesh.edges, Material(K), 1e-9, slope=False)
-    G_relaxed, _ = influence_matrices(mesh.nodes, mesh.edges, Material(1.0), 0.3, slope=False)
+    G_slow, _ = influence_matrices(mesh.nodes, mesh.edges, Material(K), 1e-9)
+    G_relaxed, _ = influence_matrices(mesh.nodes, mesh.edges, Material(1.0), 0.3)
     assert G_slow == pytest.approx(G_relaxed, abs=1e-7)
 
 
@@ -99,9 +99,9 @@ def test_fast_limit_is_the_instantaneous_kernel_plus_a_log_constant():
     """V -> inf: modulus E0/k plus the additive deflection -(1 - k) ln V * width per unit pressure."""
     mesh = uniform_mesh(20, 8.0)
     V = 1e9
-    G_fast, _ = influence_matrices(mesh.nodes, mesh.edges, Material(K), V, slope=False)
-    G_inst, _ = influence_matrices(mesh.nodes, mesh.edges, Material(K), math.inf, slope=False)
-    G_elastic, _ = influence_matrices(mesh.nodes, mesh.edges, Material(1.0), 1.0, slope=False)
+    G_fast, _ = influence_matrices(mesh.nodes, mesh.edges, Material(K), V)
+    G_inst, _ = influence_matrices(mesh.nodes, mesh.edges, Material(K), math.inf)
+    G_elastic, _ = influence_matrices(mesh.nodes, mesh.edges, Material(1.0), 1.0)
     constant = np.broadcast_to(-(1 - K) * math.log(V) * mesh.widths[None, :], G_fast.shape)
     assert G_fast - G_inst == pytest.approx(constant, abs=1e-6)
     # the instantaneous kernel is k times the elastic one, up to a constant per element
