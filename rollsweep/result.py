@@ -11,7 +11,7 @@ import numpy as np
 JSON_KEYS = (
     "lam", "k", "W", "V0", "V", "FT_star", "FT_star_moment", "Delta", "H0",
     "x_trailing", "x_leading", "x_trailing_gap", "x_leading_gap", "P_max", "P_min",
-    "converged", "reason", "accuracy_met", "iterations", "N", "L", "error_estimate",
+    "converged", "reason", "accuracy_met", "iterations", "residual", "N", "L", "error_estimate",
     "order", "seconds", "pulloff", "W_error_estimate",
 )
 
@@ -58,6 +58,8 @@ class SolveResult:
         error_estimate <= tol * max(|FT_star|, atol/tol).
     iterations : int
         Newton iterations in total (continuation included).
+    residual : float
+        max |F_i| of the gap equations at the finest solution (units of H).
     N, L : int, float
         Elements and domain length of the finest mesh.
     error_estimate : float
@@ -92,6 +94,7 @@ class SolveResult:
     reason: str = ""
     accuracy_met: bool = False
     iterations: int = 0
+    residual: Optional[float] = None
     N: int = 0
     L: float = 0.0
     error_estimate: Optional[float] = None

@@ -390,8 +390,8 @@ def solve(problem, tol=1e-3, atol=1e-6, N=None, L=None, initial=None, fields=Fal
         res.iterations = cs.iterations
         res.seconds = time.perf_counter() - t0
         return res
-    except (FloatingPointError, np.linalg.LinAlgError, ValueError) as exc:
-        res.reason = f"numerical failure: {exc}"
+    except Exception as exc:  # a bug or numerical breakdown: report it on the case, never raise
+        res.reason = f"internal failure ({type(exc).__name__}): {exc}"
         res.iterations = cs.iterations
         res.seconds = time.perf_counter() - t0
         return res
@@ -493,6 +493,7 @@ def _fill(res, cs, levels, values, explicit, fields):
     res.x_trailing, res.x_leading = m["peak_left"], m["peak_right"]
     res.x_trailing_gap, res.x_leading_gap = m["gap_left"], m["gap_right"]
     res.P_max, res.P_min = float(P.max()), float(P.min())
+    res.residual = float(np.max(np.abs(system.residual(finest.s, finest.approach)[0])))
     res.converged = True
     res.accuracy_met = err_ft <= max(cs.tol * abs(ext_ft), cs.atol)
     notes = list(cs.notes)

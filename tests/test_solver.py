@@ -134,6 +134,6 @@ def test_result_scalars_are_json_ready(reference_case):
     res, _ = reference_case
     d = res.to_json_dict()
     for key in ("lam", "k", "W", "V0", "V", "FT_star", "FT_star_moment", "Delta", "H0", "x_trailing",
-                "x_leading", "converged", "reason", "iterations", "N", "L", "error_estimate", "seconds"):
+                "x_leading", "converged", "reason", "iterations", "residual", "N", "L", "error_estimate", "seconds"):
         assert key in d
     assert d["x_trailing"] < 0 < d["x_leading"]
