@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from .mesh import Feature
-from .model import PULLOFF, ZETA, hertz_half_width
+from .model import PULLOFF, ZETA, hertz_half_width, logy_from_gap
 
 #: growth rate of element size away from a feature (size grows by g per unit distance).
 GROWTH = 0.25
@@ -79,7 +79,7 @@ def interpolate_state(mesh, tabor, X_old, s_old, approach):
     s = np.interp(X, X_old, s_old)
     outside = (X < X_old[0]) | (X > X_old[-1])
     if outside.any():
-        s[outside] = np.log1p(ZETA * tabor * np.maximum(0.5 * X[outside] ** 2 - approach, 0.0))
+        s[outside] = logy_from_gap(np.maximum(0.5 * X[outside] ** 2 - approach, 0.0), tabor)
     return s
 
 
@@ -98,6 +98,7 @@ def edges_moved(feats, measures):
 
 
 def features_settled(old, new, rtol=0.2):
+    """True when two feature lists differ by less than rtol in size and two sizes in position."""
     if len(old) != len(new):
         return False
     for a, b in zip(old, new):

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .model import ZETA
+from .model import ZETA, logy_from_gap
 from .newton import Constraint
 
 
@@ -64,7 +64,7 @@ def separated_state(system, gap_ratios=(6.0, 12.0, 30.0)):
     """
     for ratio in gap_ratios:
         approach = -(ratio - 1.0) / (ZETA * system.tabor)
-        s0 = np.log1p(ZETA * system.tabor * (system.rigid_gap - approach))
+        s0 = logy_from_gap(system.rigid_gap - approach, system.tabor)
         out = system.newton(s0, approach, Constraint.displacement_control(approach))
         if out.converged:
             return out

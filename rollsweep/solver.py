@@ -34,7 +34,7 @@ from .continuation import MAX_BRANCH_JUMP, ContinuationFailure, Curve, refine_pu
 from .edges import contact_measures
 from .kernel import Material
 from .mesh import graded_mesh, uniform_mesh
-from .model import (JKR_PULLOFF_LOAD, PULLOFF, ZETA, friction_star_factor, gap_from_logy, lj_pressure,
+from .model import (JKR_PULLOFF_LOAD, PULLOFF, friction_star_factor, gap_from_logy, lj_pressure, logy_from_gap,
                     speed_from_V0)
 from .newton import BemSystem, Constraint
 from .result import Fields, SolveResult
@@ -339,16 +339,16 @@ class CaseSolver:
 
 
 def friction_estimate(values):
-    """F_T* (Richardson) and its error estimate from the (F_T*, F_T* moment) pairs of the levels.
+    """F_T* (Richardson), its error estimate and its order from the (F_T*, F_T* moment) pairs of the levels.
 
     The estimate is the larger of the Richardson estimate (see
     :func:`extrapolate`) and the gap between the two extrapolated friction
     formulas, which agree in the continuum: a free check that catches an
     over-optimistic extrapolation.
     """
-    ft, err, _ = extrapolate([v[0] for v in values], LEVEL_RATIO)
+    ft, err, order = extrapolate([v[0] for v in values], LEVEL_RATIO)
     fm, _, _ = extrapolate([v[1] for v in values], LEVEL_RATIO)
-    return ft, max(err, abs(ft - fm))
+    return ft, max(err, abs(ft - fm)), order
 
 
 def solve(problem, tol=1e-3, atol=1e-6, N=None, L=None, initial=None, fields=False, material=None):
@@ -385,13 +385,9 @@ def solve(problem, tol=1e-3, atol=1e-6, N=None, L=None, initial=None, fields=Fal
                       pulloff=problem.pulloff)
     try:
         levels, values = _run(cs, problem, tol, atol, N, L, initial)
-    except (SolveFailure, ContinuationFailure) as exc:
-        res.reason = str(exc)
-        res.iterations = cs.iterations
-        res.seconds = time.perf_counter() - t0
-        return res
-    except Exception as exc:  # a bug or numerical breakdown: report it on the case, never raise
-        res.reason = f"internal failure ({type(exc).__name__}): {exc}"
+    except Exception as exc:  # a failed case, a bug or a numerical breakdown: never raise
+        expected = isinstance(exc, (SolveFailure, ContinuationFailure))
+        res.reason = str(exc) if expected else f"internal failure ({type(exc).__name__}): {exc}"
         res.iterations = cs.iterations
         res.seconds = time.perf_counter() - t0
         return res
@@ -404,12 +400,12 @@ def _guess_from(initial, problem):
     if initial is None or initial.fields is None or not initial.converged:
         return None, None
     X = initial.fields.X
-    s = np.log1p(ZETA * problem.tabor * initial.fields.H)
+    s = logy_from_gap(initial.fields.H, problem.tabor)
     return (X, s, initial.Delta), initial.W
 
 
 def _run(cs, problem, tol, atol, N, L, initial):
-    """Levels of increasing resolution; returns (the last three levels, their F_T* pairs)."""
+    """Levels of increasing resolution; returns (the levels, their (F_T*, F_T* moment) pairs)."""
     guess, load_guess = _guess_from(initial, problem)
     if problem.pulloff and load_guess is not None:
         cs.speed_load = load_guess
@@ -458,7 +454,7 @@ def _run(cs, problem, tol, atol, N, L, initial):
         levels.append(level)
         values.append(friction(level))
         if len(levels) >= 4:
-            ext, err = friction_estimate(values)
+            ext, err, _ = friction_estimate(values)
             met = err <= max(tol * abs(ext), atol)
             if met or level.mesh.size * LEVEL_RATIO > MAX_ELEMENTS:
                 break
@@ -475,9 +471,8 @@ def _fill(res, cs, levels, values, explicit, fields):
         ext_ft, ext_fm = ft[-1], fm[-1]
         err_ft = max(err_ft, abs(ext_ft - ext_fm))
     else:
-        ext_ft, err_ft = friction_estimate(values)
+        ext_ft, err_ft, p = friction_estimate(values)
         ext_fm, _, _ = extrapolate(fm, LEVEL_RATIO)
-        p = extrapolate(ft, LEVEL_RATIO)[2]
     m = measure(finest)
     P = system.pressure(finest.s)
     H, _ = gap_from_logy(finest.s, system.tabor)
