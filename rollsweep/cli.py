@@ -15,7 +15,7 @@ import sys
 import click
 
 from . import __version__
-from .errors import InputError
+from .errors import InputError, RollsweepError
 from .model import Problem, validate_problem
 
 
@@ -34,7 +34,7 @@ class OneLineErrors(click.Group):
         except click.ClickException as exc:
             click.echo(f"rollsweep: error: {_one_line(exc)}", err=True)
             sys.exit(exc.exit_code)
-        except InputError as exc:
+        except RollsweepError as exc:  # bad input, or an archive that cannot be used as asked
             click.echo(f"rollsweep: error: {exc}", err=True)
             sys.exit(2)
         sys.exit(rv if isinstance(rv, int) else 0)
@@ -99,6 +99,116 @@ def solve(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path)
     return 0 if result.converged else 1
 
 
+@main.command()
+@click.argument("spec_file", metavar="SPEC", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
+              help="Archive to write (default: the spec's output, else results/<name>.h5).")
+@click.option("-j", "--jobs", type=click.IntRange(min=1), default=None,
+              help="Worker processes (default: all cores).")
+@click.option("--executor", type=click.Choice(["process", "dask", "mpi"]), default="process", show_default=True,
+              help="Where the cases run: local processes, a Dask cluster, or MPI ranks.")
+@click.option("--scheduler", metavar="ADDRESS", default=None,
+              help="Dask scheduler to connect to (default: a LocalCluster of --jobs workers).")
+@click.option("--shard", metavar="I/N", default=None,
+              help="Run only shard I of N (0 <= I < N) into its own archive; combine with 'rollsweep merge'.")
+@click.option("--retry-failed", is_flag=True, help="Also run again the cases archived as failed.")
+@click.option("--progress/--no-progress", default=None, help="Progress bar (default: when stderr is a terminal).")
+def run(spec_file, output, jobs, executor, scheduler, shard, retry_failed, progress):
+    """Run the sweep of a YAML spec into an HDF5 archive (resumes an existing one).
+
+    Example: rollsweep run configs/quick.yaml -j 2
+    """
+    from .spec import load_spec
+    from .sweep import parse_shard, run_sweep
+
+    spec = load_spec(spec_file)
+    shard_ = parse_shard(shard) if shard is not None else None
+    if scheduler is not None and executor != "dask":
+        raise click.BadParameter("only with --executor dask", param_hint="--scheduler")
+    if progress is None:
+        progress = sys.stderr.isatty()
+    report = run_sweep(spec, output, executor, jobs, shard_, retry_failed, progress, scheduler,
+                       command=" ".join(sys.argv))
+    click.echo(_format_report(report))
+    for key, reason in report.failures[:5]:
+        click.echo(f"failed: {key}: {reason}", err=True)
+    if len(report.failures) > 5:
+        click.echo(f"failed: ... and {len(report.failures) - 5} more (rollsweep info {report.output})", err=True)
+    if report.interrupted:
+        click.echo("interrupted: finished cases are archived; run the same command again to resume", err=True)
+    return report.exit_code
+
+
+def _format_report(r):
+    where = f" on {r.workers} {r.executor} worker{'s' * (r.workers != 1)}" if r.ran else ""
+    return (f"{r.name}: {r.total} cases; {r.archived} already archived, {r.ran} run ({r.ok} ok, {r.failed} failed)"
+            f"{where} in {r.seconds:.1f} s -> {r.output}")
+
+
+@main.command()
+@click.argument("archive_path", metavar="ARCHIVE", type=click.Path(dir_okay=False))
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+@click.option("--spec", "show_spec", is_flag=True, help="Print the spec text of the last run.")
+def info(archive_path, as_json, show_spec):
+    """Spec, counts by status, parameter ranges and timings of an archive."""
+    from .archive import header
+    from .reports import format_summary, summarize
+
+    if show_spec:
+        click.echo(header(archive_path)["spec"], nl=False)
+        return 0
+    summary = summarize(archive_path)
+    click.echo(json.dumps(summary, indent=1) if as_json else format_summary(summary))
+    return 0
+
+
+@main.command()
+@click.argument("archive_path", metavar="ARCHIVE", type=click.Path(dir_okay=False))
+@click.option("--csv", "csv_path", required=True, type=click.Path(dir_okay=False, allow_dash=True),
+              help="CSV file to write, - for standard output.")
+def export(archive_path, csv_path):
+    """One row per case: lam, k, W, V0, status, then every scalar result by its JSON name."""
+    from .reports import write_csv
+
+    if csv_path == "-":
+        write_csv(archive_path, sys.stdout)
+        return 0
+    buffer = io.StringIO()
+    write_csv(archive_path, buffer)
+    _write_atomically(csv_path, buffer.getvalue().encode())
+    return 0
+
+
+@main.command()
+@click.argument("output", type=click.Path(dir_okay=False))
+@click.argument("parts", nargs=-1, required=True, type=click.Path(dir_okay=False))
+def merge(output, parts):
+    """Combine the shard archives PARTS of one spec into the new archive OUTPUT.
+
+    Exit code 1 if cases of the spec are in no part (the merged archive is written all the same).
+    """
+    from .merge import merge_archives
+
+    report = merge_archives(output, parts)
+    click.echo(f"merged {report.cases} cases from {report.parts} parts into {report.output}; "
+               f"{len(report.duplicates)} duplicates, {len(report.missing)} missing")
+    for key, first, second in report.duplicates[:5]:
+        click.echo(f"duplicate: {key} in {first} and {second}", err=True)
+    for key in report.missing[:5]:
+        click.echo(f"missing: {key}", err=True)
+    if len(report.missing) > 5:
+        click.echo(f"missing: ... and {len(report.missing) - 5} more", err=True)
+    return 1 if report.missing else 0
+
+
+def _write_atomically(path, data):
+    """Write a file so that a crash never leaves it half-written."""
+    tmp = f"{path}.tmp-{os.getpid()}"
+    with open(tmp, "wb") as fh:
+        fh.write(data)
+    os.replace(tmp, path)
+
+
 def _write_npz(path, result):
     """Write the fields atomically: a crash never leaves a half-written file."""
     import numpy as np
@@ -107,10 +217,7 @@ def _write_npz(path, result):
     np.savez_compressed(buffer, **result.fields.as_dict(), **{
         key: value for key, value in result.to_json_dict().items()
         if isinstance(value, (int, float)) and not isinstance(value, bool)})
-    tmp = f"{path}.tmp-{os.getpid()}"
-    with open(tmp, "wb") as fh:
-        fh.write(buffer.getvalue())
-    os.replace(tmp, path)
+    _write_atomically(path, buffer.getvalue())
 
 
 def format_summary(r):

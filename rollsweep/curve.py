@@ -39,6 +39,12 @@ from .newton import BemSystem
 PEAK_RESOLUTION = 0.25
 #: largest number of elements of the curve's mesh.
 MAX_CURVE_ELEMENTS = 800
+#: the scalars of a traced curve (as stored by a path sweep), in order.
+CURVE_JSON_KEYS = ("lam", "k", "V", "converged", "reason", "points", "W_pulloff", "N", "L",
+                   "iterations", "seconds")
+#: the arrays along a traced curve, one entry per point.
+CURVE_ARRAYS = ("Delta", "W", "H0", "friction", "friction_moment", "FT_star", "x_trailing", "x_leading",
+                "stable")
 
 
 @dataclass
@@ -73,6 +79,17 @@ class LoadCurve:
     def pulloff_load(self):
         """The smallest load on the traced curve (the pull-off, to the spacing of the points)."""
         return float(self.W.min()) if self.W.size else math.nan
+
+    def to_json_dict(self):
+        """The scalars of the curve (:data:`CURVE_JSON_KEYS`), JSON-ready (NaN becomes None)."""
+        values = {"lam": self.lam, "k": self.k, "V": self.V, "converged": self.converged, "reason": self.reason,
+                  "points": int(self.W.size), "W_pulloff": self.pulloff_load, "N": int(self.N),
+                  "L": float(self.L), "iterations": int(self.iterations), "seconds": float(self.seconds)}
+        return {key: (None if isinstance(v, float) and not math.isfinite(v) else v) for key, v in values.items()}
+
+    def arrays(self):
+        """The per-point arrays (:data:`CURVE_ARRAYS`)."""
+        return {name: np.asarray(getattr(self, name)) for name in CURVE_ARRAYS}
 
 
 def curve_mesh(tabor, load_max, half_length):

@@ -31,3 +31,11 @@ class InputError(RollsweepError, ValueError):
 
     def __str__(self):
         return f"{self.where}: {self.message}" if self.where else self.message
+
+
+class ArchiveError(RollsweepError):
+    """An archive cannot be used: not a rollsweep archive, unreadable, or in conflict with a spec."""
+
+
+class ArchiveBusy(ArchiveError):
+    """Another process is writing the archive."""

@@ -1,0 +1,179 @@
+"""Where the segments of a sweep run: local processes, Dask, or MPI.
+
+Each executor is a thin adapter over an existing engine that hands out
+:class:`concurrent.futures.Future` objects; the sweep driver
+(:mod:`rollsweep.sweep`) only calls ``submit``, ``abort`` and ``close`` and
+reads ``workers``.  Workers never touch the archive: they return results, and
+the parent is the single writer.
+
+=========  ==================================================================
+process    :class:`concurrent.futures.ProcessPoolExecutor` (spawned workers);
+           ``jobs = 1`` solves in the parent process
+dask       :class:`distributed.Client` on a scheduler address, a
+           ``dask_jobqueue`` cluster from the spec, or a ``LocalCluster``
+mpi        :class:`mpi4py.futures.MPIPoolExecutor`; launched as
+           ``mpiexec -n N python -m mpi4py.futures -m rollsweep run ...``
+           it uses the N - 1 other ranks, otherwise it spawns ``jobs``
+=========  ==================================================================
+
+BLAS threads are pinned to one per worker by the task itself
+(:func:`rollsweep.tasks.run_segment`), whatever started the worker.
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import os
+import signal
+
+from .errors import InputError
+
+
+def default_jobs():
+    """All the cores this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def _ignore_sigint():
+    """Worker initializer: Ctrl-C is the parent's to handle (it stops the workers itself)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class SerialPool:
+    """Runs each task in the calling process at submission (``-j 1``)."""
+
+    name = "process"
+    workers = 1
+
+    def submit(self, fn, *args):
+        future = cf.Future()
+        try:
+            future.set_result(fn(*args))
+        except Exception as exc:
+            future.set_exception(exc)
+        return future
+
+    def abort(self):
+        pass
+
+    def close(self):
+        pass
+
+
+class ProcessPool:
+    """Local worker processes (spawned, so each starts with a clean BLAS)."""
+
+    name = "process"
+
+    def __init__(self, jobs):
+        self.workers = jobs
+        self._executor = cf.ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
+                                                initializer=_ignore_sigint)
+
+    def submit(self, fn, *args):
+        return self._executor.submit(fn, *args)
+
+    def abort(self):
+        """Stop now: drop queued tasks and terminate the workers (their cases are in flight, not lost)."""
+        self._executor.shutdown(wait=False, cancel_futures=True)
+        for child in multiprocessing.active_children():
+            child.terminate()
+
+    def close(self):
+        self._executor.shutdown(wait=True)
+
+
+class DaskPool:
+    """A ``distributed`` client; the futures come from ``Client.get_executor``."""
+
+    name = "dask"
+
+    def __init__(self, jobs, scheduler=None, jobqueue=None):
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise InputError("--executor", "dask needs the cluster extra: pip install \"rollsweep[cluster]\"") from None
+        self._cluster = None
+        if scheduler:
+            self._client = Client(scheduler)
+        else:
+            if jobqueue:
+                self._cluster = _jobqueue_cluster(jobqueue)
+            else:
+                self._cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                                             dashboard_address=None)
+            self._client = Client(self._cluster)
+        if jobqueue:
+            self._client.wait_for_workers(1)
+        self.workers = max(1, len(self._client.scheduler_info().get("workers", {})) or jobs)
+        self._executor = self._client.get_executor(pure=False)
+
+    def submit(self, fn, *args):
+        return self._executor.submit(fn, *args)
+
+    def abort(self):
+        self._executor.shutdown(wait=False)
+        self.close()
+
+    def close(self):
+        self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+
+def _jobqueue_cluster(options):
+    try:
+        import dask_jobqueue
+    except ImportError:
+        raise InputError("dask.jobqueue", "needs dask-jobqueue: pip install dask-jobqueue") from None
+    options = dict(options)
+    cls = getattr(dask_jobqueue, options.pop("cluster"))
+    jobs = options.pop("jobs")
+    cluster = cls(**options)
+    cluster.scale(jobs=jobs)
+    return cluster
+
+
+class MpiPool:
+    """``mpi4py.futures``: the other ranks of ``mpiexec -n N python -m mpi4py.futures``, or spawned ones."""
+
+    name = "mpi"
+
+    def __init__(self, jobs):
+        try:
+            from mpi4py.futures import MPIPoolExecutor
+        except ImportError:
+            raise InputError("--executor", "mpi needs mpi4py and an MPI library: pip install \"rollsweep[cluster]\"") \
+                from None
+        from mpi4py import MPI
+
+        # under `python -m mpi4py.futures` the pool is the other ranks of the world; otherwise spawn
+        self._executor = MPIPoolExecutor(max_workers=None if MPI.COMM_WORLD.Get_size() > 1 else jobs)
+        self.workers = self._executor.num_workers
+
+    def submit(self, fn, *args):
+        return self._executor.submit(fn, *args)
+
+    def abort(self):
+        self._executor.shutdown(wait=False, cancel_futures=True)
+
+    def close(self):
+        self._executor.shutdown(wait=True)
+
+
+EXECUTORS = ("process", "dask", "mpi")
+
+
+def open_pool(executor, jobs, scheduler=None, dask_options=None):
+    """The pool of ``executor`` (one of :data:`EXECUTORS`) with ``jobs`` workers."""
+    dask_options = dask_options or {}
+    if executor == "process":
+        return SerialPool() if jobs == 1 else ProcessPool(jobs)
+    if executor == "dask":
+        return DaskPool(jobs, scheduler or dask_options.get("scheduler"), dask_options.get("jobqueue"))
+    if executor == "mpi":
+        return MpiPool(jobs)
+    raise InputError("--executor", f"unknown executor {executor!r} (expected one of {', '.join(EXECUTORS)})")

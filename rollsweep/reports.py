@@ -1,0 +1,143 @@
+"""Reading an archive for people and other tools: ``rollsweep info`` and ``rollsweep export``."""
+from __future__ import annotations
+
+import csv
+import math
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+from . import archive
+from .spec import PATH_PARAMETERS, POINT_PARAMETERS, parse_spec
+
+
+def export_columns(kind):
+    """Parameters first, then status, then every scalar result by its JSON name."""
+    return tuple(c for c in archive.table_columns(kind) if c not in archive.META_COLUMNS)
+
+
+def export_rows(path):
+    """(columns, rows) of the scalar table, one row per case in the archive's order; values as CSV text."""
+    kind = archive.header(path)["kind"]
+    table = archive.read_table(path)
+    columns = export_columns(kind)
+    n = len(table["status"])
+    return columns, [[_csv_value(table[c][i], c) for c in columns] for i in range(n)]
+
+
+def write_csv(path, stream):
+    """Write the export of ``path`` as CSV to a text stream."""
+    columns, rows = export_rows(path)
+    writer = csv.writer(stream, lineterminator="\n")
+    writer.writerow(columns)
+    writer.writerows(rows)
+    return len(rows)
+
+
+def _csv_value(value, column):
+    if column in archive.BOOL_COLUMNS:
+        return "true" if value else "false"
+    if column in archive.STR_COLUMNS:
+        return str(value)
+    if column in archive.INT_COLUMNS:
+        return str(int(value))
+    value = float(value)
+    return "" if math.isnan(value) else repr(value)
+
+
+def summarize(path):
+    """What ``rollsweep info`` shows, as a JSON-ready dict."""
+    head = archive.header(path)
+    table = archive.read_table(path)
+    kind = head["kind"]
+    status = Counter(table["status"])
+    spec = parse_spec(head["spec"], source=head.get("spec_source", "<spec>"))
+    keys = set(table["key"])
+    spec_keys = [c.key for c in spec.cases]
+    if head["shard"]:
+        from .sweep import parse_shard, plan
+
+        todo, _ = plan(spec, {}, parse_shard(head["shard"]))
+        spec_keys = [c.key for seg, _ in todo for c in seg.cases]
+    seconds = np.asarray(table["seconds"], dtype=float)
+    out = {
+        "archive": str(path), "size_bytes": Path(path).stat().st_size, "name": head["name"], "kind": kind,
+        "spec_source": head.get("spec_source", ""), "spec_sha256": head["spec_sha256"], "shard": head["shard"],
+        "created": head["created"], "updated": head["updated"], "started": head["started"], "ended": head["ended"],
+        "rollsweep_version": head["rollsweep_version"], "settings": head["settings"],
+        "cases": int(len(table["key"])), "status": dict(sorted(status.items())),
+        "spec_cases": len(spec_keys), "missing": sum(1 for k in spec_keys if k not in keys),
+        "ranges": _ranges(table, kind),
+        "runs": [{k: r.get(k) for k in ("index", "status", "started", "ended", "executor", "workers", "cases_run",
+                                        "ok", "failed", "host")} for r in archive.runs(path)],
+        "timing": _timing(seconds, table["key"]),
+        "failure_reasons": dict(Counter(_reason_kind(r) for r, s in zip(table["reason"], table["status"])
+                                        if s != "ok").most_common(5)),
+    }
+    if kind == "point":
+        out["accuracy_met"] = int(np.sum(table["accuracy_met"] & (table["status"] == "ok")))
+    return out
+
+
+def _ranges(table, kind):
+    out = {}
+    for name in (POINT_PARAMETERS if kind == "point" else PATH_PARAMETERS):
+        values = np.asarray(table[name], dtype=float)
+        if kind == "point" and name == "W":
+            pull = np.asarray(table["pulloff"], dtype=bool)
+            values = values[~pull]
+            out["pulloff_cases"] = int(pull.sum())
+        finite = values[np.isfinite(values)]
+        out[name] = ({"min": float(finite.min()), "max": float(finite.max()), "values": int(np.unique(finite).size)}
+                     if finite.size else None)
+    return out
+
+
+def _timing(seconds, keys):
+    ok = np.isfinite(seconds)
+    if not ok.any():
+        return None
+    slowest = int(np.nanargmax(np.where(ok, seconds, -np.inf)))
+    return {"total": float(seconds[ok].sum()), "median": float(np.median(seconds[ok])),
+            "max": float(seconds[slowest]), "slowest": str(keys[slowest])}
+
+
+def _reason_kind(reason):
+    """The reason of a failure without its numbers, to group similar failures."""
+    head = str(reason).split(":")[0]
+    return "".join(ch for ch in head if not ch.isdigit()).strip() or "unknown"
+
+
+def format_summary(info):
+    """``rollsweep info`` as text."""
+    lines = [f"archive   {info['archive']} ({info['size_bytes'] / 1e6:.2f} MB)",
+             f"sweep     {info['name']} ({info['kind']} sweep){' shard ' + info['shard'] if info['shard'] else ''}; "
+             f"spec {info['spec_source']} sha256 {info['spec_sha256'][:12]}",
+             f"settings  " + ", ".join(f"{k}={v}" for k, v in info["settings"]["solver"].items() if v is not None)
+             + (f"; fields {','.join(info['settings']['fields']) or 'none'}" if info["kind"] == "point" else
+                f"; path {info['settings']['path']}"),
+             f"created   {info['created']}, updated {info['updated']} (rollsweep {info['rollsweep_version']})"]
+    status = ", ".join(f"{n} {s}" for s, n in info["status"].items()) or "none yet"
+    lines.append(f"cases     {info['cases']} archived: {status}; the spec has {info['spec_cases']}, "
+                 f"{info['missing']} not yet run")
+    if "accuracy_met" in info:
+        lines.append(f"accuracy  {info['accuracy_met']} of {info['status'].get('ok', 0)} ok cases met the tolerance")
+    for name, r in info["ranges"].items():
+        if name == "pulloff_cases":
+            if r:
+                lines.append(f"{'':10}+ {r} pull-off cases")
+            continue
+        lines.append(f"{name:<10}" + ("-" if r is None else
+                                     f"{r['min']:.6g} .. {r['max']:.6g} ({r['values']} value{'s' * (r['values'] > 1)})"))
+    t = info["timing"]
+    if t:
+        lines.append(f"timing    {t['total']:.1f} s of solving in all, median {t['median']:.3g} s, "
+                     f"slowest {t['max']:.3g} s ({t['slowest']})")
+    for run in info["runs"]:
+        lines.append(f"run {run['index']:<5} {run['status']:<11} {run['started']} .. {run['ended'] or '?'}, "
+                     f"{run.get('executor') or '?'} x{run.get('workers') or '?'}, {run.get('cases_run') or 0} cases "
+                     f"on {run.get('host')}")
+    for reason, n in info["failure_reasons"].items():
+        lines.append(f"failed    {n} x {reason}")
+    return "\n".join(lines)

@@ -1,0 +1,512 @@
+"""Sweep specifications: a YAML file becomes a validated, expanded list of cases.
+
+A spec is checked completely before anything runs; every user error is an
+:class:`~rollsweep.errors.InputError` naming the key path (``grid.k``,
+``cases[2].V0``, ``solver.tol``) or the line of a YAML syntax error.  The
+form::
+
+    name: fig3
+    grid:                        # cartesian product of the values
+      lam: [0.1, 1, 2, 3]        # a number, a list, {logspace: [e0, e1, n]}
+      k: 0.001                   #   or {linspace: [a, b, n]}
+      W: [0.1, -0.1]             # numbers or "pulloff"
+      V0: {logspace: [-3, 3, 61]}
+    cases:                       # explicit cases, instead of or beside grid
+      - {lam: 3, k: 0.01, W: pulloff, V0: 1}
+    solver: {tol: 1e-3}          # the settings of `rollsweep solve`
+    store: {fields: [P, U]}      # fields kept per case ([] for scalars only)
+    output: results/fig3.h5      # default results/<name>.h5
+
+A load-approach sweep replaces W and V0 by the fixed speed V and traces the
+curve W(Delta) by continuation in Delta (:func:`rollsweep.curve.load_curve`)::
+
+    path: {W_max: 1.0}
+    grid: {lam: [1, 3], k: 0.001, V: [0.1, 1]}
+
+Parameters are rounded to 12 significant digits, so that a case written by
+hand and the same point of a logspace are one case (its :attr:`Case.key`).
+"""
+from __future__ import annotations
+
+import difflib
+import hashlib
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import yaml
+
+from .errors import InputError
+from .model import PULLOFF, parse_load, validate_problem
+
+#: the parameters of a case, by sweep kind.
+POINT_PARAMETERS = ("lam", "k", "W", "V0")
+PATH_PARAMETERS = ("lam", "k", "V")
+#: the fields a point case can store.
+FIELD_NAMES = ("P", "U", "H")
+DEFAULT_FIELDS = ("P", "U")
+#: settings of the solver a spec may give, with their checks (see ``rollsweep solve``).
+SOLVER_KEYS = ("tol", "atol", "N", "L")
+PATH_KEYS = ("W_max", "max_points", "N", "L")
+TOP_KEYS = ("name", "description", "grid", "cases", "path", "solver", "store", "output", "dask")
+DASK_KEYS = ("scheduler", "jobqueue")
+#: the dask_jobqueue cluster classes a spec may name.
+JOBQUEUE_CLUSTERS = ("SLURMCluster", "PBSCluster", "SGECluster", "LSFCluster", "HTCondorCluster",
+                     "MoabCluster", "OARCluster")
+#: largest number of cases one spec may expand to.
+MAX_CASES = 1_000_000
+SIGNIFICANT_DIGITS = 12
+
+
+@dataclass(frozen=True, order=True)
+class Case:
+    """One case of a sweep: a point (lam, k, W, V0) or a load-approach path (lam, k, V).
+
+    Ordered as the archive and the export list cases: by lam, k, load (numbers
+    before pull-off), speed.
+    """
+
+    sort_key: tuple = field(repr=False)
+    kind: str
+    params: tuple
+
+    @property
+    def values(self):
+        """The parameters as a dict (W is a float or ``"pulloff"``)."""
+        names = POINT_PARAMETERS if self.kind == "point" else PATH_PARAMETERS
+        return dict(zip(names, self.params))
+
+    @property
+    def key(self):
+        """Canonical identity, e.g. ``lam=3;k=0.001;W=pulloff;V0=1``."""
+        return ";".join(f"{n}={_format(v)}" for n, v in self.values.items())
+
+    @property
+    def chain(self):
+        """Cases sharing this tuple (all but the speed) form one warm-start chain."""
+        return self.params[:-1]
+
+    @property
+    def speed(self):
+        return self.params[-1]
+
+
+def point_case(lam, k, W, V0):
+    """A point case from validated parameters."""
+    lam, k, V0 = (_canonical(v) for v in (lam, k, V0))
+    W = W if W == PULLOFF else _canonical(W)
+    load_order = (1, 0.0) if W == PULLOFF else (0, W)
+    return Case((lam, k, *load_order, V0), "point", (lam, k, W, V0))
+
+
+def path_case(lam, k, V):
+    lam, k, V = (_canonical(v) for v in (lam, k, V))
+    return Case((lam, k, V), "path", (lam, k, V))
+
+
+def case_from_key(key):
+    """Inverse of :attr:`Case.key`."""
+    values = dict(item.split("=", 1) for item in key.split(";"))
+    if set(values) == set(POINT_PARAMETERS):
+        W = values["W"] if values["W"] == PULLOFF else float(values["W"])
+        return point_case(float(values["lam"]), float(values["k"]), W, float(values["V0"]))
+    return path_case(*(float(values[n]) for n in PATH_PARAMETERS))
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Everything besides the case list that determines a sweep's results.
+
+    Two runs into one archive must agree on these (``fingerprint``).
+    """
+
+    kind: str
+    solver: dict
+    fields: tuple
+    path: Optional[dict] = None
+
+    def as_dict(self):
+        return {"kind": self.kind, "solver": dict(self.solver), "fields": list(self.fields),
+                "path": None if self.path is None else dict(self.path)}
+
+    @property
+    def fingerprint(self):
+        return _sha256(self.as_dict())
+
+    def differences(self, other):
+        """Human-readable list of the settings that differ from ``other`` (a dict)."""
+        mine, out = self.as_dict(), []
+        for group in mine:
+            a, b = mine[group], other.get(group)
+            if a == b:
+                continue
+            if isinstance(a, dict) and isinstance(b, dict):
+                for key in sorted(set(a) | set(b)):
+                    if a.get(key) != b.get(key):
+                        out.append(f"{group}.{key} = {b.get(key)!r} in the archive, {a.get(key)!r} in the spec")
+            else:
+                out.append(f"{group} = {b!r} in the archive, {a!r} in the spec")
+        return out
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep: its name, cases (sorted, unique) and settings."""
+
+    name: str
+    cases: tuple
+    settings: Settings
+    output: str
+    text: str = ""
+    source: str = "<spec>"
+    description: str = ""
+    dask: dict = field(default_factory=dict)
+
+    @property
+    def fingerprint(self):
+        """Identity of the whole sweep (settings and cases): shards of one spec share it."""
+        return _sha256({"settings": self.settings.as_dict(), "cases": [c.key for c in self.cases]})
+
+
+def load_spec(path):
+    """Read and validate a spec file; raises :class:`InputError` naming the file and the problem."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError("SPEC", f"cannot read {path}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise InputError("SPEC", f"{path} is not UTF-8 text") from None
+    return parse_spec(text, source=str(path), default_name=path.stem)
+
+
+def parse_spec(text, source="<spec>", default_name="sweep"):
+    """Validate the YAML text of a spec and expand it into a :class:`SweepSpec`."""
+    data = _load_yaml(text, source)
+    if data is None:
+        raise InputError(source, "the spec is empty")
+    if not isinstance(data, dict):
+        raise InputError(source, f"the spec must be a mapping of keys, got {_kind(data)}")
+    _reject_unknown(data, TOP_KEYS, "")
+    name = _name(data.get("name", default_name))
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise InputError("description", f"expected text, got {_kind(description)}")
+    kind = "path" if "path" in data else "point"
+    path_settings = _path_settings(data["path"]) if kind == "path" else None
+    solver = _solver_settings(data.get("solver", {}), kind)
+    fields = _store_fields(data.get("store", {}), kind)
+    output = _output(data.get("output", f"results/{name}.h5"))
+    dask = _dask_options(data.get("dask", {}))
+    if "grid" not in data and "cases" not in data:
+        raise InputError(source, "the spec needs 'grid' or 'cases' (or both)")
+    cases = []
+    if "grid" in data:
+        cases += _grid_cases(data["grid"], kind)
+    if "cases" in data:
+        cases += _listed_cases(data["cases"], kind)
+    cases = tuple(sorted(set(cases)))
+    settings = Settings(kind, solver, fields, path_settings)
+    return SweepSpec(name, cases, settings, output, text, source, description, dask)
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that refuses duplicate keys instead of keeping the last."""
+
+
+def _construct_mapping(loader, node, deep=False):
+    seen = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r} (first on line {seen[key] + 1})", key_node.start_mark)
+        seen[key] = key_node.start_mark.line
+    return loader.construct_mapping(node, deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def _load_yaml(text, source):
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"{source}:{mark.line + 1}:{mark.column + 1}" if mark else source
+        raise InputError(where, f"YAML syntax error: {exc.problem or exc.context}") from None
+    except yaml.YAMLError as exc:
+        raise InputError(source, f"YAML syntax error: {exc}") from None
+
+
+def _reject_unknown(mapping, allowed, prefix):
+    for key in mapping:
+        if key not in allowed:
+            where = f"{prefix}.{key}" if prefix else str(key)
+            hint = difflib.get_close_matches(str(key), allowed, n=1) or [
+                a for a in allowed if str(key).lower().startswith(a.lower()) or a.lower().startswith(str(key).lower())]
+            extra = f"; did you mean '{hint[0]}'?" if hint else f" (expected one of {', '.join(allowed)})"
+            raise InputError(where, f"unknown key{extra}")
+
+
+def _kind(value):
+    if value is None:
+        return "nothing"
+    if isinstance(value, bool):
+        return f"a boolean ({str(value).lower()})"
+    if isinstance(value, str):
+        return f"text {value!r}"
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return "a list"
+    return f"{value!r}"
+
+
+def _number(value, where, integer=False):
+    """A finite number (YAML booleans are not numbers; '1e-3' written as text is accepted)."""
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            pass
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(where, f"expected {'an integer' if integer else 'a number'}, got {_kind(value)}")
+    if not math.isfinite(value):
+        raise InputError(where, f"must be finite, got {value}")
+    if integer:
+        if value != int(value):
+            raise InputError(where, f"expected an integer, got {value}")
+        return int(value)
+    return float(value)
+
+
+def _name(value):
+    if not isinstance(value, str) or not value.strip():
+        raise InputError("name", f"expected a non-empty name, got {_kind(value)}")
+    if any(ch in value for ch in "/\\\0") or value.startswith("."):
+        raise InputError("name", f"must not contain '/' or start with '.', got {value!r}")
+    return value.strip()
+
+
+def _output(value):
+    if not isinstance(value, str) or not value.strip():
+        raise InputError("output", f"expected a file path, got {_kind(value)}")
+    if Path(value).is_dir():
+        raise InputError("output", f"{value} is a directory; give the archive's file name")
+    return value
+
+
+def _mapping(value, where):
+    if not isinstance(value, dict):
+        raise InputError(where, f"expected a mapping, got {_kind(value)}")
+    return value
+
+
+def _solver_settings(value, kind):
+    _mapping(value, "solver")
+    allowed = ("N", "L") if kind == "path" else SOLVER_KEYS
+    _reject_unknown(value, allowed, "solver")
+    out = {}
+    if kind == "point":
+        out["tol"] = _number(value.get("tol", 1e-3), "solver.tol")
+        if not 0 < out["tol"] < 1:
+            raise InputError("solver.tol", f"must be in (0, 1), got {out['tol']:g}")
+        out["atol"] = _number(value.get("atol", 1e-6), "solver.atol")
+        if out["atol"] <= 0:
+            raise InputError("solver.atol", f"must be > 0, got {out['atol']:g}")
+    out.update(_mesh_settings(value, "solver"))
+    return out
+
+
+def _mesh_settings(value, prefix):
+    out = {"N": None, "L": None}
+    if value.get("N") is not None:
+        out["N"] = _number(value["N"], f"{prefix}.N", integer=True)
+        if out["N"] < 8:
+            raise InputError(f"{prefix}.N", f"must be >= 8 elements, got {out['N']}")
+    if value.get("L") is not None:
+        out["L"] = _number(value["L"], f"{prefix}.L")
+        if out["L"] <= 0:
+            raise InputError(f"{prefix}.L", f"must be > 0, got {out['L']:g}")
+    return out
+
+
+def _path_settings(value):
+    _mapping(value, "path")
+    _reject_unknown(value, ("W_max", "max_points"), "path")
+    W_max = _number(value.get("W_max", 1.0), "path.W_max")
+    if W_max <= 0:
+        raise InputError("path.W_max", f"must be > 0 (the trace ends in compression), got {W_max:g}")
+    max_points = _number(value.get("max_points", 1000), "path.max_points", integer=True)
+    if max_points < 10:
+        raise InputError("path.max_points", f"must be >= 10, got {max_points}")
+    return {"W_max": W_max, "max_points": max_points}
+
+
+def _store_fields(value, kind):
+    _mapping(value, "store")
+    _reject_unknown(value, ("fields",), "store")
+    if kind == "path":
+        if value.get("fields"):
+            raise InputError("store.fields", "a path sweep stores its curves, not fields; remove store.fields")
+        return ()
+    fields = value.get("fields", list(DEFAULT_FIELDS))
+    if isinstance(fields, str):
+        fields = [fields]
+    if not isinstance(fields, list):
+        raise InputError("store.fields", f"expected a list of field names, got {_kind(fields)}")
+    for i, name in enumerate(fields):
+        if name not in FIELD_NAMES:
+            raise InputError(f"store.fields[{i}]", f"unknown field {name!r} (expected some of {', '.join(FIELD_NAMES)})")
+    if len(set(fields)) != len(fields):
+        raise InputError("store.fields", "a field is listed twice")
+    return tuple(n for n in FIELD_NAMES if n in fields)
+
+
+def _dask_options(value):
+    _mapping(value, "dask")
+    _reject_unknown(value, DASK_KEYS, "dask")
+    out = {}
+    if value.get("scheduler") is not None:
+        if not isinstance(value["scheduler"], str):
+            raise InputError("dask.scheduler", f"expected an address, got {_kind(value['scheduler'])}")
+        out["scheduler"] = value["scheduler"]
+    if value.get("jobqueue") is not None:
+        jq = dict(_mapping(value["jobqueue"], "dask.jobqueue"))
+        cls = jq.get("cluster")
+        if cls not in JOBQUEUE_CLUSTERS:
+            raise InputError("dask.jobqueue.cluster",
+                             f"expected one of {', '.join(JOBQUEUE_CLUSTERS)}, got {_kind(cls)}")
+        jobs = _number(jq.get("jobs", 1), "dask.jobqueue.jobs", integer=True)
+        if jobs < 1:
+            raise InputError("dask.jobqueue.jobs", f"must be >= 1, got {jobs}")
+        jq["jobs"] = jobs
+        out["jobqueue"] = jq
+    if "scheduler" in out and "jobqueue" in out:
+        raise InputError("dask", "give either dask.scheduler or dask.jobqueue, not both")
+    return out
+
+
+def _values(value, where):
+    """The list of values one grid entry stands for."""
+    if isinstance(value, dict):
+        if len(value) != 1 or next(iter(value)) not in ("logspace", "linspace"):
+            raise InputError(where, "a mapping must be {logspace: [e0, e1, n]} or {linspace: [a, b, n]}, "
+                                    f"got keys {', '.join(map(str, value))}")
+        rule, args = next(iter(value.items()))
+        if not isinstance(args, list) or len(args) != 3:
+            raise InputError(f"{where}.{rule}", f"expected [start, stop, n], got {_kind(args)}")
+        start = _number(args[0], f"{where}.{rule}[0]")
+        stop = _number(args[1], f"{where}.{rule}[1]")
+        n = _number(args[2], f"{where}.{rule}[2]", integer=True)
+        if n < 1:
+            raise InputError(f"{where}.{rule}[2]", f"the number of points must be >= 1, got {n}")
+        if n > MAX_CASES:
+            raise InputError(f"{where}.{rule}[2]", f"{n} points is more than {MAX_CASES:,}")
+        if rule == "logspace" and max(abs(start), abs(stop)) > 300:
+            raise InputError(f"{where}.{rule}", f"exponents must lie in [-300, 300], got [{start:g}, {stop:g}]")
+        grid = np.logspace(start, stop, n) if rule == "logspace" else np.linspace(start, stop, n)
+        return [(f"{where}.{rule}", float(v)) for v in grid]
+    if isinstance(value, list):
+        if not value:
+            raise InputError(where, "empty list: give at least one value")
+        return [(f"{where}[{i}]", v) for i, v in enumerate(value)]
+    return [(where, value)]
+
+
+def _checked_point(values, wheres):
+    lam, k, W, V0 = (values[n] for n in POINT_PARAMETERS)
+    for n in ("lam", "k", "V0"):
+        _number(values[n], wheres[n])
+    if not (isinstance(W, str) and W.strip().lower() in (PULLOFF, "pull-off", "pull_off")):
+        try:
+            W = _number(W, wheres["W"])
+        except InputError as exc:
+            raise InputError(exc.where, exc.message.replace("a number", "a number or 'pulloff'")) from None
+    lam, k, W, V0 = validate_problem(lam, k, parse_load(W, wheres["W"]), V0,
+                                     names=tuple(wheres[n] for n in POINT_PARAMETERS))
+    return point_case(lam, k, W, V0)
+
+
+def _checked_path(values, wheres):
+    lam, k, V = (_number(values[n], wheres[n]) for n in PATH_PARAMETERS)
+    validate_problem(lam, k, 1.0, 1.0, names=(wheres["lam"], wheres["k"], "W", "V0"))
+    if V < 0:
+        raise InputError(wheres["V"], f"V must be >= 0, got {V:g}")
+    return path_case(lam, k, V)
+
+
+def _make_case(kind, values, wheres):
+    return _checked_point(values, wheres) if kind == "point" else _checked_path(values, wheres)
+
+
+def _parameters(kind):
+    return POINT_PARAMETERS if kind == "point" else PATH_PARAMETERS
+
+
+def _check_parameter_keys(mapping, kind, prefix):
+    names = _parameters(kind)
+    for key in mapping:
+        if key not in names:
+            other = PATH_PARAMETERS if kind == "point" else POINT_PARAMETERS
+            if key in other:
+                why = ("a path sweep traces W(Delta) at fixed V: give lam, k, V" if kind == "path"
+                       else "V is the speed of a path sweep (add 'path:'); a point sweep takes V0")
+                raise InputError(f"{prefix}.{key}", f"not a parameter of this sweep; {why}")
+            _reject_unknown({key: None}, names, prefix)
+    missing = [n for n in names if n not in mapping]
+    if missing:
+        raise InputError(prefix, f"missing {', '.join(missing)}")
+
+
+def _grid_cases(grid, kind):
+    _mapping(grid, "grid")
+    if not grid:
+        raise InputError("grid", "empty grid: give " + ", ".join(_parameters(kind)))
+    _check_parameter_keys(grid, kind, "grid")
+    names = _parameters(kind)
+    axes = [_values(grid[n], f"grid.{n}") for n in names]
+    count = math.prod(len(a) for a in axes)
+    if count > MAX_CASES:
+        raise InputError("grid", f"{count:,} cases is more than {MAX_CASES:,}")
+    cases = []
+    for combo in itertools.product(*axes):
+        wheres = {n: w for n, (w, _) in zip(names, combo)}
+        values = {n: v for n, (_, v) in zip(names, combo)}
+        cases.append(_make_case(kind, values, wheres))
+    return cases
+
+
+def _listed_cases(items, kind):
+    if not isinstance(items, list):
+        raise InputError("cases", f"expected a list of mappings, got {_kind(items)}")
+    if not items:
+        raise InputError("cases", "empty list: give at least one case")
+    cases = []
+    for i, item in enumerate(items):
+        prefix = f"cases[{i}]"
+        _mapping(item, prefix)
+        _check_parameter_keys(item, kind, prefix)
+        for n in _parameters(kind):
+            if isinstance(item[n], (list, dict)):
+                raise InputError(f"{prefix}.{n}", f"a case takes one value, got {_kind(item[n])}; use grid for lists")
+        cases.append(_make_case(kind, item, {n: f"{prefix}.{n}" for n in _parameters(kind)}))
+    return cases
+
+
+def _canonical(value):
+    return float(f"{float(value):.{SIGNIFICANT_DIGITS}g}")
+
+
+def _format(value):
+    return value if isinstance(value, str) else repr(float(value)) if value != int(value) or abs(value) >= 1e16 \
+        else str(int(value))
+
+
+def _sha256(obj):
+    return hashlib.sha256(json.dumps(obj, sort_keys=True).encode()).hexdigest()

@@ -1,0 +1,268 @@
+"""Run a sweep into its archive: plan, dispatch, stage, commit, resume.
+
+:func:`run_sweep` is the whole of ``rollsweep run``.  Its order of work:
+
+1. check the archive, if there is one, against the spec (same settings, same
+   shard) without touching it;
+2. take the archive's lock, commit what a killed run left in the journal,
+   create the archive if it does not exist;
+3. plan: the segments (:mod:`rollsweep.tasks`) holding a case not yet archived
+   (or failed, with ``retry_failed``), longest first;
+4. dispatch them to the executor's workers, a few ahead of the free workers;
+   stage each finished segment in the journal at once and commit the journal
+   to the archive every few seconds (more rarely as the archive grows, so
+   that copying it stays a small part of the run);
+5. on Ctrl-C or SIGTERM stop the workers, commit what finished and mark the
+   run interrupted; the next run resumes where this one stopped.
+"""
+from __future__ import annotations
+
+import concurrent.futures as cf
+import signal
+import threading
+import time
+from collections import deque
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from . import archive
+from .errors import ArchiveError, InputError
+from .executors import default_jobs, open_pool
+from .journal import ArchiveLock, Journal
+from .tasks import _failed, balanced_order, run_segment, segments, shard as shard_segments
+
+#: shortest time between two commits of the journal, in seconds.
+MIN_COMMIT_INTERVAL = 0.5
+#: a commit may take at most this fraction of the time between commits.
+COMMIT_SHARE = 0.05
+
+
+@dataclass
+class SweepReport:
+    """What a run did.
+
+    Attributes
+    ----------
+    total : int
+        Cases of the spec (of this shard).
+    archived : int
+        Cases already archived (and not retried) before the run.
+    ran, ok, failed : int
+        Cases solved by this run, by status.
+    interrupted : bool
+        Stopped by Ctrl-C or SIGTERM; the archive is resumable.
+    failures : list of (key, reason)
+        The failed cases of this run.
+    not_ok : int
+        Cases of the spec (of this shard) not archived as ok after the run.
+    """
+
+    name: str
+    output: str
+    total: int
+    archived: int = 0
+    ran: int = 0
+    ok: int = 0
+    failed: int = 0
+    interrupted: bool = False
+    seconds: float = 0.0
+    executor: str = ""
+    workers: int = 0
+    failures: list = field(default_factory=list)
+    not_ok: int = 0
+
+    @property
+    def exit_code(self):
+        """0 if every case of the spec is archived ok, 130 if interrupted, 1 otherwise."""
+        if self.interrupted:
+            return 130
+        return 0 if self.not_ok == 0 else 1
+
+
+def parse_shard(text, where="--shard"):
+    """``"I/N"`` (0 <= I < N) as (I, N)."""
+    try:
+        index, count = (int(part) for part in str(text).split("/"))
+    except ValueError:
+        raise InputError(where, f"expected I/N with integers 0 <= I < N, got {text!r}") from None
+    if count < 1 or not 0 <= index < count:
+        raise InputError(where, f"expected I/N with 0 <= I < N, got {text!r}")
+    return index, count
+
+
+def output_path(spec, output=None, shard=None):
+    """The archive of a run: ``output`` or the spec's, with ``.shard-I-of-N`` for a shard."""
+    if output is not None:
+        return Path(output)
+    path = Path(spec.output)
+    if shard is not None:
+        path = path.with_name(f"{path.stem}.shard-{shard[0]}-of-{shard[1]}{path.suffix}")
+    return path
+
+
+def shard_label(shard):
+    return "" if shard is None else f"{shard[0]}/{shard[1]}"
+
+
+def check_archive(path, spec, shard=None):
+    """Refuse an existing archive whose settings or shard conflict with the spec (read-only)."""
+    if not path.exists():
+        return None
+    if path.is_dir():
+        raise InputError("--output", f"{path} is a directory")
+    head = archive.header(path)
+    if head["kind"] != spec.settings.kind:
+        raise ArchiveError(f"{path} holds a {head['kind']} sweep; the spec is a {spec.settings.kind} sweep")
+    if head["settings_sha256"] != spec.settings.fingerprint:
+        diff = "; ".join(spec.settings.differences(head["settings"]))
+        raise ArchiveError(f"{path} was computed with other settings ({diff}); a spec may only add cases "
+                           "to an archive: change it back or write to another archive (-o)")
+    if head["shard"] != shard_label(shard):
+        raise ArchiveError(f"{path} holds shard {head['shard'] or 'none (a full run)'}, "
+                           f"the run asks for shard {shard_label(shard) or 'none'}")
+    return head
+
+
+def plan(spec, status, shard=None, retry_failed=False):
+    """The segments to run, each with the keys of its cases already archived (to skip).
+
+    Returns
+    -------
+    todo : list of (Segment, frozenset)
+    total : int
+        Cases of the spec in this shard.
+    """
+    segs = segments(spec.cases)
+    if shard is not None:
+        segs = shard_segments(segs, *shard)
+    keep = {"ok", "failed"} if not retry_failed else {"ok"}
+    todo, total = [], 0
+    for seg in balanced_order(segs):
+        total += len(seg.cases)
+        skip = frozenset(c.key for c in seg.cases if status.get(c.key) in keep)
+        if len(skip) < len(seg.cases):
+            todo.append((seg, skip))
+    return todo, total
+
+
+def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retry_failed=False,
+              progress=True, scheduler=None, command=""):
+    """Run ``spec`` into its archive (see the module docstring); returns a :class:`SweepReport`."""
+    t0 = time.perf_counter()
+    path = output_path(spec, output, shard)
+    check_archive(path, spec, shard)
+    jobs = jobs or default_jobs()
+    with ArchiveLock(path), _interrupt_on_sigterm():
+        journal = Journal(path)
+        if not path.exists():
+            archive.create(path, spec, shard_label(shard))
+        _commit_journal(path, journal)
+        status = archive.case_status(path)
+        todo, total = plan(spec, status, shard, retry_failed)
+        report = SweepReport(spec.name, str(path), total)
+        report.archived = total - sum(len(seg.cases) - len(skip) for seg, skip in todo)
+        run_name = archive.next_run_name(path)
+        started = archive.now_iso()
+        run = {"index": int(run_name), "started": started, "ended": "", "status": "running", "command": command,
+               "executor": executor, "spec": spec.text, "spec_sha256": spec.fingerprint, "shard": shard_label(shard),
+               **archive.provenance()}
+        root = {"spec": spec.text, "spec_source": spec.source, "spec_sha256": spec.fingerprint,
+                "started": started, "ended": ""}
+        archive.commit(path, runs=[(run_name, run)], root=root)
+        if todo:
+            _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, scheduler, progress)
+        run.update(ended=archive.now_iso(), status="interrupted" if report.interrupted else "complete",
+                   workers=report.workers, cases_run=report.ran, ok=report.ok, failed=report.failed)
+        _commit_journal(path, journal, run=(run_name, run), root={"ended": run["ended"]})
+        journal.remove()
+        status = archive.case_status(path)
+        report.not_ok = sum(1 for seg, _ in plan(spec, {}, shard)[0] for c in seg.cases if status.get(c.key) != "ok")
+    report.seconds = time.perf_counter() - t0
+    return report
+
+
+def _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, scheduler, progress):
+    from tqdm import tqdm
+
+    queue = deque(todo)
+    pending = {}
+    last_commit, interval = time.monotonic(), MIN_COMMIT_INTERVAL
+    bar = tqdm(total=sum(len(seg.cases) - len(skip) for seg, skip in todo), unit="case", desc=spec.name,
+               disable=not progress, dynamic_ncols=True, smoothing=0.05)
+    pool = None
+    try:
+        pool = open_pool(executor, jobs, scheduler, spec.dask)
+        report.executor, report.workers = pool.name, pool.workers
+        ahead = 1 if pool.workers == 1 else pool.workers + 2
+
+        def fill():
+            while queue and len(pending) < ahead:
+                seg, skip = queue.popleft()
+                pending[pool.submit(run_segment, seg, spec.settings, skip)] = (seg, skip)
+
+        fill()
+        while pending:
+            done, _ = cf.wait(pending, timeout=1.0, return_when=cf.FIRST_COMPLETED)
+            for future in done:
+                seg, skip = pending.pop(future)
+                records = _records_of(future, seg, skip)
+                journal.write(records)
+                _tally(report, records)
+                bar.update(len(records))
+                bar.set_postfix(failed=report.failed, refresh=False)
+            if time.monotonic() - last_commit >= interval:
+                started = time.monotonic()
+                _commit_journal(path, journal, run=(run_name, dict(run, cases_run=report.ran)))
+                last_commit = time.monotonic()
+                interval = max(MIN_COMMIT_INTERVAL, (last_commit - started) / COMMIT_SHARE)
+            fill()
+        pool.close()
+    except KeyboardInterrupt:
+        report.interrupted = True
+        if pool is not None:
+            pool.abort()
+    finally:
+        bar.close()
+
+
+def _records_of(future, seg, skip):
+    try:
+        return future.result()
+    except Exception as exc:  # the worker died or could not return: its cases failed, the sweep goes on
+        reason = f"worker failure ({type(exc).__name__}): {exc}"
+        return [_failed(c, reason) for c in seg.cases if c.key not in skip]
+
+
+def _tally(report, records):
+    for r in records:
+        report.ran += 1
+        if r.status == "ok":
+            report.ok += 1
+        else:
+            report.failed += 1
+            report.failures.append((r.key, r.reason))
+
+
+def _commit_journal(path, journal, run=None, root=None):
+    files, records = journal.pending()
+    if records or run or root:
+        archive.commit(path, records, runs=[run] if run else [], root=root)
+    journal.discard(files)
+
+
+@contextmanager
+def _interrupt_on_sigterm():
+    """Treat SIGTERM (a batch system's wall-time kill) like Ctrl-C: stop cleanly, keep what finished."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)

@@ -1,0 +1,184 @@
+"""The work of a sweep: warm-start chains cut into segments, and what a worker does with one.
+
+Cases sharing all parameters but the speed form a *chain*, solved in order of
+increasing speed, each case starting from its neighbour's solution
+(``solve(..., initial=previous)``).  Long chains are cut into *segments* of at
+most :data:`SEGMENT_CASES` cases; a segment is the unit a worker receives.
+The cut depends on the spec alone (not on the number of workers, the shard or
+what an archive already holds), so every case is always solved from the same
+warm start and a resumed, sharded or differently parallel sweep gives the
+same numbers as one uninterrupted run.  A segment holding a case still
+missing is solved whole; its cases already archived only serve as warm starts.
+"""
+from __future__ import annotations
+
+import math
+import socket
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .model import PULLOFF
+
+#: largest number of cases in one segment of a warm-start chain.
+SEGMENT_CASES = 8
+#: relative cost of a pull-off case and of a load-approach path, for load balancing.
+PULLOFF_COST = 4.0
+PATH_COST = 20.0
+
+
+@dataclass
+class CaseRecord:
+    """What a worker sends back for one case; what the archive stores.
+
+    Attributes
+    ----------
+    key : str
+        :attr:`rollsweep.spec.Case.key`.
+    status : str
+        ``"ok"`` or ``"failed"`` (not converged; ``reason`` says why).
+    reason : str
+    scalars : dict
+        The JSON scalars of the result (``rollsweep solve --json``, or
+        :data:`rollsweep.curve.CURVE_JSON_KEYS` for a path).
+    arrays : dict
+        Fields (X and the stored ones) or the arrays along a path.
+    host : str
+        Where it was solved.
+    finished : float
+        Unix time at which it was solved.
+    """
+
+    key: str
+    status: str
+    reason: str
+    scalars: dict
+    arrays: dict = field(default_factory=dict)
+    host: str = ""
+    finished: float = 0.0
+
+
+@dataclass(frozen=True)
+class Segment:
+    """Consecutive cases of one warm-start chain."""
+
+    cases: tuple
+
+    @property
+    def key(self):
+        return self.cases[0].key
+
+    @property
+    def cost(self):
+        return sum(case_cost(c) for c in self.cases)
+
+
+def case_cost(case):
+    """A rough relative cost of a case, only for balancing work between workers and shards."""
+    lam = case.params[0]
+    if case.kind == "path":
+        return PATH_COST * (1.0 + lam ** 2)
+    W, V0 = case.params[2], case.params[3]
+    cost = (1.0 + lam ** 1.5) * (PULLOFF_COST if W == PULLOFF else 1.0)
+    return cost * (1.0 + 0.5 * max(0.0, -math.log10(V0)))
+
+
+def segments(cases, max_cases=SEGMENT_CASES):
+    """Cut the warm-start chains of ``cases`` into segments of near-equal length (deterministic)."""
+    chains = {}
+    for case in sorted(cases):
+        chains.setdefault(case.chain, []).append(case)
+    out = []
+    for chain in chains.values():
+        pieces = math.ceil(len(chain) / max_cases)
+        for part in np.array_split(np.arange(len(chain)), pieces):
+            out.append(Segment(tuple(chain[i] for i in part)))
+    return out
+
+
+def balanced_order(segs):
+    """Longest first (LPT): the order that keeps workers evenly busy to the end."""
+    return sorted(segs, key=lambda s: (-s.cost, s.key))
+
+
+def shard(segs, index, count):
+    """Segments of shard ``index`` of ``count``: greedy cost balance, deterministic."""
+    loads = [0.0] * count
+    mine = []
+    for seg in balanced_order(segs):
+        target = min(range(count), key=lambda i: (loads[i], i))
+        loads[target] += seg.cost
+        if target == index:
+            mine.append(seg)
+    return mine
+
+
+def run_segment(segment, settings, skip=frozenset()):
+    """Solve a segment's cases in order, each warm-started from the previous one.
+
+    Parameters
+    ----------
+    segment : Segment
+    settings : rollsweep.spec.Settings
+    skip : set of str
+        Keys of cases already archived: solved (as warm starts) but not returned.
+
+    Returns
+    -------
+    list of CaseRecord
+    """
+    from threadpoolctl import threadpool_limits
+
+    records = []
+    with threadpool_limits(limits=1):
+        previous = None
+        for case in segment.cases:
+            try:
+                record, previous = _solve_case(case, settings, previous)
+            except Exception as exc:  # a bug must not take the other cases of the segment down
+                record, previous = _failed(case, f"internal failure ({type(exc).__name__}): {exc}"), None
+            if case.key not in skip:
+                records.append(record)
+    return records
+
+
+def _solve_case(case, settings, previous):
+    if case.kind == "path":
+        return _trace_path(case, settings), None
+    from .model import Problem
+    from .solver import solve
+
+    lam, k, W, V0 = case.params
+    opts = settings.solver
+    result = solve(Problem(lam, k, W, V0), tol=opts["tol"], atol=opts["atol"], N=opts["N"], L=opts["L"],
+                   initial=previous, fields=True)
+    scalars = result.to_json_dict()
+    arrays = {}
+    if result.converged and settings.fields:
+        arrays = {"X": result.fields.X, **{name: getattr(result.fields, name) for name in settings.fields}}
+    status = "ok" if result.converged else "failed"
+    record = CaseRecord(case.key, status, result.reason, scalars, arrays, socket.gethostname(), time.time())
+    return record, (result if result.converged else None)
+
+
+def _trace_path(case, settings):
+    from .curve import load_curve
+
+    lam, k, V = case.params
+    path = settings.path
+    curve = load_curve(lam, k, V, load_max=path["W_max"], N=settings.solver["N"], L=settings.solver["L"],
+                       max_points=path["max_points"])
+    status = "ok" if curve.converged else "failed"
+    return CaseRecord(case.key, status, curve.reason, curve.to_json_dict(), curve.arrays(),
+                      socket.gethostname(), time.time())
+
+
+def _failed(case, reason):
+    scalars = dict(case.values)
+    if case.kind == "point":
+        scalars["pulloff"] = scalars["W"] == PULLOFF
+        if scalars["pulloff"]:
+            scalars["W"] = None
+    scalars.update(converged=False, reason=reason)
+    return CaseRecord(case.key, "failed", reason, scalars, {}, socket.gethostname(), time.time())

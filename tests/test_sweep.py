@@ -1,0 +1,349 @@
+"""Sweeps end to end: archive content, resume, crash safety, executors, shards, the single writer.
+
+The reference for every comparison is an uninterrupted run in this process
+(``-j 1``); "the same export" means the CSV of ``rollsweep export`` without
+the wall-time column ``seconds``.  Warm-start chains are cut by the spec
+alone, so results must agree to the last digit whatever the executor, the
+number of workers, the shard or the interruptions.
+"""
+import csv
+import io
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from rollsweep import archive
+from rollsweep.cli import main
+from rollsweep.errors import ArchiveBusy, ArchiveError
+from rollsweep.journal import ArchiveLock, journal_dir, lock_path
+from rollsweep.merge import merge_archives
+from rollsweep.reports import export_columns, summarize, write_csv
+from rollsweep.result import JSON_KEYS
+from rollsweep.spec import load_spec, parse_spec
+from rollsweep.sweep import run_sweep
+
+SPEC = """
+name: small
+grid:
+  lam: [0.5, 1]
+  k: 0.01
+  W: [0.5, -0.1]
+  V0: {{logspace: [-1, 1, {n}]}}
+solver: {{tol: 1e-3}}
+"""
+
+
+def write_spec(directory, n=5, extra="", name="spec.yaml"):
+    path = directory / name
+    path.write_text(SPEC.format(n=n) + extra)
+    return path
+
+
+def export(path):
+    """The rows of ``rollsweep export`` without the wall-time column."""
+    buffer = io.StringIO()
+    write_csv(path, buffer)
+    rows = list(csv.DictReader(io.StringIO(buffer.getvalue())))
+    for row in rows:
+        del row["seconds"]
+    return rows
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "rollsweep", *args], capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The uninterrupted in-process run of the 12-speed spec (48 cases)."""
+    directory = tmp_path_factory.mktemp("reference")
+    spec = load_spec(write_spec(directory, n=12))
+    report = run_sweep(spec, directory / "ref.h5", jobs=1, progress=False)
+    assert report.ran == 48 and report.exit_code == 0
+    return directory / "ref.h5", export(directory / "ref.h5")
+
+
+def test_archive_content(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    write_spec(tmp_path)
+    result = CliRunner().invoke(main, ["run", "spec.yaml", "-j", "2", "--no-progress"])
+    assert result.exit_code == 0, result.output + result.stderr
+    assert "small: 20 cases; 0 already archived, 20 run (20 ok, 0 failed) on 2 process workers" in result.output
+    path = tmp_path / "results" / "small.h5"
+    head = archive.header(path)
+    for key in ("rollsweep_version", "numpy_version", "scipy_version", "h5py_version", "host", "spec",
+                "spec_sha256", "started", "ended", "created"):
+        assert head[key], key
+    assert head["spec"] == (tmp_path / "spec.yaml").read_text() and head["n_ok"] == 20
+    table = archive.read_table(path)
+    assert list(table["status"]) == ["ok"] * 20
+    assert np.all(table["FT_star"] > 0) and np.all(table["converged"])
+    fields = archive.fields_of(path, table["key"][0])
+    assert sorted(fields) == ["P", "U", "X"] and fields["X"].shape == fields["P"].shape
+    with h5py.File(path) as f:
+        assert f["fields"][table["key"][0]]["P"].compression == "gzip"
+        assert f["runs"]["0001"].attrs["status"] == "complete"
+    assert not journal_dir(path).exists() and not lock_path(path).exists()
+
+
+def test_export_columns_and_csv_file(tmp_path):
+    spec = load_spec(write_spec(tmp_path, n=2, extra="store: {fields: []}\n"))
+    path = tmp_path / "a.h5"
+    run_sweep(spec, path, jobs=1, progress=False)
+    out = tmp_path / "a.csv"
+    result = CliRunner().invoke(main, ["export", str(path), "--csv", str(out)])
+    assert result.exit_code == 0
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[:5] == ["lam", "k", "W", "V0", "status"]
+    assert set(JSON_KEYS) <= set(header) and tuple(header) == export_columns("point")
+    assert len(out.read_text().splitlines()) == 1 + 8
+    with h5py.File(path) as f:
+        assert len(f["fields"]) == 0  # store.fields: [] keeps scalars only
+
+
+def test_xarray_opens_the_table_with_named_coordinates(tmp_path):
+    xr = pytest.importorskip("xarray")
+    pytest.importorskip("h5netcdf")
+    spec = load_spec(write_spec(tmp_path, n=2))
+    run_sweep(spec, tmp_path / "a.h5", jobs=1, progress=False)
+    with xr.open_dataset(tmp_path / "a.h5", engine="h5netcdf") as ds:
+        assert ds.sizes["case"] == 8
+        assert {"lam", "k", "W", "V0"} <= set(ds.FT_star.coords)
+        assert float(ds.FT_star.where(ds.lam == 1, drop=True).max()) > 0
+    with xr.open_dataset(tmp_path / "a.h5", engine="h5netcdf",
+                         group=f"fields/{archive.read_table(tmp_path / 'a.h5')['key'][0]}") as field:
+        assert field.P.dims == ("X",)
+
+
+def test_rerun_runs_nothing_and_a_grown_spec_only_the_new_cases(tmp_path):
+    path = tmp_path / "a.h5"
+    first = run_sweep(load_spec(write_spec(tmp_path, n=3)), path, jobs=1, progress=False)
+    again = run_sweep(load_spec(write_spec(tmp_path, n=3)), path, jobs=1, progress=False)
+    assert (first.ran, again.ran, again.archived) == (12, 0, 12)
+    grown = run_sweep(load_spec(write_spec(tmp_path, n=5)), path, jobs=1, progress=False)
+    # logspace(-1, 1, 5) shares -1, 0, 1 with logspace(-1, 1, 3)
+    assert (grown.ran, grown.archived, grown.total) == (8, 12, 20)
+    assert archive.header(path)["n_cases"] == 20 and len(archive.runs(path)) == 3
+
+
+def test_conflicting_settings_are_refused_and_the_archive_untouched(tmp_path):
+    path = tmp_path / "a.h5"
+    run_sweep(load_spec(write_spec(tmp_path, n=2)), path, jobs=1, progress=False)
+    before = path.read_bytes()
+    (tmp_path / "strict.yaml").write_text(SPEC.format(n=2).replace("tol: 1e-3", "tol: 1e-4"))
+    result = CliRunner().invoke(main, ["run", str(tmp_path / "strict.yaml"), "-o", str(path)])
+    assert result.exit_code == 2
+    assert "other settings (solver.tol = 0.001 in the archive, 0.0001 in the spec)" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert path.read_bytes() == before and not lock_path(path).exists()
+
+
+def test_failed_case_is_recorded_with_its_reason_and_retried_on_request(tmp_path):
+    spec = parse_spec("grid: {lam: 1, k: 1, W: [-5, 0.5], V0: 1}\nstore: {fields: []}\n")
+    path = tmp_path / "f.h5"
+    report = run_sweep(spec, path, jobs=1, progress=False)
+    assert (report.ok, report.failed, report.exit_code) == (1, 1, 1)
+    table = archive.read_table(path)
+    failed = table["status"] == "failed"
+    assert failed.sum() == 1 and "pull-off" in table["reason"][failed][0]
+    assert np.isnan(table["FT_star"][failed][0]) and not table["converged"][failed][0]
+    assert run_sweep(spec, path, jobs=1, progress=False).ran == 0
+    retry = run_sweep(spec, path, jobs=1, progress=False, retry_failed=True)
+    assert retry.ran == 1 and retry.exit_code == 1
+    info = summarize(path)
+    assert info["status"] == {"failed": 1, "ok": 1} and info["missing"] == 0
+
+
+def test_info_command(tmp_path):
+    spec = load_spec(write_spec(tmp_path, n=2))
+    run_sweep(spec, tmp_path / "a.h5", jobs=1, progress=False)
+    result = CliRunner().invoke(main, ["info", str(tmp_path / "a.h5")])
+    assert result.exit_code == 0
+    for needle in ("small (point sweep)", "8 archived: 8 ok; the spec has 8, 0 not yet run",
+                   "lam       0.5 .. 1 (2 values)", "V0        0.1 .. 10 (2 values)", "run 1     complete"):
+        assert needle in result.output, result.output
+    as_json = CliRunner().invoke(main, ["info", str(tmp_path / "a.h5"), "--json"])
+    assert '"missing": 0' in as_json.output
+    bad = CliRunner().invoke(main, ["info", str(tmp_path / "spec.yaml")])
+    assert bad.exit_code == 2 and "not a readable HDF5 file" in bad.stderr
+
+
+def test_path_sweep_stores_the_curves(tmp_path):
+    spec = parse_spec("name: p\npath: {W_max: 0.5}\ngrid: {lam: 1, k: 0.01, V: [0, 1]}\n")
+    path = tmp_path / "p.h5"
+    report = run_sweep(spec, path, jobs=1, progress=False)
+    assert report.ok == 2
+    table = archive.read_table(path)
+    assert list(table["key"]) == ["lam=1;k=0.01;V=0", "lam=1;k=0.01;V=1"]
+    curve = archive.fields_of(path, table["key"][0])
+    assert {"Delta", "W", "FT_star", "stable"} <= set(curve)
+    assert curve["W"].max() >= 0.5 and curve["W"].min() == pytest.approx(table["W_pulloff"][0])
+    assert table["W_pulloff"][0] == pytest.approx(-1.632, abs=0.02)  # elastic-limit pull-off at lam = 1
+    assert table["W_pulloff"][1] < table["W_pulloff"][0]  # viscoelastic toughening at V = 1
+    header = export(path)[0]
+    assert list(header)[:4] == ["lam", "k", "V", "status"]
+
+
+def test_serial_and_pool_give_the_same_export(tmp_path, reference):
+    spec = load_spec(write_spec(tmp_path, n=12))
+    run_sweep(spec, tmp_path / "pool.h5", jobs=2, progress=False)
+    assert export(tmp_path / "pool.h5") == reference[1]
+
+
+def _start(spec, out, *extra):
+    return subprocess.Popen([sys.executable, "-m", "rollsweep", "run", str(spec), "-o", str(out), "-j", "2",
+                             "--no-progress", *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            start_new_session=True, text=True)
+
+
+def test_resume_after_sigkill_at_random_moments(tmp_path, reference):
+    """Kill -9 (the whole process group) at a random moment, resume, compare; until 5 kills hit a live run."""
+    spec, out = write_spec(tmp_path, n=12), tmp_path / "killed.h5"
+    rng = random.Random(20261214)
+    live_kills = 0
+    for attempt in range(12):
+        if live_kills >= 5:
+            break
+        if out.exists():
+            out.unlink()
+        proc = _start(spec, out)
+        if attempt % 3 == 0:  # any moment from start-up on
+            moment = rng.uniform(0.1, 1.5)
+        else:  # a moment after the run has taken the archive: recovery, solving, commits
+            while not lock_path(out).exists() and proc.poll() is None:
+                time.sleep(0.01)
+            moment = rng.uniform(0.0, 1.5)
+        time.sleep(moment)
+        if proc.poll() is None:
+            live_kills += 1
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        if out.exists():  # the archive always opens, whenever the kill came
+            archive.case_status(out)
+        final = cli("run", str(spec), "-o", str(out), "-j", "2", "--no-progress")
+        assert final.returncode == 0, (moment, final.stderr)
+        assert export(out) == reference[1], f"killed at {moment:.2f} s"
+        assert not journal_dir(out).exists() and not lock_path(out).exists()
+    assert live_kills >= 5
+
+
+def test_ctrl_c_stops_cleanly_and_leaves_a_resumable_archive(tmp_path, reference):
+    spec, out = write_spec(tmp_path, n=12), tmp_path / "int.h5"
+    proc = _start(spec, out)
+    deadline = time.monotonic() + 60
+    while not (journal_dir(out).is_dir() and any(journal_dir(out).glob("*.pkl"))):
+        assert time.monotonic() < deadline and proc.poll() is None
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    assert "interrupted: finished cases are archived" in stderr and "Traceback" not in stderr
+    runs = archive.runs(out)
+    assert runs[-1]["status"] == "interrupted" and 0 < archive.header(out)["n_cases"] < 48
+    assert cli("run", str(spec), "-o", str(out), "--no-progress").returncode == 0
+    assert export(out) == reference[1]
+
+
+def test_second_writer_is_refused(tmp_path):
+    out = tmp_path / "busy.h5"
+    with ArchiveLock(out):
+        with pytest.raises(ArchiveBusy, match=r"is being written by rollsweep pid \d+"):
+            ArchiveLock(out).acquire()
+        spec = write_spec(tmp_path, n=2)
+        result = cli("run", str(spec), "-o", str(out))
+        assert result.returncode == 2
+        assert result.stderr.startswith(f"rollsweep: error: {out} is being written by rollsweep pid {os.getpid()}")
+        assert not out.exists()
+    assert not lock_path(out).exists()
+
+
+def test_second_writer_is_refused_while_a_sweep_runs(tmp_path):
+    spec, out = write_spec(tmp_path, n=12), tmp_path / "busy.h5"
+    proc = _start(spec, out)
+    try:
+        deadline = time.monotonic() + 60
+        while not out.exists():
+            assert time.monotonic() < deadline and proc.poll() is None
+            time.sleep(0.02)
+        second = cli("run", str(spec), "-o", str(out), "--no-progress")
+        if proc.poll() is None or second.returncode == 2:
+            assert second.returncode == 2 and "is being written by rollsweep pid" in second.stderr
+    finally:
+        proc.communicate(timeout=120)
+    assert proc.returncode == 0
+
+
+def test_shards_merge_to_the_full_run(tmp_path, reference):
+    spec = load_spec(write_spec(tmp_path, n=12))
+    parts = []
+    for i in range(3):
+        report = run_sweep(spec, shard=(i, 3), jobs=1, progress=False, output=tmp_path / f"part{i}.h5")
+        assert report.exit_code == 0 and 0 < report.total < 48
+        parts.append(tmp_path / f"part{i}.h5")
+    assert sum(archive.header(p)["n_cases"] for p in parts) == 48
+    result = CliRunner().invoke(main, ["merge", str(tmp_path / "all.h5"), *map(str, parts)])
+    assert result.exit_code == 0, result.stderr
+    assert "merged 48 cases from 3 parts" in result.output and "0 duplicates, 0 missing" in result.output
+    assert export(tmp_path / "all.h5") == reference[1]
+    # a gap and a duplicate are reported; the merge is still written, with exit code 1
+    result = CliRunner().invoke(main, ["merge", str(tmp_path / "gap.h5"), str(parts[0]), str(parts[0]),
+                                       str(parts[1])])
+    assert result.exit_code == 1 and "missing: lam=" in result.stderr and "duplicate: lam=" in result.stderr
+    # a shard of another spec is refused
+    other = load_spec(write_spec(tmp_path, n=3, name="other.yaml"))
+    run_sweep(other, shard=(0, 2), jobs=1, progress=False, output=tmp_path / "other0.h5")
+    with pytest.raises(ArchiveError, match="comes from another spec"):
+        merge_archives(tmp_path / "bad.h5", [parts[0], tmp_path / "other0.h5"])
+    assert not (tmp_path / "bad.h5").exists()
+
+
+def test_shard_default_output_and_shard_mismatch(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    write_spec(tmp_path, n=2)
+    result = CliRunner().invoke(main, ["run", "spec.yaml", "--shard", "1/2", "-j", "1", "--no-progress"])
+    assert result.exit_code == 0 and (tmp_path / "results" / "small.shard-1-of-2.h5").exists()
+    result = CliRunner().invoke(main, ["run", "spec.yaml", "-o", "results/small.shard-1-of-2.h5", "-j", "1"])
+    assert result.exit_code == 2 and "holds shard 1/2, the run asks for shard none" in result.stderr
+
+
+def test_dask_local_cluster_gives_the_same_export(tmp_path, reference):
+    pytest.importorskip("distributed")
+    spec = load_spec(write_spec(tmp_path, n=12))
+    report = run_sweep(spec, tmp_path / "dask.h5", executor="dask", jobs=2, progress=False)
+    assert report.executor == "dask" and report.workers == 2 and report.exit_code == 0
+    assert export(tmp_path / "dask.h5") == reference[1]
+
+
+def _mpiexec():
+    exe = shutil.which("mpiexec")
+    if exe is None:
+        return None
+    try:
+        import mpi4py.MPI  # noqa: F401  (needs the MPI library at run time)
+    except ImportError:
+        return None
+    version = subprocess.run([exe, "--version"], capture_output=True, text=True).stdout
+    return [exe, "--oversubscribe"] if "Open MPI" in version or "OpenRTE" in version else [exe]
+
+
+def test_mpi_run_gives_the_same_export(tmp_path, reference):
+    mpiexec = _mpiexec()
+    if mpiexec is None:
+        pytest.skip("needs mpiexec and mpi4py (.ci/run installs OpenMPI)")
+    spec = write_spec(tmp_path, n=12)
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    out = subprocess.run([*mpiexec, "-n", "3", sys.executable, "-m", "mpi4py.futures", "-m", "rollsweep", "run",
+                          str(spec), "-o", str(tmp_path / "mpi.h5"), "--executor", "mpi", "--no-progress"],
+                         capture_output=True, text=True, env=env, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert "on 2 mpi workers" in out.stdout
+    assert export(tmp_path / "mpi.h5") == reference[1]
