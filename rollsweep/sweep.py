@@ -30,7 +30,7 @@ from . import archive
 from .errors import ArchiveError, InputError
 from .executors import default_jobs, open_pool
 from .journal import ArchiveLock, Journal
-from .tasks import _failed, balanced_order, run_segment, segments, shard as shard_segments
+from .tasks import SEGMENT_CASES, _failed, balanced_order, run_segment, segments, shard as shard_segments
 
 #: shortest time between two commits of the journal, in seconds.
 MIN_COMMIT_INTERVAL = 0.5
@@ -56,6 +56,9 @@ class SweepReport:
         The failed cases of this run.
     not_ok : int
         Cases of the spec (of this shard) not archived as ok after the run.
+    archive_seconds : float
+        Time the parent spent staging results in the journal and committing them.
+    commits : int
     """
 
     name: str
@@ -71,6 +74,8 @@ class SweepReport:
     workers: int = 0
     failures: list = field(default_factory=list)
     not_ok: int = 0
+    archive_seconds: float = 0.0
+    commits: int = 0
 
     @property
     def exit_code(self):
@@ -124,7 +129,7 @@ def check_archive(path, spec, shard=None):
     return head
 
 
-def plan(spec, status, shard=None, retry_failed=False):
+def plan(spec, status, shard=None, retry_failed=False, segment_cases=SEGMENT_CASES):
     """The segments to run, each with the keys of its cases already archived (to skip).
 
     Returns
@@ -133,7 +138,7 @@ def plan(spec, status, shard=None, retry_failed=False):
     total : int
         Cases of the spec in this shard.
     """
-    segs = segments(spec.cases)
+    segs = segments(spec.cases, segment_cases)
     if shard is not None:
         segs = shard_segments(segs, *shard)
     keep = {"ok", "failed"} if not retry_failed else {"ok"}
@@ -147,8 +152,13 @@ def plan(spec, status, shard=None, retry_failed=False):
 
 
 def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retry_failed=False,
-              progress=True, scheduler=None, command=""):
-    """Run ``spec`` into its archive (see the module docstring); returns a :class:`SweepReport`."""
+              progress=True, scheduler=None, command="", segment_cases=SEGMENT_CASES):
+    """Run ``spec`` into its archive (see the module docstring); returns a :class:`SweepReport`.
+
+    ``segment_cases`` (the length of the warm-start segments) is for benchmarks:
+    1 solves every case cold.  Runs into one archive must use one value, or a
+    resumed sweep differs from an uninterrupted one within the tolerance.
+    """
     t0 = time.perf_counter()
     path = output_path(spec, output, shard)
     check_archive(path, spec, shard)
@@ -159,7 +169,7 @@ def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retr
             archive.create(path, spec, shard_label(shard))
         _commit_journal(path, journal)
         status = archive.case_status(path)
-        todo, total = plan(spec, status, shard, retry_failed)
+        todo, total = plan(spec, status, shard, retry_failed, segment_cases)
         report = SweepReport(spec.name, str(path), total)
         report.archived = total - sum(len(seg.cases) - len(skip) for seg, skip in todo)
         run_name = archive.next_run_name(path)
@@ -174,7 +184,10 @@ def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retr
             _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, scheduler, progress)
         run.update(ended=archive.now_iso(), status="interrupted" if report.interrupted else "complete",
                    workers=report.workers, cases_run=report.ran, ok=report.ok, failed=report.failed)
+        tick = time.perf_counter()
         _commit_journal(path, journal, run=(run_name, run), root={"ended": run["ended"]})
+        report.archive_seconds += time.perf_counter() - tick
+        report.commits += 1
         journal.remove()
         status = archive.case_status(path)
         report.not_ok = sum(1 for seg, _ in plan(spec, {}, shard)[0] for c in seg.cases if status.get(c.key) != "ok")
@@ -207,7 +220,9 @@ def _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, 
             for future in done:
                 seg, skip = pending.pop(future)
                 records = _records_of(future, seg, skip)
+                tick = time.perf_counter()
                 journal.write(records)
+                report.archive_seconds += time.perf_counter() - tick
                 _tally(report, records)
                 bar.update(len(records))
                 bar.set_postfix(failed=report.failed, refresh=False)
@@ -215,6 +230,8 @@ def _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, 
                 started = time.monotonic()
                 _commit_journal(path, journal, run=(run_name, dict(run, cases_run=report.ran)))
                 last_commit = time.monotonic()
+                report.archive_seconds += last_commit - started
+                report.commits += 1
                 interval = max(MIN_COMMIT_INTERVAL, (last_commit - started) / COMMIT_SHARE)
             fill()
         pool.close()

@@ -15,6 +15,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -347,3 +348,19 @@ def test_mpi_run_gives_the_same_export(tmp_path, reference):
     assert out.returncode == 0, out.stderr
     assert "on 2 mpi workers" in out.stdout
     assert export(tmp_path / "mpi.h5") == reference[1]
+
+
+def test_slurm_array_script_runs_shards_that_merge_to_the_full_run(tmp_path, reference):
+    """The job-array script, run as SLURM would run its two tasks (environment variables only)."""
+    script = Path(__file__).resolve().parents[1] / "scripts" / "slurm_array.sh"
+    spec = write_spec(tmp_path, n=12)
+    for index in range(2):
+        env = dict(os.environ, SLURM_ARRAY_TASK_ID=str(index), SLURM_ARRAY_TASK_MAX="1", SLURM_CPUS_PER_TASK="1",
+                   PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
+        env.pop("SLURM_ARRAY_TASK_COUNT", None)
+        done = subprocess.run(["bash", str(script), str(spec), str(tmp_path / "s")], env=env, capture_output=True,
+                              text=True)
+        assert done.returncode == 0, done.stderr
+    parts = [tmp_path / f"s.shard-{i}-of-2.h5" for i in range(2)]
+    assert merge_archives(tmp_path / "s.h5", parts).missing == []
+    assert export(tmp_path / "s.h5") == reference[1]
