@@ -158,6 +158,64 @@ def commit(path, records=(), runs=(), root=None):
             tmp.unlink()
 
 
+def store_analysis(path, name, rows, attrs=None):
+    """Replace the table ``/analysis/<name>`` (a column per key of ``rows``, dimension ``row``), atomically.
+
+    Values may be numbers, None (stored as NaN), booleans or text; the caller
+    holds the archive's lock.
+    """
+    path = Path(path)
+    tmp = _temporary(path)
+    shutil.copyfile(path, tmp)
+    try:
+        with h5py.File(tmp, "r+") as f:
+            group = f.require_group("analysis")
+            if name in group:
+                del group[name]
+            table = group.create_group(name)
+            table.attrs.update({"created": now_iso(), **(attrs or {})})
+            scale = table.create_dataset("row", data=np.arange(len(rows), dtype=np.int64))
+            scale.make_scale("row")
+            for column in (rows[0].keys() if rows else ()):
+                values = [r[column] for r in rows]
+                if all(isinstance(v, bool) for v in values):
+                    data = np.array(values, dtype=np.uint8)
+                elif all(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)) for v in values):
+                    data = np.array([math.nan if v is None else float(v) for v in values])
+                else:
+                    data = np.array(["" if v is None else str(v) for v in values], dtype=h5py.string_dtype())
+                ds = table.create_dataset(column, data=data)
+                ds.dims[0].attach_scale(scale)
+        _publish(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def read_analysis(path, name):
+    """The rows of ``/analysis/<name>`` as a list of dicts (NaN read back as None)."""
+    with open_archive(path) as f:
+        if "analysis" not in f or name not in f["analysis"]:
+            raise ArchiveError(f"{path}: no analysis table {name!r} (run rollsweep fit-alpha first)")
+        table = f["analysis"][name]
+        columns = {c: table[c][()] for c in table if c != "row"}
+        n = len(table["row"])
+    rows = []
+    for i in range(n):
+        row = {}
+        for c, values in columns.items():
+            v = values[i]
+            if isinstance(v, bytes):
+                v = v.decode()
+            elif isinstance(v, np.floating):
+                v = None if math.isnan(v) else float(v)
+            elif isinstance(v, np.integer):
+                v = int(v)
+            row[c] = v
+        rows.append(row)
+    return rows
+
+
 def case_status(path):
     """{case key: status} of every case in the archive."""
     with open_archive(path) as f:

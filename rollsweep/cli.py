@@ -201,6 +201,70 @@ def merge(output, parts):
     return 1 if report.missing else 0
 
 
+@main.command("fit-alpha")
+@click.argument("archive_path", metavar="ARCHIVE", type=click.Path(dir_okay=False))
+@click.option("--json", "as_json", is_flag=True, help="Print a JSON list, one object per (lam, k, W) group.")
+@click.option("--store/--no-store", default=True, show_default=True,
+              help="Keep the table in the archive as /analysis/alpha.")
+def fit_alpha(archive_path, as_json, store):
+    """The Persson-Brener prefactor alpha for every (lam, k, W) group of a sweep (eqs. 21, 22, 17)."""
+    from .fits import fit_archive, format_fits
+
+    fits = fit_archive(archive_path, store=store)
+    click.echo(json.dumps([f.as_dict() for f in fits]) if as_json else format_fits(fits))
+    return 0
+
+
+@main.group()
+def theory():
+    """Closed-form and semi-analytical theories (no BEM)."""
+
+
+@theory.command("pb")
+@click.option("--k", "k", type=click.FloatRange(min=0, max=1, min_open=True), required=True,
+              help="E0/E_inf in (0, 1].")
+@click.option("--u", "u", type=click.FloatRange(min=0), multiple=True,
+              help="v/v0 (repeat for several speeds).")
+@click.option("--u-logspace", nargs=3, type=float, default=None, metavar="E0 E1 N",
+              help="N speeds u = 10^E0 ... 10^E1.")
+@click.option("--s", "s", type=float, default=None,
+              help="Power-law spectrum S(tau) ~ tau^-s on [tau1, tau2] instead of the standard linear solid.")
+@click.option("--tau1", type=click.FloatRange(min=0, min_open=True), default=1e-6, show_default=True,
+              help="Shortest relaxation time of the power law (s).")
+@click.option("--tau2", type=click.FloatRange(min=0, min_open=True), default=1.0, show_default=True,
+              help="Longest relaxation time of the power law (s); u = 2 pi v tau2/c0.")
+@click.option("--json", "as_json", is_flag=True, help="Print a JSON list of {u, G_trailing, fT}.")
+def theory_pb(k, u, u_logspace, s, tau1, tau2, as_json):
+    """Persson-Brener: G_trailing/Delta_gamma and f_T/Delta_gamma at v/v0 = u (paper eqs. 17, 27).
+
+    Example: rollsweep theory pb --k 0.001 --u 0.01 --u 1
+    """
+    import numpy as np
+
+    from . import theory as pb
+
+    speeds = list(u)
+    if u_logspace is not None:
+        e0, e1, n = u_logspace
+        if n < 1 or n != int(n):
+            raise click.BadParameter(f"N must be an integer >= 1, got {n:g}", param_hint="--u-logspace")
+        speeds += list(np.logspace(e0, e1, int(n)))
+    if not speeds:
+        raise click.UsageError("give at least one --u or --u-logspace")
+    if s is not None and not tau1 < tau2:
+        raise click.BadParameter(f"must be below --tau2 = {tau2:g}, got {tau1:g}", param_hint="--tau1")
+    spectrum = pb.sls_spectrum(k) if s is None else pb.power_law_spectrum(k, s, tau1, tau2)
+    y = np.atleast_1d(pb.trailing_release_rate(speeds, spectrum))
+    rows = [{"u": float(v), "G_trailing": float(g), "fT": float(g - 1.0 / g)} for v, g in zip(speeds, y)]
+    if as_json:
+        click.echo(json.dumps(rows))
+    else:
+        click.echo(f"{'u':>12} {'G_trailing':>14} {'fT':>14}")
+        for r in rows:
+            click.echo(f"{r['u']:>12.6g} {r['G_trailing']:>14.8g} {r['fT']:>14.8g}")
+    return 0
+
+
 def _write_atomically(path, data):
     """Write a file so that a crash never leaves it half-written."""
     tmp = f"{path}.tmp-{os.getpid()}"

@@ -24,10 +24,10 @@ and k in (0, 1], and found by Brent's method.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-
 import numpy as np
 from scipy.optimize import brentq
+
+from .kernel import Material
 
 #: relative tolerance of the root y.
 Y_RTOL = 1e-13
@@ -40,25 +40,10 @@ def _g(z):
     return 1.0 / (np.sqrt(1.0 + z * z) + z)
 
 
-@dataclass(frozen=True)
-class Spectrum:
-    """A discrete compliance spectrum in PB form: weights w_i = E0 S_i and times tau_i/tau_ref.
-
-    ``u = v/v0`` with v0 = c0/(2 pi tau_ref); sum(weights) = 1 - k.
-    """
-
-    weights: tuple
-    times: tuple
-
-    @property
-    def k(self):
-        return 1.0 - float(sum(self.weights))
-
-
 def sls_spectrum(k):
     """The standard linear solid: one term of weight 1 - k at tau_ref = tau."""
     _check_k(k)
-    return Spectrum((1.0 - k,), (1.0,))
+    return Material(k)
 
 
 def power_law_spectrum(k, s, tau1, tau2, points_per_decade=POINTS_PER_DECADE):
@@ -79,7 +64,7 @@ def power_law_spectrum(k, s, tau1, tau2, points_per_decade=POINTS_PER_DECADE):
     tau = np.exp(ln_tau)
     density = tau ** (1.0 - s)  # S(tau) dtau = S0 tau^(1-s) dln(tau)
     weights = (1.0 - k) * w * density / np.sum(w * density)
-    return Spectrum(tuple(weights), tuple(tau / tau2))
+    return Material(k, weights, tau / tau2)
 
 
 def prony_spectrum(k, weights, times):
@@ -90,7 +75,7 @@ def prony_spectrum(k, weights, times):
         raise ValueError("Prony weights must be >= 0 and not all zero")
     if np.any(np.asarray(times, dtype=float) <= 0):
         raise ValueError("Prony times must be > 0")
-    return Spectrum(tuple((1.0 - k) * weights / weights.sum()), tuple(float(t) for t in times))
+    return Material(k, (1.0 - k) * weights / weights.sum(), np.asarray(times, dtype=float))
 
 
 def trailing_release_rate(u, spectrum):
@@ -100,10 +85,11 @@ def trailing_release_rate(u, spectrum):
     ----------
     u : float or array_like
         v/v0 >= 0 (0 gives 1, infinity gives 1/k).
-    spectrum : Spectrum or float
-        A spectrum, or k for the standard linear solid.
+    spectrum : Material or float
+        A compliance spectrum (:class:`rollsweep.kernel.Material`, times
+        relative to the reference time of u), or k for the standard linear solid.
     """
-    spectrum = sls_spectrum(spectrum) if not isinstance(spectrum, Spectrum) else spectrum
+    spectrum = spectrum if isinstance(spectrum, Material) else sls_spectrum(spectrum)
     u_arr = np.asarray(u, dtype=float)
     out = np.array([_solve_y(float(v), spectrum) for v in u_arr.ravel()]).reshape(u_arr.shape)
     return out if out.ndim else float(out)
@@ -117,8 +103,7 @@ def _solve_y(u, spectrum):
         return 1.0
     if math.isinf(u):
         return 1.0 / k
-    w = np.asarray(spectrum.weights)
-    r = 1.0 / np.asarray(spectrum.times)
+    w, r = spectrum.weights, 1.0 / spectrum.times
 
     def excess(y):
         return y * (1.0 - float(np.sum(w * _g(y * r / u)))) - 1.0
