@@ -62,11 +62,11 @@ def main():
 
 
 @main.command()
-@click.option("--lam", type=float, required=True, callback=_finite("--lam"),
+@click.option("--lam", type=float, default=None, callback=_finite("--lam"),
               help="Maugis-Tabor parameter lam > 0.")
 @click.option("--k", "k", type=float, required=True, callback=_finite("--k"),
               help="Modulus ratio E0/E_inf in (0, 1] (1 = elastic).")
-@click.option("--W", "load", type=str, required=True,
+@click.option("--W", "load", type=str, default=None,
               help="Dimensionless load W (> 0 on, < 0 under the plane), or 'pulloff'.")
 @click.option("--V0", "V0", type=float, required=True, callback=_finite("--V0"),
               help="Dimensionless speed V0 = v tau / a0 > 0.")
@@ -81,12 +81,20 @@ def main():
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--fields", "fields_path", type=click.Path(dir_okay=False, writable=True), default=None,
               help="Save X, P, U, H and element widths of the finest mesh to this .npz file.")
-def solve(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path):
+@click.option("--adhesion", type=click.Choice(["lj", "none"]), default="lj", show_default=True,
+              help="'none': hard contact without adhesion (Hunter's problem; needs only --k and --V0).")
+def solve(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path, adhesion):
     """Solve one steady rolling case.
 
     Example: rollsweep solve --lam 3 --k 0.001 --W 0.1 --V0 1
     """
     from .solver import solve as solve_case
+
+    if adhesion == "none":
+        return _solve_adhesionless(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path)
+    for value, name in ((lam, "--lam"), (load, "--W")):
+        if value is None:
+            raise click.MissingParameter(param_hint=f"'{name}'", param_type="option")
 
     problem = Problem(*validate_problem(lam, k, load, V0, names=("--lam", "--k", "--W", "--V0")))
     result = solve_case(problem, tol=tol, atol=atol, N=n_elements, L=length, fields=fields_path is not None)
@@ -271,6 +279,31 @@ def _write_atomically(path, data):
     with open(tmp, "wb") as fh:
         fh.write(data)
     os.replace(tmp, path)
+
+
+def _solve_adhesionless(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path):
+    """``solve --adhesion none``: mu R/a0 depends on V0 and k alone (THEORY.md section 5)."""
+    from .hunter import solve_adhesionless
+
+    for value, name in ((lam, "--lam"), (load, "--W"), (n_elements, "--N"), (length, "--L"),
+                        (fields_path, "--fields")):
+        if value is not None:
+            raise click.BadParameter("not used with --adhesion none (mu R/a0 depends on V0 and k alone)",
+                                     param_hint=name)
+    validate_problem(1.0, k, 1.0, V0, names=("--lam", "--k", "--W", "--V0"))
+    result = solve_adhesionless(k, V0, tol=tol, atol=atol)
+    if as_json:
+        click.echo(json.dumps(result.to_json_dict()))
+    elif result.converged:
+        click.echo(f"adhesion-free rolling, k = {k:g}, V0 = {V0:g}\n"
+                   f"mu R/a0     = {result.mu_R_over_a0:.6g} +- {result.error_estimate:.2g} "
+                   f"(moment: {result.mu_R_over_a0_moment:.6g})\n"
+                   f"contact     = [{result.x_trailing:.5g}, {result.x_leading:.5g}] a0: half-width "
+                   f"{result.half_width:.5g} a0, centre {result.offset:+.5g} a0\n"
+                   f"N = {result.N}, {result.iterations} active-set steps, {result.seconds:.3f} s")
+    else:
+        click.echo(f"adhesion-free rolling, k = {k:g}, V0 = {V0:g}\nnot converged: {result.reason}")
+    return 0 if result.converged else 1
 
 
 def _write_npz(path, result):

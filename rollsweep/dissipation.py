@@ -1,0 +1,65 @@
+"""Friction from the power dissipated in the bulk (THEORY.md section 4, the third friction formula).
+
+A pressure p(x - vt) moving over the half-plane does work at the rate
+f_T v = -v int p du/dx dx, all of it dissipated in the bulk.  With
+u = (2c/pi) K * p (c = lam in the adhesive units of THEORY.md, 1 in the
+adhesion-free units of :mod:`rollsweep.hunter`), the Fourier transform
+p^(s) = int p e^(-isx) dx, and the retarded compliance of the material
+(in units of the relaxed one)
+
+    Im C(w) = sum_m w_m w tau_m / (1 + (w tau_m)^2),    w = s V,
+
+Parseval's theorem gives
+
+    -int p du/dx dx = c (2/pi) int_0^inf Im C(s V) |p^(s)|^2 ds.
+
+The instantaneous part of the compliance (k) and the real part drop out:
+they store energy and give it back.  For piecewise-constant pressure
+elements p^ is exact element by element.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import integrate
+
+
+def loss_compliance(omega, material):
+    """Im C(w) / C_relaxed for the Prony terms of ``material`` (times relative to tau)."""
+    omega = np.asarray(omega, dtype=float)
+    out = np.zeros_like(omega)
+    for weight, time in zip(material.weights, material.times):
+        wt = omega * time
+        out += weight * wt / (1.0 + wt * wt)
+    return out
+
+
+def pressure_transform_squared(s, edges, pressure):
+    """|p^(s)|^2 of piecewise-constant pressure on elements [edges[j], edges[j+1]]."""
+    if s == 0:
+        return float(np.sum(pressure * np.diff(edges))) ** 2
+    phase = np.exp(-1j * s * edges)
+    return float(abs(np.sum(pressure * (phase[1:] - phase[:-1]) / (-1j * s))) ** 2)
+
+
+def dissipation_integral(edges, pressure, material, V, decades_below=4):
+    """I = (2/pi) int_0^inf Im C(sV) |p^(s)|^2 ds, so that -int p du/dx dx = c I.
+
+    The integral runs up to 200 over the smallest element width (beyond it
+    the integrand of a piecewise-constant pressure falls as s^-3); pieces a
+    tenth of a decade long keep quad on the oscillations of p^.
+    """
+    edges = np.asarray(edges, dtype=float)
+    pressure = np.asarray(pressure, dtype=float)
+    length = edges[-1] - edges[0]
+    s_max = 200.0 / float(np.min(np.diff(edges)))
+    s_min = 10.0 ** (-decades_below) / length
+
+    def integrand(s):
+        return float(loss_compliance(s * V, material)) * pressure_transform_squared(s, edges, pressure)
+
+    points = np.concatenate([[0.0], np.logspace(math.log10(s_min), math.log10(s_max),
+                                                int(10 * math.log10(s_max / s_min)) + 1)])
+    total = sum(integrate.quad(integrand, a, b, limit=200)[0] for a, b in zip(points[:-1], points[1:]))
+    return 2.0 / math.pi * total

@@ -1,0 +1,292 @@
+"""Adhesion-free steady rolling on the viscoelastic half-plane (Hunter 1961): bulk dissipation only.
+
+A rigid cylinder rolls on the standard linear solid (or a Prony material) with
+hard, frictionless contact and no adhesion.  In units of the relaxed Hertz
+half-width a0 (lengths), a0^2/R (deflections) and E0* a0/R (pressure) the
+problem has no load parameter left:
+
+    gap     h(xi) = -Delta + xi^2/2 + (2/pi) int K(xi - eta) q(eta) d eta >= 0,
+    q >= 0, q h = 0,  int q d xi = pi/4   (w = pi a0^2 E0*/(4R), Hertz),
+
+with the kernel K of THEORY.md section 3 at the speed V0 = v tau/a0.  The
+friction coefficient follows as mu R/a0 = -(4/pi) int q du/dxi d xi, or from the
+moment of the pressure, (4/pi) int q xi d xi (equal in the continuum because
+h' = 0 where q > 0), and equals F_T*/W of the adhesive problem at large W.
+
+The complementarity problem is solved on each mesh by an active set (the
+contact elements): solve for q and Delta with h = 0 on the set, drop elements
+with q < 0, add elements with h < 0, repeat.  The mesh is uniform over the
+contact found on a coarse mesh (plus a margin); Richardson extrapolation
+over meshes refined by 2 gives the answer and its error estimate.
+
+Limits: V0 -> 0 is the relaxed Hertz contact (a/a0 = 1, no friction);
+V0 -> inf the instantaneous one (a/a0 = sqrt k, no friction).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass
+from typing import Optional
+
+import numpy as np
+from scipy import linalg, special
+
+from .kernel import Material, influence_matrices
+from .mesh import uniform_mesh
+from .richardson import extrapolate
+
+#: half-length of the coarse search domain, in units of a0.
+SEARCH_HALF_LENGTH = 1.6
+#: elements of the coarse search mesh and of the first Richardson level.
+SEARCH_ELEMENTS = 400
+FIRST_ELEMENTS = 100
+#: the refined domain extends the contact by this fraction of its width on each side.
+MARGIN = 0.15
+#: finest mesh allowed.
+MAX_ELEMENTS = 1600
+#: the load integral int q d xi of the Hertz contact of half-width a0.
+LOAD = math.pi / 4.0
+
+HUNTER_JSON_KEYS = ("k", "V0", "mu_R_over_a0", "mu_R_over_a0_moment", "half_width", "offset", "x_trailing",
+                    "x_leading", "Delta", "converged", "reason", "accuracy_met", "error_estimate", "order", "N",
+                    "iterations", "seconds")
+
+
+@dataclass
+class HunterResult:
+    """An adhesion-free rolling solution (lengths over a0).
+
+    Attributes
+    ----------
+    mu_R_over_a0, mu_R_over_a0_moment : float
+        Friction coefficient times R/a0, from -int q du/dxi and from the pressure's
+        moment (Richardson-extrapolated).
+    half_width, offset : float
+        (x_leading - x_trailing)/2 and (x_leading + x_trailing)/2: contact half-width
+        a/a0 and the shift of its centre towards the leading edge (+xi).
+    """
+
+    k: float
+    V0: float
+    mu_R_over_a0: Optional[float] = None
+    mu_R_over_a0_moment: Optional[float] = None
+    half_width: Optional[float] = None
+    offset: Optional[float] = None
+    x_trailing: Optional[float] = None
+    x_leading: Optional[float] = None
+    Delta: Optional[float] = None
+    converged: bool = False
+    reason: str = ""
+    accuracy_met: bool = False
+    error_estimate: Optional[float] = None
+    order: Optional[float] = None
+    N: int = 0
+    iterations: int = 0
+    seconds: float = 0.0
+    X: Optional[np.ndarray] = None
+    P: Optional[np.ndarray] = None
+
+    def to_json_dict(self):
+        d = asdict(self)
+        return {key: (None if isinstance(d[key], float) and not math.isfinite(d[key]) else d[key])
+                for key in HUNTER_JSON_KEYS}
+
+
+@dataclass
+class ContactState:
+    """The solution on one mesh."""
+
+    q: np.ndarray
+    Delta: float
+    active: np.ndarray
+    """Indices of the contact elements."""
+    iterations: int
+    mu: float
+    mu_moment: float
+    x_trailing: float
+    x_leading: float
+
+
+def contact_on_mesh(mesh, material, V0, guess=None, max_iterations=2000):
+    """Solve the hard-contact problem on one mesh by moving the ends of the contact interval.
+
+    The contact of a smooth cylinder is one interval of elements [i, j].  On
+    it, h = 0 and the load fix q and Delta (a dense linear solve); then an end
+    whose pressure is negative recedes past its negative elements, or, if
+    none is, an end whose neighbours penetrate (h < 0) advances over them.
+    A configuration seen before makes the next move a single element, so the
+    iteration cannot cycle.  ``guess`` is a starting (x_trailing, x_leading).
+    """
+    G, D = influence_matrices(mesh.nodes, mesh.edges, material, V0)
+    G *= 2.0 / math.pi
+    D *= 2.0 / math.pi
+    x, w = mesh.nodes, mesh.widths
+    n_el = x.size
+    lo, hi = guess if guess is not None else (-1.0, 1.0)
+    i = int(np.clip(np.searchsorted(x, lo), 0, n_el - 3))
+    j = int(np.clip(np.searchsorted(x, hi) - 1, i + 2, n_el - 1))
+    seen = set()
+    for iteration in range(1, max_iterations + 1):
+        idx = np.arange(i, j + 1)
+        n = idx.size
+        A = np.empty((n + 1, n + 1))
+        A[:n, :n] = G[i:j + 1, i:j + 1]
+        A[:n, n] = -1.0
+        A[n, :n] = w[idx]
+        A[n, n] = 0.0
+        sol = linalg.solve(A, np.concatenate([-0.5 * x[idx] ** 2, [LOAD]]))
+        q = np.zeros_like(x)
+        q[idx], Delta = sol[:n], sol[n]
+        gap = -Delta + 0.5 * x ** 2 + G @ q
+        single = (i, j) in seen
+        seen.add((i, j))
+        step = _end_moves(q, gap, i, j, single)
+        if step is None:
+            mu = -(4.0 / math.pi) * float(np.sum(w * q * (D @ q)))
+            mu_moment = (4.0 / math.pi) * float(np.sum(w * q * x))
+            return ContactState(q, float(Delta), idx, iteration, mu, mu_moment,
+                                _edge(x[i], q[i], x[i + 1], q[i + 1], mesh.edges[i]),
+                                _edge(x[j], q[j], x[j - 1], q[j - 1], mesh.edges[j + 1]))
+        i, j = step
+        if j - i < 2:
+            raise RuntimeError("the contact shrank to fewer than 3 elements: refine the mesh")
+        if i < 0 or j >= n_el:
+            raise RuntimeError("the contact reached the end of the domain")
+    raise RuntimeError(f"the contact interval did not settle in {max_iterations} iterations")
+
+
+def _edge(x1, q1, x2, q2, fallback):
+    """Where q vanishes, from the end element (x1, q1) and its neighbour, as q^2 linear in x.
+
+    Near the edge of a smooth contact the pressure goes as the square root of
+    the distance; the estimate is kept within one element of x1.
+    """
+    if not (q2 > q1 > 0):
+        return float(fallback)
+    shift = (x2 - x1) * q1 * q1 / (q2 * q2 - q1 * q1)
+    limit = abs(x2 - x1)
+    return float(x1 - math.copysign(min(abs(shift), limit), x2 - x1))
+
+
+def _end_moves(q, gap, i, j, single):
+    """The next interval [i, j], or None when q >= 0 on it and h >= 0 outside."""
+    tol = 1e-13 * max(1.0, float(np.max(np.abs(q))))
+    left_recede = _run_length(q[i:j + 1] < -tol)
+    right_recede = _run_length((q[i:j + 1] < -tol)[::-1])
+    if left_recede or right_recede:
+        if single:
+            return (i + 1, j) if left_recede else (i, j - 1)
+        cap = max(1, (j - i) // 4)  # never jump over most of the contact at once
+        return i + min(left_recede, cap), j - min(right_recede, cap)
+    gap_tol = 1e-12 * max(1.0, float(np.max(np.abs(gap))))
+    left_advance = _run_length((gap[:i] < -gap_tol)[::-1])
+    right_advance = _run_length(gap[j + 1:] < -gap_tol)
+    if left_advance or right_advance:
+        if single:
+            return (i - 1, j) if left_advance else (i, j + 1)
+        cap = max(1, (j - i) // 4)
+        return i - min(left_advance, cap), j + min(right_advance, cap)
+    return None
+
+
+def _run_length(mask):
+    """How many leading entries of ``mask`` are True."""
+    off = np.flatnonzero(~mask)
+    return int(off[0]) if off.size else int(mask.size)
+
+
+def solve_adhesionless(k, V0, tol=1e-3, atol=1e-6, material=None, fields=False):
+    """Steady adhesion-free rolling at V0 = v tau/a0 (Hunter's problem) to a relative accuracy ``tol``.
+
+    Returns a :class:`HunterResult`; never raises for a failed solve.
+    """
+    t0 = time.perf_counter()
+    material = material or Material(k)
+    res = HunterResult(k=float(material.k), V0=float(V0))
+    try:
+        coarse = _search(material, V0)
+        res.iterations += coarse.iterations
+        width = coarse.x_leading - coarse.x_trailing
+        left = coarse.x_trailing - MARGIN * width
+        right = coarse.x_leading + MARGIN * width
+        levels, n = [], FIRST_ELEMENTS
+        while True:
+            mesh = uniform_mesh(n, right - left, centre=0.5 * (left + right))
+            guess = (levels[-1][0].x_trailing, levels[-1][0].x_leading) if levels else (coarse.x_trailing,
+                                                                                          coarse.x_leading)
+            state = contact_on_mesh(mesh, material, V0, guess=guess)
+            res.iterations += state.iterations
+            levels.append((state, mesh))
+            if len(levels) >= 3:
+                mu, err, order = extrapolate([s.mu for s, _ in levels], 2.0)
+                mu_m, _, _ = extrapolate([s.mu_moment for s, _ in levels], 2.0)
+                err = max(err, abs(mu - mu_m))
+                if err <= max(tol * abs(mu), atol) or 2 * n > MAX_ELEMENTS:
+                    break
+            n *= 2
+    except (RuntimeError, linalg.LinAlgError) as exc:
+        res.reason = str(exc)
+        res.seconds = time.perf_counter() - t0
+        return res
+    xt, _, _ = extrapolate([s.x_trailing for s, _ in levels], 2.0)
+    xl, _, _ = extrapolate([s.x_leading for s, _ in levels], 2.0)
+    finest, mesh = levels[-1]
+    res.mu_R_over_a0, res.mu_R_over_a0_moment = mu, mu_m
+    res.error_estimate, res.order = err, order
+    res.x_trailing, res.x_leading = xt, xl
+    res.half_width, res.offset = 0.5 * (xl - xt), 0.5 * (xl + xt)
+    res.Delta = finest.Delta
+    res.N = mesh.size
+    res.converged = True
+    res.accuracy_met = err <= max(tol * abs(mu), atol)
+    if not res.accuracy_met:
+        res.reason = f"error estimate {err:.2e} above tolerance at N = {mesh.size}"
+    if fields:
+        res.X, res.P = mesh.nodes.copy(), finest.q.copy()
+    res.seconds = time.perf_counter() - t0
+    return res
+
+
+def _search(material, V0):
+    """The contact on the coarse search mesh, from guesses between the relaxed and the instantaneous Hertz widths.
+
+    A start far wider than the contact can recede past it on a coarse mesh; a
+    narrower start then finds it.
+    """
+    mesh = uniform_mesh(SEARCH_ELEMENTS, 2 * SEARCH_HALF_LENGTH)
+    failure = None
+    for half in (1.0, 0.3, 0.1, math.sqrt(material.k)):
+        try:
+            return contact_on_mesh(mesh, material, V0, guess=(-half, half))
+        except RuntimeError as exc:
+            failure = exc
+    raise failure
+
+
+def hertz_pressure_estimate(V0, k):
+    """An estimate of g(V0, k) = mu R/a0 (paper eq. 11) in Persson's (2010) manner: the static Hertz pressure, moved at v.
+
+    The dissipated power of a pressure p(x - vt) on the half-plane is
+    f_T = (2/pi) int_0^inf Im C(q v) |p^(q)|^2 dq with the plane-strain compliance
+    C = 1/E*(w); for the Hertz pressure (p^(q) = p0 a0 pi J1(q a0)/(q a0)) and the SLS,
+    Im C(w) = (1 - k) w tau/(1 + w^2 tau^2)/E0*, so
+
+        mu R/a0 = 2 (1 - k) int_0^inf V0 J1(s)^2 / (s (1 + s^2 V0^2)) ds,
+
+    and, with 1/(s(1 + s^2 V0^2)) = 1/s - s/(s^2 + a^2), a = 1/V0, and the integrals
+    int J1^2/s = 1/2, int J1(s)^2 s/(s^2 + a^2) ds = I1(a) K1(a) (Gradshteyn 6.541.1),
+
+        mu R/a0 = 2 (1 - k) V0 [1/2 - I1(1/V0) K1(1/V0)],
+
+    which is (1 - k) V0 at low speed and decays as ln(V0)/V0 at high speed.  It
+    is exact at low speed and lies below :func:`solve_adhesionless` elsewhere
+    (0.32 against 0.557 at V0 = 1, k = 1e-3), where the real contact is
+    narrower than Hertz's and shifted forward; Persson's own g, which reports
+    good agreement with Hunter, is not reproduced here.
+    """
+    V0 = np.asarray(V0, dtype=float)
+    a = 1.0 / V0
+    # I1 K1 = ive kve (the exponential scalings cancel), safe for any a
+    out = 2.0 * (1.0 - k) * V0 * (0.5 - special.ive(1, a) * special.kve(1, a))
+    return out if out.ndim else float(out)
