@@ -273,6 +273,35 @@ def theory_pb(k, u, u_logspace, s, tau1, tau2, as_json):
     return 0
 
 
+@main.command()
+@click.argument("figure", type=click.Choice(["fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9"]))
+@click.argument("archive_path", metavar="[ARCHIVE]", required=False, type=click.Path(dir_okay=False))
+@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+              help="Image file; the format follows the extension (.png, .pdf, .svg).")
+def plot(figure, archive_path, output):
+    """Draw a figure of the paper from a sweep archive (fig4 and fig9 are theory and need none).
+
+    Example: rollsweep run configs/fig3.yaml && rollsweep plot fig3 results/fig3.h5 -o fig3.png
+    """
+    from .plots import FIGURES, THEORY_FIGURES, save
+
+    if figure in THEORY_FIGURES:
+        if archive_path is not None:
+            raise click.BadParameter(f"{figure} is drawn from theory alone; give no archive", param_hint="ARCHIVE")
+    elif archive_path is None:
+        raise click.MissingParameter(f"{figure} is drawn from a sweep archive (configs/{figure}.yaml)",
+                                     param_hint="'ARCHIVE'", param_type="argument")
+    from pathlib import Path
+
+    if Path(output).suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise click.BadParameter(f"unknown format {Path(output).suffix or '(none)'!r}: use .png, .pdf or .svg",
+                                 param_hint="-o")
+    fig = FIGURES[figure](archive_path)
+    save(fig, output)
+    click.echo(f"{figure} -> {output}")
+    return 0
+
+
 def _write_atomically(path, data):
     """Write a file so that a crash never leaves it half-written."""
     tmp = f"{path}.tmp-{os.getpid()}"

@@ -12,6 +12,7 @@ form::
       W: [0.1, -0.1]             # numbers or "pulloff"
       V0: {logspace: [-3, 3, 61]}
     cases:                       # explicit cases, instead of or beside grid
+                                 # (grid may also be a list of grids: their union)
       - {lam: 3, k: 0.01, W: pulloff, V0: 1}
     solver: {tol: 1e-3}          # the settings of `rollsweep solve`
     store: {fields: [P, U]}      # fields kept per case ([] for scalars only)
@@ -205,7 +206,12 @@ def parse_spec(text, source="<spec>", default_name="sweep"):
     if "grid" not in data and "cases" not in data:
         raise InputError(source, "the spec needs 'grid' or 'cases' (or both)")
     cases = []
-    if "grid" in data:
+    if isinstance(data.get("grid"), list):  # several grids: their union
+        if not data["grid"]:
+            raise InputError("grid", "empty list: give at least one grid")
+        for i, grid in enumerate(data["grid"]):
+            cases += _grid_cases(grid, kind, f"grid[{i}]")
+    elif "grid" in data:
         cases += _grid_cases(data["grid"], kind)
     if "cases" in data:
         cases += _listed_cases(data["cases"], kind)
@@ -464,16 +470,16 @@ def _check_parameter_keys(mapping, kind, prefix):
         raise InputError(prefix, f"missing {', '.join(missing)}")
 
 
-def _grid_cases(grid, kind):
-    _mapping(grid, "grid")
+def _grid_cases(grid, kind, prefix="grid"):
+    _mapping(grid, prefix)
     if not grid:
-        raise InputError("grid", "empty grid: give " + ", ".join(_parameters(kind)))
-    _check_parameter_keys(grid, kind, "grid")
+        raise InputError(prefix, "empty grid: give " + ", ".join(_parameters(kind)))
+    _check_parameter_keys(grid, kind, prefix)
     names = _parameters(kind)
-    axes = [_values(grid[n], f"grid.{n}") for n in names]
+    axes = [_values(grid[n], f"{prefix}.{n}") for n in names]
     count = math.prod(len(a) for a in axes)
     if count > MAX_CASES:
-        raise InputError("grid", f"{count:,} cases is more than {MAX_CASES:,}")
+        raise InputError(prefix, f"{count:,} cases is more than {MAX_CASES:,}")
     cases = []
     for combo in itertools.product(*axes):
         wheres = {n: w for n, (w, _) in zip(names, combo)}

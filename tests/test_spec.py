@@ -56,6 +56,15 @@ def test_defaults_and_fingerprints():
         "solver.tol = 0.001 in the archive, 0.0001 in the spec"]
 
 
+def test_a_list_of_grids_is_their_union():
+    spec = parse_spec("grid:\n  - {lam: 1, k: 0.001, W: pulloff, V0: [1, 2]}\n  - {lam: [1, 3], k: 0.001, W: -1.5, V0: 1}\n")
+    assert len(spec.cases) == 4
+    with pytest.raises(InputError, match=r"grid\[1\]\.k: k must be in \(0, 1\], got 2"):
+        parse_spec("grid:\n  - {lam: 1, k: 0.001, W: 1, V0: 1}\n  - {lam: 1, k: 2, W: 1, V0: 1}\n")
+    with pytest.raises(InputError, match="grid: empty list"):
+        parse_spec("grid: []\n")
+
+
 def test_path_sweep():
     spec = parse_spec("path: {W_max: 2}\ngrid: {lam: [1, 3], k: 0.001, V: [0, 1]}")
     assert spec.settings.kind == "path" and len(spec.cases) == 4

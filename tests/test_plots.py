@@ -1,0 +1,83 @@
+"""`rollsweep plot figN`: every figure is drawn, in PNG and PDF, from archives of the right kind."""
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from rollsweep import archive, theory
+from rollsweep.cli import main
+from rollsweep.spec import parse_spec
+from rollsweep.sweep import run_sweep
+from rollsweep.tasks import CaseRecord
+
+
+@pytest.fixture(scope="module")
+def synthetic(tmp_path_factory):
+    """An archive of PB friction curves (no solving): lam x W x k x V0, plus pull-off cases with widths."""
+    spec = parse_spec("grid:\n  - {lam: [0.1, 3], k: [0.001, 0.1], W: [0.1, -0.1, 1], V0: {logspace: [-5, 1, 31]}}\n"
+                      "  - {lam: [0.1, 3], k: 0.001, W: pulloff, V0: {logspace: [-3, 3, 7]}}\n"
+                      "store: {fields: []}\n")
+    path = tmp_path_factory.mktemp("plots") / "synthetic.h5"
+    archive.create(path, spec)
+    records = []
+    for case in spec.cases:
+        lam, k, W, V0 = case.params
+        load = -1.7 if W == "pulloff" else W
+        F = float(theory.friction_star(V0, lam, load, k, 0.3 + 0.1 * (W == 1)))
+        records.append(CaseRecord(case.key, "ok", "", {"FT_star": F, "converged": True, "W": load,
+                                                      "pulloff": W == "pulloff", "x_leading": 1.0 + 0.01 * V0 ** 0.1,
+                                                      "x_trailing": -1.0}))
+    archive.commit(path, records)
+    return path
+
+
+@pytest.fixture(scope="module")
+def with_fields(tmp_path_factory):
+    spec = parse_spec("grid: {lam: 0.5, k: 0.01, W: [0.5, -0.1], V0: [1, 100]}\n")
+    path = tmp_path_factory.mktemp("plots") / "fields.h5"
+    assert run_sweep(spec, path, jobs=1, progress=False).exit_code == 0
+    return path
+
+
+@pytest.mark.parametrize("figure", ["fig3", "fig5", "fig6", "fig7", "fig8"])
+def test_figures_from_an_archive(figure, synthetic, tmp_path):
+    for suffix in (".png", ".pdf"):
+        out = tmp_path / f"{figure}{suffix}"
+        result = CliRunner().invoke(main, ["plot", figure, str(synthetic), "-o", str(out)])
+        assert result.exit_code == 0, result.stderr
+        assert out.stat().st_size > 5000
+    assert out.read_bytes()[:4] == b"%PDF"
+
+
+def test_fig2_draws_the_stored_fields(with_fields, tmp_path, synthetic):
+    out = tmp_path / "fig2.png"
+    result = CliRunner().invoke(main, ["plot", "fig2", str(with_fields), "-o", str(out)])
+    assert result.exit_code == 0 and out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    no_fields = CliRunner().invoke(main, ["plot", "fig2", str(synthetic), "-o", str(tmp_path / "x.png")])
+    assert no_fields.exit_code == 2 and "no stored P and U fields" in no_fields.stderr
+
+
+@pytest.mark.parametrize("figure", ["fig4", "fig9"])
+def test_theory_figures_need_no_archive(figure, tmp_path, synthetic):
+    out = tmp_path / f"{figure}.png"
+    assert CliRunner().invoke(main, ["plot", figure, "-o", str(out)]).exit_code == 0 and out.exists()
+    extra = CliRunner().invoke(main, ["plot", figure, str(synthetic), "-o", str(out)])
+    assert extra.exit_code == 2 and "theory alone" in extra.stderr
+
+
+def test_plot_errors(tmp_path, synthetic):
+    missing = CliRunner().invoke(main, ["plot", "fig3", "-o", str(tmp_path / "a.png")])
+    assert missing.exit_code == 2 and "configs/fig3.yaml" in missing.stderr
+    fmt = CliRunner().invoke(main, ["plot", "fig3", str(synthetic), "-o", str(tmp_path / "a.gif")])
+    assert fmt.exit_code == 2 and "unknown format '.gif'" in fmt.stderr
+    nothing = CliRunner().invoke(main, ["plot", "fig3", str(tmp_path / "none.h5"), "-o", str(tmp_path / "a.png")])
+    assert nothing.exit_code == 2 and "no such archive" in nothing.stderr
+    assert not list(tmp_path.glob("a.*"))
+
+
+def test_fig3_lines_use_the_fitted_alpha(synthetic):
+    from rollsweep.plots import fig3
+
+    fig = fig3(synthetic)
+    labels = [line.get_label() for ax in fig.axes for line in ax.get_lines()]
+    assert any(label.startswith("eq. 21, alpha = 0.3") for label in labels)
+    assert np.isfinite(fig.axes[0].get_ylim()).all()
