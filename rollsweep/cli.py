@@ -64,11 +64,11 @@ def main():
 @main.command()
 @click.option("--lam", type=float, default=None, callback=_finite("--lam"),
               help="Maugis-Tabor parameter lam > 0.")
-@click.option("--k", "k", type=float, required=True, callback=_finite("--k"),
+@click.option("--k", "k", type=float, default=None, callback=_finite("--k"),
               help="Modulus ratio E0/E_inf in (0, 1] (1 = elastic).")
 @click.option("--W", "load", type=str, default=None,
               help="Dimensionless load W (> 0 on, < 0 under the plane), or 'pulloff'.")
-@click.option("--V0", "V0", type=float, required=True, callback=_finite("--V0"),
+@click.option("--V0", "V0", type=float, default=None, callback=_finite("--V0"),
               help="Dimensionless speed V0 = v tau / a0 > 0.")
 @click.option("--tol", type=click.FloatRange(min=0, max=1, min_open=True, max_open=True),
               default=1e-3, show_default=True, help="Relative accuracy asked of F_T*.")
@@ -83,7 +83,21 @@ def main():
               help="Save X, P, U, H and element widths of the finest mesh to this .npz file.")
 @click.option("--adhesion", type=click.Choice(["lj", "none"]), default="lj", show_default=True,
               help="'none': hard contact without adhesion (Hunter's problem; needs only --k and --V0).")
-def solve(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path, adhesion):
+@click.option("--si", "si", is_flag=True,
+              help="Give the case in SI units (--R --E0 --Einf --nu --tau --dgamma --sigma0 --w --v) "
+                   "instead of lam, k, W, V0; results are reported in both.")
+@click.option("--R", "R", type=float, default=None, help="[--si] cylinder radius, m.")
+@click.option("--E0", "E0", type=float, default=None, help="[--si] relaxed Young's modulus, Pa.")
+@click.option("--Einf", "Einf", type=float, default=None, help="[--si] instantaneous Young's modulus, Pa.")
+@click.option("--nu", "nu", type=float, default=None, help="[--si] Poisson's ratio.")
+@click.option("--tau", "tau", type=float, default=None, help="[--si] retardation time, s.")
+@click.option("--dgamma", "dgamma", type=float, default=None, help="[--si] work of adhesion, J/m^2.")
+@click.option("--sigma0", "sigma0", type=float, default=None, help="[--si] peak LJ cohesive stress, Pa.")
+@click.option("--w", "w", type=str, default=None,
+              help="[--si] load per unit length, N/m (> 0 on, < 0 under the plane), or 'pulloff'.")
+@click.option("--v", "v", type=float, default=None, help="[--si] rolling speed, m/s.")
+def solve(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path, adhesion, si, R, E0, Einf, nu,
+          tau, dgamma, sigma0, w, v):
     """Solve one steady rolling case.
 
     Example: rollsweep solve --lam 3 --k 0.001 --W 0.1 --V0 1
@@ -92,7 +106,12 @@ def solve(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path,
 
     if adhesion == "none":
         return _solve_adhesionless(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path)
-    for value, name in ((lam, "--lam"), (load, "--W")):
+    system = None
+    if si:
+        system, (lam, k, load, V0) = _si_case(lam, k, load, V0, R, E0, Einf, nu, tau, dgamma, sigma0, w, v)
+    elif any(x is not None for x in (R, E0, Einf, nu, tau, dgamma, sigma0, w, v)):
+        raise click.UsageError("the SI options (--R, --E0, ..., --w, --v) need --si")
+    for value, name in ((lam, "--lam"), (k, "--k"), (load, "--W"), (V0, "--V0")):
         if value is None:
             raise click.MissingParameter(param_hint=f"'{name}'", param_type="option")
 
@@ -101,10 +120,61 @@ def solve(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path,
     if fields_path is not None and result.converged:
         _write_npz(fields_path, result)
     if as_json:
-        click.echo(json.dumps(result.to_json_dict()))
+        data = result.to_json_dict()
+        if system is not None:
+            data["si"] = _si_results(system, result)
+        click.echo(json.dumps(data))
     else:
         click.echo(format_summary(result))
+        if system is not None and result.converged:
+            si = _si_results(system, result)
+            click.echo(f"SI: w = {si['w']:.6g} N/m, v = {si['v']:.6g} m/s, f_T = {si['f_T']:.6g} N/m, "
+                       f"mu = f_T/|w| = {si['mu']:.6g}, contact (tensile peaks) {si['contact_width']:.6g} m, "
+                       f"a0 = {si['a0']:.6g} m, beta = {si['beta']:.6g} m")
     return 0 if result.converged else 1
+
+
+def _si_case(lam, k, load, V0, R, E0, Einf, nu, tau, dgamma, sigma0, w, v):
+    """(system, (lam, k, W, V0)) from the SI options of ``solve --si``."""
+    from .model import JKR_PULLOFF_LOAD, PULLOFF, parse_load
+    from .physical import PhysicalSystem
+
+    for value, name in ((lam, "--lam"), (k, "--k"), (load, "--W"), (V0, "--V0")):
+        if value is not None:
+            raise click.BadParameter("give the case either in SI units (--si) or dimensionless, not both",
+                                     param_hint=name)
+    values = {"--R": R, "--E0": E0, "--Einf": Einf, "--nu": nu, "--tau": tau, "--dgamma": dgamma,
+              "--sigma0": sigma0, "--w": w, "--v": v}
+    missing = [name for name, value in values.items() if value is None]
+    if missing:
+        raise click.UsageError(f"--si needs {', '.join(missing)}")
+    try:
+        system = PhysicalSystem(R, E0, Einf, nu, tau, dgamma, sigma0)
+    except InputError as exc:
+        raise InputError(f"--{exc.where}", exc.message) from None
+    w_value = parse_load(w, "--w")
+    if w_value != PULLOFF and w_value == 0:
+        raise InputError("--w", "the load must be non-zero, or 'pulloff'")
+    if not (math.isfinite(v) and v > 0):
+        raise InputError("--v", f"the speed must be > 0, got {v:g}")
+    if w_value == PULLOFF:  # V0 uses a0 of the unknown pull-off load: take the relaxed JKR value's
+        return system, (system.tabor, system.k, PULLOFF,
+                        system.speed(v, system.load_per_length(JKR_PULLOFF_LOAD)))
+    return system, (system.tabor, system.k, system.load(w_value), system.speed(v, w_value))
+
+
+def _si_results(system, result):
+    """The results of a solve in SI units."""
+    W = result.W
+    out = {"beta": system.beta, "epsilon": system.epsilon, "lam": system.tabor, "k": system.k}
+    if W is None or not result.converged:
+        return out
+    w = system.load_per_length(W)
+    out.update(w=w, v=system.velocity(result.V0, W), a0=system.hertz_half_width(w),
+               f_T=system.friction_force(result.FT_star, W),
+               contact_width=system.length(result.x_leading - result.x_trailing))
+    out["mu"] = out["f_T"] / abs(w)
+    return out
 
 
 @main.command()

@@ -17,13 +17,38 @@ def export_columns(kind):
     return tuple(c for c in archive.table_columns(kind) if c not in archive.META_COLUMNS)
 
 
+#: the columns a sweep in physical units adds to its export.
+SI_COLUMNS = ("w_N_per_m", "v_m_per_s", "f_T_N_per_m", "mu", "contact_width_m")
+
+
 def export_rows(path):
-    """(columns, rows) of the scalar table, one row per case in the archive's order; values as CSV text."""
-    kind = archive.header(path)["kind"]
+    """(columns, rows) of the scalar table, one row per case in the archive's order; values as CSV text.
+
+    A sweep with a ``physical:`` block also gets :data:`SI_COLUMNS`.
+    """
+    head = archive.header(path)
     table = archive.read_table(path)
-    columns = export_columns(kind)
+    columns = export_columns(head["kind"])
     n = len(table["status"])
-    return columns, [[_csv_value(table[c][i], c) for c in columns] for i in range(n)]
+    rows = [[_csv_value(table[c][i], c) for c in columns] for i in range(n)]
+    physical = head["settings"].get("physical")
+    if physical:
+        si = _si_columns(table, physical)
+        columns = columns + SI_COLUMNS
+        rows = [row + [_csv_value(si[c][i], c) for c in SI_COLUMNS] for i, row in enumerate(rows)]
+    return columns, rows
+
+
+def _si_columns(table, physical):
+    from .physical import PhysicalSystem
+
+    system = PhysicalSystem(**physical)
+    W = np.asarray(table["W"], dtype=float)
+    w = system.load_per_length(W)
+    a0 = np.sqrt(4.0 * np.abs(w) * system.R / (np.pi * system.E_star))
+    f_T = np.asarray(table["FT_star"], dtype=float) * system.load_scale * a0 / system.R
+    return {"w_N_per_m": w, "v_m_per_s": np.asarray(table["V0"]) * a0 / system.tau, "f_T_N_per_m": f_T,
+            "mu": f_T / np.abs(w), "contact_width_m": system.length(table["x_leading"] - table["x_trailing"])}
 
 
 def write_csv(path, stream):

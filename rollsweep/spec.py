@@ -18,6 +18,10 @@ form::
     store: {fields: [P, U]}      # fields kept per case ([] for scalars only)
     output: results/fig3.h5      # default results/<name>.h5
 
+A ``physical:`` block (R, E0, Einf, nu, tau, dgamma, sigma0 in SI units,
+:mod:`rollsweep.physical`) fixes lam and k; the grid then gives the load per
+length ``w`` [N/m] (or "pulloff") and the speed ``v`` [m/s], converted to W and V0.
+
 A load-approach sweep replaces W and V0 by the fixed speed V and traces the
 curve W(Delta) by continuation in Delta (:func:`rollsweep.curve.load_curve`)::
 
@@ -47,13 +51,15 @@ from .model import PULLOFF, parse_load, validate_problem
 #: the parameters of a case, by sweep kind.
 POINT_PARAMETERS = ("lam", "k", "W", "V0")
 PATH_PARAMETERS = ("lam", "k", "V")
+#: a sweep with a ``physical:`` block gives the load per length w [N/m] and the speed v [m/s].
+PHYSICAL_PARAMETERS = ("w", "v")
 #: the fields a point case can store.
 FIELD_NAMES = ("P", "U", "H")
 DEFAULT_FIELDS = ("P", "U")
 #: settings of the solver a spec may give, with their checks (see ``rollsweep solve``).
 SOLVER_KEYS = ("tol", "atol", "N", "L")
 PATH_KEYS = ("W_max", "max_points", "N", "L")
-TOP_KEYS = ("name", "description", "grid", "cases", "path", "solver", "store", "output", "dask")
+TOP_KEYS = ("name", "description", "grid", "cases", "path", "solver", "store", "output", "dask", "physical")
 DASK_KEYS = ("scheduler", "jobqueue")
 #: the dask_jobqueue cluster classes a spec may name.
 JOBQUEUE_CLUSTERS = ("SLURMCluster", "PBSCluster", "SGECluster", "LSFCluster", "HTCondorCluster",
@@ -129,10 +135,14 @@ class Settings:
     solver: dict
     fields: tuple
     path: Optional[dict] = None
+    physical: Optional[dict] = None
 
     def as_dict(self):
-        return {"kind": self.kind, "solver": dict(self.solver), "fields": list(self.fields),
-                "path": None if self.path is None else dict(self.path)}
+        out = {"kind": self.kind, "solver": dict(self.solver), "fields": list(self.fields),
+               "path": None if self.path is None else dict(self.path)}
+        if self.physical is not None:  # only then, so that archives without it keep their fingerprint
+            out["physical"] = dict(self.physical)
+        return out
 
     @property
     def fingerprint(self):
@@ -205,18 +215,25 @@ def parse_spec(text, source="<spec>", default_name="sweep"):
     dask = _dask_options(data.get("dask", {}))
     if "grid" not in data and "cases" not in data:
         raise InputError(source, "the spec needs 'grid' or 'cases' (or both)")
+    system, form = None, kind
+    if "physical" in data:
+        from .physical import system_from_mapping
+
+        if kind == "path":
+            raise InputError("physical", "a path sweep is dimensionless (lam, k, V); remove physical: or path:")
+        system, form = system_from_mapping(data["physical"]), "physical"
     cases = []
     if isinstance(data.get("grid"), list):  # several grids: their union
         if not data["grid"]:
             raise InputError("grid", "empty list: give at least one grid")
         for i, grid in enumerate(data["grid"]):
-            cases += _grid_cases(grid, kind, f"grid[{i}]")
+            cases += _grid_cases(grid, form, f"grid[{i}]", system)
     elif "grid" in data:
-        cases += _grid_cases(data["grid"], kind)
+        cases += _grid_cases(data["grid"], form, system=system)
     if "cases" in data:
-        cases += _listed_cases(data["cases"], kind)
+        cases += _listed_cases(data["cases"], form, system)
     cases = tuple(sorted(set(cases)))
-    settings = Settings(kind, solver, fields, path_settings)
+    settings = Settings(kind, solver, fields, path_settings, None if system is None else system.as_dict())
     return SweepSpec(name, cases, settings, output, text, source, description, dask)
 
 
@@ -447,18 +464,46 @@ def _checked_path(values, wheres):
     return path_case(lam, k, V)
 
 
-def _make_case(kind, values, wheres):
+def _checked_physical(values, wheres, system):
+    """A point case from the load per length w [N/m] (or 'pulloff') and the speed v [m/s]."""
+    w = values["w"]
+    if isinstance(w, str) and w.strip().lower() in (PULLOFF, "pull-off", "pull_off"):
+        from .model import JKR_PULLOFF_LOAD
+
+        # V0 is scaled with a0 of the pull-off load, unknown before solving: the relaxed JKR value's
+        load, a0_load = PULLOFF, system.load_per_length(JKR_PULLOFF_LOAD)
+    else:
+        try:
+            w = _number(w, wheres["w"])
+        except InputError as exc:
+            raise InputError(exc.where, exc.message.replace("a number", "a number or 'pulloff'")) from None
+        if w == 0:
+            raise InputError(wheres["w"], "the load per length must be non-zero (or 'pulloff')")
+        load, a0_load = system.load(w), w
+    v = _number(values["v"], wheres["v"])
+    if v <= 0:
+        raise InputError(wheres["v"], f"the speed must be > 0, got {v:g}")
+    return _checked_point({"lam": system.tabor, "k": system.k, "W": load, "V0": system.speed(v, a0_load)},
+                          {"lam": "physical", "k": "physical", "W": wheres["w"], "V0": wheres["v"]})
+
+
+def _make_case(kind, values, wheres, system=None):
+    if kind == "physical":
+        return _checked_physical(values, wheres, system)
     return _checked_point(values, wheres) if kind == "point" else _checked_path(values, wheres)
 
 
 def _parameters(kind):
-    return POINT_PARAMETERS if kind == "point" else PATH_PARAMETERS
+    return {"point": POINT_PARAMETERS, "path": PATH_PARAMETERS, "physical": PHYSICAL_PARAMETERS}[kind]
 
 
 def _check_parameter_keys(mapping, kind, prefix):
     names = _parameters(kind)
     for key in mapping:
         if key not in names:
+            if kind == "physical" and key in POINT_PARAMETERS + PATH_PARAMETERS:
+                raise InputError(f"{prefix}.{key}", "not a parameter of a sweep in physical units: lam and k "
+                                                    "follow from physical:; give w (N/m) and v (m/s)")
             other = PATH_PARAMETERS if kind == "point" else POINT_PARAMETERS
             if key in other:
                 why = ("a path sweep traces W(Delta) at fixed V: give lam, k, V" if kind == "path"
@@ -470,7 +515,7 @@ def _check_parameter_keys(mapping, kind, prefix):
         raise InputError(prefix, f"missing {', '.join(missing)}")
 
 
-def _grid_cases(grid, kind, prefix="grid"):
+def _grid_cases(grid, kind, prefix="grid", system=None):
     _mapping(grid, prefix)
     if not grid:
         raise InputError(prefix, "empty grid: give " + ", ".join(_parameters(kind)))
@@ -484,11 +529,11 @@ def _grid_cases(grid, kind, prefix="grid"):
     for combo in itertools.product(*axes):
         wheres = {n: w for n, (w, _) in zip(names, combo)}
         values = {n: v for n, (_, v) in zip(names, combo)}
-        cases.append(_make_case(kind, values, wheres))
+        cases.append(_make_case(kind, values, wheres, system))
     return cases
 
 
-def _listed_cases(items, kind):
+def _listed_cases(items, kind, system=None):
     if not isinstance(items, list):
         raise InputError("cases", f"expected a list of mappings, got {_kind(items)}")
     if not items:
@@ -501,7 +546,7 @@ def _listed_cases(items, kind):
         for n in _parameters(kind):
             if isinstance(item[n], (list, dict)):
                 raise InputError(f"{prefix}.{n}", f"a case takes one value, got {_kind(item[n])}; use grid for lists")
-        cases.append(_make_case(kind, item, {n: f"{prefix}.{n}" for n in _parameters(kind)}))
+        cases.append(_make_case(kind, item, {n: f"{prefix}.{n}" for n in _parameters(kind)}, system))
     return cases
 
 

@@ -1,0 +1,158 @@
+"""Physical units at the edge: a cylinder and a rubber in SI units, to and from the dimensionless groups.
+
+Everything inside rollsweep is dimensionless (THEORY.md section 2); this
+module is the only place where SI units appear.  With E* = E0/(1 - nu^2)
+the relaxed plane-strain modulus:
+
+=====================  ==========================================================
+beta                   (R^2 Delta_gamma / E*)^(1/3)                      [m]
+lam                    sigma0 (R / (Delta_gamma E*^2))^(1/3)                [-]
+load scale             (E* R Delta_gamma^2)^(1/3)                         [N/m]
+W                      w / load scale                                      [-]
+a0                     sqrt(4 |w| R / (pi E*)) = (2/sqrt pi) beta sqrt|W|   [m]
+V0                     v tau / a0                                          [-]
+f_T                    F_T* load scale a0/R                                 [N/m]
+epsilon                Delta_gamma / (zeta sigma0)                          [m]
+=====================  ==========================================================
+
+(The paper's eq. 13 carries misprints; these follow THEORY.md section 8.)
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+from .errors import InputError
+from .model import ZETA
+
+#: the parameters of a physical system, with units, in the order of the CLI.
+PARAMETERS = {"R": "m", "E0": "Pa", "Einf": "Pa", "nu": "-", "tau": "s", "dgamma": "J/m^2", "sigma0": "Pa"}
+
+
+@dataclass(frozen=True)
+class PhysicalSystem:
+    """A rigid cylinder of radius R on a standard linear solid with LJ adhesion, in SI units.
+
+    Parameters
+    ----------
+    R : float
+        Cylinder radius [m].
+    E0, Einf : float
+        Relaxed and instantaneous Young's moduli [Pa], 0 < E0 <= Einf.
+    nu : float
+        Poisson's ratio, in [0, 0.5].
+    tau : float
+        Retardation (creep) time [s] of the compliance form (THEORY.md section 1).
+    dgamma : float
+        Work of adhesion Delta_gamma [J/m^2].
+    sigma0 : float
+        Peak cohesive stress of the LJ law [Pa].
+    """
+
+    R: float
+    E0: float
+    Einf: float
+    nu: float
+    tau: float
+    dgamma: float
+    sigma0: float
+
+    def __post_init__(self):
+        for name in PARAMETERS:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise InputError(name, f"expected a finite number, got {value!r}")
+            if name != "nu" and value <= 0:
+                raise InputError(name, f"must be > 0, got {value:g}")
+        if not 0 <= self.nu <= 0.5:
+            raise InputError("nu", f"Poisson's ratio must be in [0, 0.5], got {self.nu:g}")
+        if self.Einf < self.E0:
+            raise InputError("Einf", f"the instantaneous modulus must be >= E0 = {self.E0:g}, got {self.Einf:g}")
+
+    @property
+    def E_star(self):
+        """Relaxed plane-strain modulus E0/(1 - nu^2) [Pa]."""
+        return self.E0 / (1.0 - self.nu ** 2)
+
+    @property
+    def k(self):
+        return self.E0 / self.Einf
+
+    @property
+    def beta(self):
+        return (self.R ** 2 * self.dgamma / self.E_star) ** (1.0 / 3.0)
+
+    @property
+    def tabor(self):
+        """Maugis-Tabor parameter lam (THEORY.md section 2, with the square on E* of eq. 2 restored)."""
+        return self.sigma0 * (self.R / (self.dgamma * self.E_star ** 2)) ** (1.0 / 3.0)
+
+    @property
+    def load_scale(self):
+        """(E* R Delta_gamma^2)^(1/3) [N/m]: W = w / load_scale."""
+        return (self.E_star * self.R * self.dgamma ** 2) ** (1.0 / 3.0)
+
+    @property
+    def epsilon(self):
+        """Equilibrium distance of the LJ law, Delta_gamma/(zeta sigma0) [m]."""
+        return self.dgamma / (ZETA * self.sigma0)
+
+    def load(self, w):
+        """W from the load per unit length w [N/m] (> 0 compressive)."""
+        return w / self.load_scale
+
+    def load_per_length(self, W):
+        """w [N/m] from W."""
+        return W * self.load_scale
+
+    def hertz_half_width(self, w):
+        """a0 = sqrt(4 |w| R/(pi E*)) [m]."""
+        return math.sqrt(4.0 * abs(w) * self.R / (math.pi * self.E_star))
+
+    def speed(self, v, w):
+        """V0 = v tau/a0 from the speed v [m/s] at the load w [N/m]."""
+        return v * self.tau / self.hertz_half_width(w)
+
+    def velocity(self, V0, W):
+        """v [m/s] from V0 at the load W."""
+        return V0 * self.hertz_half_width(self.load_per_length(W)) / self.tau
+
+    def friction_force(self, FT_star, W):
+        """f_T [N/m] from F_T* at the load W: f_T = F_T* (E* R Delta_gamma^2)^(1/3) a0/R."""
+        return FT_star * self.load_scale * self.hertz_half_width(self.load_per_length(W)) / self.R
+
+    def length(self, X):
+        """x [m] from X = x/beta."""
+        return X * self.beta
+
+    def pressure(self, P):
+        """p [Pa] from P = p/sigma0."""
+        return P * self.sigma0
+
+    def as_dict(self):
+        return asdict(self)
+
+
+def system_from_mapping(values, prefix="physical"):
+    """A PhysicalSystem from a mapping with exactly the keys of :data:`PARAMETERS` (errors name ``prefix.key``)."""
+    if not isinstance(values, dict):
+        raise InputError(prefix, "expected a mapping of " + ", ".join(PARAMETERS))
+    unknown = [key for key in values if key not in PARAMETERS]
+    if unknown:
+        raise InputError(f"{prefix}.{unknown[0]}", f"unknown key (expected {', '.join(PARAMETERS)})")
+    missing = [key for key in PARAMETERS if key not in values]
+    if missing:
+        raise InputError(prefix, f"missing {', '.join(missing)}")
+    converted = {}
+    for key in PARAMETERS:
+        value = values[key]
+        if isinstance(value, str):
+            try:
+                value = float(value)
+            except ValueError:
+                pass
+        converted[key] = value
+    try:
+        return PhysicalSystem(**converted)
+    except InputError as exc:
+        raise InputError(f"{prefix}.{exc.where}", exc.message) from None
