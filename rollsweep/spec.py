@@ -59,7 +59,8 @@ DEFAULT_FIELDS = ("P", "U")
 #: settings of the solver a spec may give, with their checks (see ``rollsweep solve``).
 SOLVER_KEYS = ("tol", "atol", "N", "L")
 PATH_KEYS = ("W_max", "max_points", "N", "L")
-TOP_KEYS = ("name", "description", "grid", "cases", "path", "solver", "store", "output", "dask", "physical")
+TOP_KEYS = ("name", "description", "grid", "cases", "path", "solver", "store", "output", "dask", "physical",
+            "material")
 DASK_KEYS = ("scheduler", "jobqueue")
 #: the dask_jobqueue cluster classes a spec may name.
 JOBQUEUE_CLUSTERS = ("SLURMCluster", "PBSCluster", "SGECluster", "LSFCluster", "HTCondorCluster",
@@ -136,12 +137,14 @@ class Settings:
     fields: tuple
     path: Optional[dict] = None
     physical: Optional[dict] = None
+    material: Optional[dict] = None
 
     def as_dict(self):
         out = {"kind": self.kind, "solver": dict(self.solver), "fields": list(self.fields),
                "path": None if self.path is None else dict(self.path)}
-        if self.physical is not None:  # only then, so that archives without it keep their fingerprint
-            out["physical"] = dict(self.physical)
+        for name in ("physical", "material"):  # only when given, so that older archives keep their fingerprint
+            if getattr(self, name) is not None:
+                out[name] = dict(getattr(self, name))
         return out
 
     @property
@@ -233,7 +236,8 @@ def parse_spec(text, source="<spec>", default_name="sweep"):
     if "cases" in data:
         cases += _listed_cases(data["cases"], form, system)
     cases = tuple(sorted(set(cases)))
-    settings = Settings(kind, solver, fields, path_settings, None if system is None else system.as_dict())
+    material = _material_settings(data["material"]) if "material" in data else None
+    settings = Settings(kind, solver, fields, path_settings, None if system is None else system.as_dict(), material)
     return SweepSpec(name, cases, settings, output, text, source, description, dask)
 
 
@@ -369,6 +373,49 @@ def _path_settings(value):
     if max_points < 10:
         raise InputError("path.max_points", f"must be >= 10, got {max_points}")
     return {"W_max": W_max, "max_points": max_points}
+
+
+def _material_settings(value):
+    """``material: {prony: {weights, times}}`` or ``{power_law: {s, tau1, tau2, points_per_decade}}``.
+
+    k stays a case parameter (the instantaneous compliance fraction); Prony
+    weights are relative (scaled to sum 1 - k) and times are over tau, the
+    time of V and V0; a power law's times are over tau2 (so V0 = v tau2/a0).
+    """
+    _mapping(value, "material")
+    if len(value) != 1 or next(iter(value)) not in ("prony", "power_law"):
+        raise InputError("material", "give exactly one of prony: {weights, times} or "
+                                     "power_law: {s, tau1, tau2, points_per_decade}")
+    (form, options), = value.items()
+    where = f"material.{form}"
+    _mapping(options, where)
+    if form == "prony":
+        _reject_unknown(options, ("weights", "times"), where)
+        lists = {}
+        for key in ("weights", "times"):
+            items = options.get(key)
+            if not isinstance(items, list) or not items:
+                raise InputError(f"{where}.{key}", f"expected a non-empty list of numbers, got {_kind(items)}")
+            lists[key] = [_number(v, f"{where}.{key}[{i}]") for i, v in enumerate(items)]
+        if len(lists["weights"]) != len(lists["times"]):
+            raise InputError(where, f"{len(lists['weights'])} weights but {len(lists['times'])} times")
+        if any(w < 0 for w in lists["weights"]) or sum(lists["weights"]) <= 0:
+            raise InputError(f"{where}.weights", "weights must be >= 0 and not all zero")
+        if any(t <= 0 for t in lists["times"]):
+            raise InputError(f"{where}.times", "times must be > 0")
+        return {"prony": lists}
+    _reject_unknown(options, ("s", "tau1", "tau2", "points_per_decade"), where)
+    for key in ("s", "tau1", "tau2"):
+        if key not in options:
+            raise InputError(where, f"missing {key}")
+    out = {key: _number(options[key], f"{where}.{key}") for key in ("s", "tau1", "tau2")}
+    out["points_per_decade"] = _number(options.get("points_per_decade", 2), f"{where}.points_per_decade",
+                                       integer=True)
+    if not 0 < out["tau1"] < out["tau2"]:
+        raise InputError(f"{where}.tau1", f"need 0 < tau1 < tau2, got {out['tau1']:g} and {out['tau2']:g}")
+    if not 1 <= out["points_per_decade"] <= 24:
+        raise InputError(f"{where}.points_per_decade", f"must be in [1, 24], got {out['points_per_decade']}")
+    return {"power_law": out}
 
 
 def _store_fields(value, kind):

@@ -148,11 +148,12 @@ def _solve_case(case, settings, previous):
         return _trace_path(case, settings), None
     from .model import Problem
     from .solver import solve
+    from .theory import material_from_settings
 
     lam, k, W, V0 = case.params
     opts = settings.solver
     result = solve(Problem(lam, k, W, V0), tol=opts["tol"], atol=opts["atol"], N=opts["N"], L=opts["L"],
-                   initial=previous, fields=True)
+                   initial=previous, fields=True, material=material_from_settings(settings.material, k))
     scalars = result.to_json_dict()
     arrays = {}
     if result.converged and settings.fields:
@@ -164,11 +165,12 @@ def _solve_case(case, settings, previous):
 
 def _trace_path(case, settings):
     from .curve import load_curve
+    from .theory import material_from_settings
 
     lam, k, V = case.params
     path = settings.path
     curve = load_curve(lam, k, V, load_max=path["W_max"], N=settings.solver["N"], L=settings.solver["L"],
-                       max_points=path["max_points"])
+                       max_points=path["max_points"], material=material_from_settings(settings.material, k))
     status = "ok" if curve.converged else "failed"
     return CaseRecord(case.key, status, curve.reason, curve.to_json_dict(), curve.arrays(),
                       socket.gethostname(), time.time())

@@ -78,6 +78,16 @@ def prony_spectrum(k, weights, times):
     return Material(k, (1.0 - k) * weights / weights.sum(), np.asarray(times, dtype=float))
 
 
+def material_from_settings(options, k):
+    """The Material of a spec's ``material:`` block (:func:`rollsweep.spec.parse_spec`) at E0/E_inf = k."""
+    if options is None:
+        return Material(k)
+    if "prony" in options:
+        return prony_spectrum(k, options["prony"]["weights"], options["prony"]["times"])
+    p = options["power_law"]
+    return power_law_spectrum(k, p["s"], p["tau1"], p["tau2"], points_per_decade=p["points_per_decade"])
+
+
 def trailing_release_rate(u, spectrum):
     """y = G_trailing/Delta_gamma = c(v)/c0 at u = v/v0 (paper eq. 17; section 4.1 for a spectrum).
 
