@@ -28,8 +28,8 @@ class OneLineErrors(click.Group):
             rv = super().main(*args, **kwargs)
         except click.exceptions.Exit as exc:
             sys.exit(exc.exit_code)
-        except click.exceptions.Abort:
-            click.echo("rollsweep: aborted", err=True)
+        except (click.exceptions.Abort, KeyboardInterrupt):
+            click.echo("rollsweep: interrupted", err=True)
             sys.exit(130)
         except click.ClickException as exc:
             click.echo(f"rollsweep: error: {_one_line(exc)}", err=True)
@@ -212,7 +212,9 @@ def run(spec_file, output, jobs, executor, scheduler, shard, retry_failed, progr
         click.echo(f"failed: {key}: {reason}", err=True)
     if len(report.failures) > 5:
         click.echo(f"failed: ... and {len(report.failures) - 5} more (rollsweep info {report.output})", err=True)
-    if report.interrupted:
+    if report.error:
+        click.echo(f"rollsweep: error: {report.error}", err=True)
+    elif report.interrupted:
         click.echo("interrupted: finished cases are archived; run the same command again to resume", err=True)
     return report.exit_code
 

@@ -37,9 +37,11 @@ def default_jobs():
         return os.cpu_count() or 1
 
 
-def _ignore_sigint():
-    """Worker initializer: Ctrl-C is the parent's to handle (it stops the workers itself)."""
+def _ignore_stop_signals():
+    """Worker initializer: Ctrl-C and SIGTERM reach the whole process group, but stopping is the
+    parent's to handle (it commits what finished, then kills the workers)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
 class SerialPool:
@@ -71,16 +73,17 @@ class ProcessPool:
     def __init__(self, jobs):
         self.workers = jobs
         self._executor = cf.ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
-                                                initializer=_ignore_sigint)
+                                                initializer=_ignore_stop_signals)
 
     def submit(self, fn, *args):
         return self._executor.submit(fn, *args)
 
     def abort(self):
-        """Stop now: drop queued tasks and terminate the workers (their cases are in flight, not lost)."""
+        """Stop now: drop queued tasks and kill the workers (their cases are in flight, not lost)."""
+        workers = multiprocessing.active_children()
         self._executor.shutdown(wait=False, cancel_futures=True)
-        for child in multiprocessing.active_children():
-            child.terminate()
+        for child in workers:
+            child.kill()
 
     def close(self):
         self._executor.shutdown(wait=True)

@@ -13,12 +13,15 @@
    to the archive every few seconds (more rarely as the archive grows, so
    that copying it stays a small part of the run);
 5. on Ctrl-C or SIGTERM stop the workers, commit what finished and mark the
-   run interrupted; the next run resumes where this one stopped.
+   run interrupted (:func:`_stop_requests`); the next run resumes where this
+   one stopped.
 """
 from __future__ import annotations
 
 import concurrent.futures as cf
+from concurrent.futures import BrokenExecutor
 import signal
+import sys
 import threading
 import time
 from collections import deque
@@ -59,6 +62,8 @@ class SweepReport:
     archive_seconds : float
         Time the parent spent staging results in the journal and committing them.
     commits : int
+    error : str
+        Why the run stopped early without being asked to (a worker process died).
     """
 
     name: str
@@ -76,10 +81,13 @@ class SweepReport:
     not_ok: int = 0
     archive_seconds: float = 0.0
     commits: int = 0
+    error: str = ""
 
     @property
     def exit_code(self):
         """0 if every case of the spec is archived ok, 130 if interrupted, 1 otherwise."""
+        if self.error:
+            return 1
         if self.interrupted:
             return 130
         return 0 if self.not_ok == 0 else 1
@@ -163,7 +171,7 @@ def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retr
     path = output_path(spec, output, shard)
     check_archive(path, spec, shard)
     jobs = jobs or default_jobs()
-    with ArchiveLock(path), _interrupt_on_sigterm():
+    with ArchiveLock(path), _stop_requests() as stop:
         journal = Journal(path)
         if not path.exists():
             archive.create(path, spec, shard_label(shard))
@@ -181,7 +189,7 @@ def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retr
                 "started": started, "ended": ""}
         archive.commit(path, runs=[(run_name, run)], root=root)
         if todo:
-            _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, scheduler, progress)
+            _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, scheduler, progress, stop)
         run.update(ended=archive.now_iso(), status="interrupted" if report.interrupted else "complete",
                    workers=report.workers, cases_run=report.ran, ok=report.ok, failed=report.failed)
         tick = time.perf_counter()
@@ -195,7 +203,7 @@ def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retr
     return report
 
 
-def _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, scheduler, progress):
+def _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, scheduler, progress, stop):
     from tqdm import tqdm
 
     queue = deque(todo)
@@ -215,11 +223,13 @@ def _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, 
                 pending[pool.submit(run_segment, seg, spec.settings, skip)] = (seg, skip)
 
         fill()
-        while pending:
-            done, _ = cf.wait(pending, timeout=1.0, return_when=cf.FIRST_COMPLETED)
+        while pending and not stop.is_set():
+            done, _ = cf.wait(pending, timeout=0.2, return_when=cf.FIRST_COMPLETED)
             for future in done:
                 seg, skip = pending.pop(future)
-                records = _records_of(future, seg, skip)
+                records = _records_of(future, seg, skip, stop)
+                if records is None:  # in flight when the run was stopped: not done, not failed
+                    continue
                 tick = time.perf_counter()
                 journal.write(records)
                 report.archive_seconds += time.perf_counter() - tick
@@ -233,20 +243,43 @@ def _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, 
                 report.archive_seconds += last_commit - started
                 report.commits += 1
                 interval = max(MIN_COMMIT_INTERVAL, (last_commit - started) / COMMIT_SHARE)
-            fill()
-        pool.close()
-    except KeyboardInterrupt:
+            if not stop.is_set():
+                fill()
+        if stop.is_set():
+            report.interrupted = True
+            pool.abort()
+        else:
+            pool.close()
+    except KeyboardInterrupt:  # a second Ctrl-C, or one while the pool starts
         report.interrupted = True
         if pool is not None:
             pool.abort()
+    except BrokenExecutor as exc:  # a worker died (killed, out of memory): stop; a rerun resumes
+        report.interrupted = True
+        report.error = f"a worker process died ({type(exc).__name__}: {exc}); rerun to resume"
+        pool.abort()
     finally:
         bar.close()
 
 
-def _records_of(future, seg, skip):
+def _records_of(future, seg, skip, stop):
+    """The records of a finished segment; None if it did not finish because the run is stopping.
+
+    A broken pool (a worker process died) is raised: the cases of every queued
+    segment would fail with it, though none of them is at fault.  Any other
+    error of a task fails that segment's cases with the reason; the sweep goes on.
+    """
     try:
         return future.result()
-    except Exception as exc:  # the worker died or could not return: its cases failed, the sweep goes on
+    except cf.CancelledError:
+        return None
+    except BrokenExecutor:
+        if stop.is_set():
+            return None
+        raise
+    except Exception as exc:
+        if stop.is_set():
+            return None
         reason = f"worker failure ({type(exc).__name__}): {exc}"
         return [_failed(c, reason) for c in seg.cases if c.key not in skip]
 
@@ -269,17 +302,28 @@ def _commit_journal(path, journal, run=None, root=None):
 
 
 @contextmanager
-def _interrupt_on_sigterm():
-    """Treat SIGTERM (a batch system's wall-time kill) like Ctrl-C: stop cleanly, keep what finished."""
+def _stop_requests():
+    """Ctrl-C or SIGTERM (a batch system's wall-time kill) asks the run to stop cleanly.
+
+    The signal only sets an event that the dispatch loop polls: an exception
+    raised by the handler could land anywhere, even in a garbage-collector
+    callback that swallows it.  A second Ctrl-C raises KeyboardInterrupt.
+    """
+    stop = threading.Event()
     if threading.current_thread() is not threading.main_thread():
-        yield
+        yield stop
         return
 
     def handler(signum, frame):
-        raise KeyboardInterrupt
+        if stop.is_set() and signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        stop.set()
+        print("rollsweep: stopping: committing the finished cases (Ctrl-C again to stop at once)",
+              file=sys.stderr, flush=True)
 
-    previous = signal.signal(signal.SIGTERM, handler)
+    previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
-        yield
+        yield stop
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, old in previous.items():
+            signal.signal(sig, old)

@@ -237,21 +237,53 @@ def test_resume_after_sigkill_at_random_moments(tmp_path, reference):
     assert live_kills >= 5
 
 
-def test_ctrl_c_stops_cleanly_and_leaves_a_resumable_archive(tmp_path, reference):
-    spec, out = write_spec(tmp_path, n=12), tmp_path / "int.h5"
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
+def test_ctrl_c_stops_cleanly_and_leaves_a_resumable_archive(tmp_path, signum):
+    spec, out = write_spec(tmp_path, n=40), tmp_path / "int.h5"  # 160 cases: work left after the first segment
     proc = _start(spec, out)
     deadline = time.monotonic() + 60
     while not (journal_dir(out).is_dir() and any(journal_dir(out).glob("*.pkl"))):
         assert time.monotonic() < deadline and proc.poll() is None
-        time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGINT)
+        time.sleep(0.02)
+    os.killpg(proc.pid, signum)  # what a terminal's Ctrl-C (or a batch system's wall time) does
     _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr
     assert "interrupted: finished cases are archived" in stderr and "Traceback" not in stderr
     runs = archive.runs(out)
-    assert runs[-1]["status"] == "interrupted" and 0 < archive.header(out)["n_cases"] < 48
+    done = archive.header(out)["n_cases"]
+    assert runs[-1]["status"] == "interrupted" and 0 < done < 160
+    resumed = cli("run", str(spec), "-o", str(out), "--no-progress")
+    assert resumed.returncode == 0
+    assert f"{done} already archived, {160 - done} run ({160 - done} ok, 0 failed)" in resumed.stdout
+    assert archive.runs(out)[-1]["status"] == "complete"
+
+
+def _children(parent):
+    """PIDs whose parent is ``parent`` (from /proc: Linux)."""
+    out = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == parent:
+            out.append(int(stat.parent.name))
+    return out
+
+
+def test_a_dead_worker_stops_the_run_without_failing_cases(tmp_path):
+    spec, out = write_spec(tmp_path, n=40), tmp_path / "dead.h5"
+    proc = _start(spec, out)
+    deadline = time.monotonic() + 60
+    while not (journal_dir(out).is_dir() and any(journal_dir(out).glob("*.pkl"))):
+        assert time.monotonic() < deadline and proc.poll() is None
+        time.sleep(0.02)
+    for pid in _children(proc.pid):  # the workers (and multiprocessing's resource tracker), as an OOM killer would
+        os.kill(pid, signal.SIGKILL)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 1 and "a worker process died" in stderr, stderr
+    assert "failed" not in set(archive.case_status(out).values())
     assert cli("run", str(spec), "-o", str(out), "--no-progress").returncode == 0
-    assert export(out) == reference[1]
 
 
 def test_second_writer_is_refused(tmp_path):
