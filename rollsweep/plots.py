@@ -165,48 +165,36 @@ def _plot_alpha(ax, x, group, colour, label, filled=True):
                     mfc=colour if filled else "none", label=f"{label}, {what}")
 
 
-def fig5(path):
-    """alpha against the load |W| (paper Fig. 5); filled W > 0 (on), open W < 0 (under)."""
+def _alpha_figure(path, figure, xlabel, group_of, x_of, label_of, filled_of=lambda group: True):
+    """alpha of every (lam, k, W) group of an archive, one series per ``group_of`` value, against ``x_of``."""
     plt = _pyplot()
-    table = _table(path, "fig5")
-    all_fits = [f for f in fits.fit_table(table) if f.W != "pulloff"]
-    fig, ax = _alpha_axes(plt, "|W|")
-    for n, lam in enumerate(sorted({f.lam for f in all_fits})):
-        for sign in (1, -1):
-            group = sorted((f for f in all_fits if f.lam == lam and np.sign(f.W) == sign), key=lambda f: abs(f.W))
-            _plot_alpha(ax, [abs(f.W) for f in group], group, COLOURS[n], f"lam = {lam:g}, W {'>' if sign > 0 else '<'} 0",
-                        filled=sign > 0)
+    all_fits = [f for f in fits.fit_table(_table(path, figure)) if f.W != "pulloff"]
+    fig, ax = _alpha_axes(plt, xlabel)
+    for n, key in enumerate(sorted({group_of(f) for f in all_fits})):
+        group = sorted((f for f in all_fits if group_of(f) == key), key=x_of)
+        _plot_alpha(ax, [x_of(f) for f in group], group, COLOURS[n % len(COLOURS)], label_of(key),
+                    filled=filled_of(key))
     ax.legend(fontsize=6, ncol=2)
     fig.tight_layout()
     return fig
 
 
+def fig5(path):
+    """alpha against the load |W| (paper Fig. 5); filled W > 0 (on), open W < 0 (under)."""
+    return _alpha_figure(path, "fig5", "|W|", lambda f: (f.lam, -np.sign(f.W)), lambda f: abs(f.W),
+                         lambda g: f"lam = {g[0]:g}, W {'>' if g[1] < 0 else '<'} 0", lambda g: g[1] < 0)
+
+
 def fig6(path):
     """alpha against lam (paper Fig. 6)."""
-    plt = _pyplot()
-    table = _table(path, "fig6")
-    all_fits = [f for f in fits.fit_table(table) if f.W != "pulloff"]
-    fig, ax = _alpha_axes(plt, "lam (Maugis-Tabor)")
-    for n, W in enumerate(sorted({f.W for f in all_fits}, reverse=True)):
-        group = sorted((f for f in all_fits if f.W == W), key=lambda f: f.lam)
-        _plot_alpha(ax, [f.lam for f in group], group, COLOURS[n + 1], f"W = {W:g}", filled=W > 0)
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    return fig
+    return _alpha_figure(path, "fig6", "lam (Maugis-Tabor)", lambda f: -f.W, lambda f: f.lam,
+                         lambda g: f"W = {-g:g}", lambda g: g < 0)
 
 
 def fig7(path):
     """alpha against 1/k (paper Fig. 7)."""
-    plt = _pyplot()
-    table = _table(path, "fig7")
-    all_fits = [f for f in fits.fit_table(table) if f.W != "pulloff"]
-    fig, ax = _alpha_axes(plt, "1/k = E_inf/E0")
-    for n, lam in enumerate(sorted({f.lam for f in all_fits})):
-        group = sorted((f for f in all_fits if f.lam == lam), key=lambda f: -f.k)
-        _plot_alpha(ax, [1.0 / f.k for f in group], group, COLOURS[n + 1], f"lam = {lam:g}")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    return fig
+    return _alpha_figure(path, "fig7", "1/k = E_inf/E0", lambda f: (f.lam, f.W), lambda f: 1.0 / f.k,
+                         lambda g: f"lam = {g[0]:g}, W = {g[1]:g}")
 
 
 def contact_width(table):
