@@ -173,6 +173,10 @@ def fit_archive(path, store=True):
     from . import archive
     from .journal import ArchiveLock
 
+    if archive.header(path)["kind"] != "point":
+        from .errors import ArchiveError
+
+        raise ArchiveError(f"{path} holds a load-approach (path) sweep; fit-alpha needs F_T*(V0) of a point sweep")
     fits = fit_table(archive.read_table(path))
     if store:
         rows = []

@@ -38,6 +38,9 @@ from .richardson import extrapolate
 
 #: half-length of the coarse search domain, in units of a0.
 SEARCH_HALF_LENGTH = 1.6
+#: finer search meshes (elements, half-length) for contacts narrower than MIN_SEARCH_ELEMENTS elements.
+FINE_SEARCH = ((1600, 0.6), (1600, 0.15))
+MIN_SEARCH_ELEMENTS = 20
 #: elements of the coarse search mesh and of the first Richardson level.
 SEARCH_ELEMENTS = 400
 FIRST_ELEMENTS = 100
@@ -249,18 +252,27 @@ def solve_adhesionless(k, V0, tol=1e-3, atol=1e-6, material=None, fields=False):
 
 
 def _search(material, V0):
-    """The contact on the coarse search mesh, from guesses between the relaxed and the instantaneous Hertz widths.
+    """The contact on a coarse search mesh, from guesses between the relaxed and the instantaneous Hertz widths.
 
     A start far wider than the contact can recede past it on a coarse mesh; a
-    narrower start then finds it.
+    narrower start then finds it.  A contact of a few elements only (the
+    glassy contact, half-width sqrt k) is searched again on a finer, shorter
+    mesh (:data:`FINE_SEARCH`).
     """
-    mesh = uniform_mesh(SEARCH_ELEMENTS, 2 * SEARCH_HALF_LENGTH)
     failure = None
-    for half in (1.0, 0.3, 0.1, math.sqrt(material.k)):
-        try:
-            return contact_on_mesh(mesh, material, V0, guess=(-half, half))
-        except RuntimeError as exc:
-            failure = exc
+    for elements, half_length in ((SEARCH_ELEMENTS, SEARCH_HALF_LENGTH),) + FINE_SEARCH:
+        mesh = uniform_mesh(elements, 2 * half_length)
+        for half in (1.0, 0.3, 0.1, math.sqrt(material.k)):
+            try:
+                state = contact_on_mesh(mesh, material, V0, guess=(-half, half))
+            except RuntimeError as exc:
+                failure = exc
+                continue
+            if state.active.size >= MIN_SEARCH_ELEMENTS:
+                return state
+            break
+    if failure is None:
+        return state
     raise failure
 
 

@@ -31,6 +31,8 @@ def _pyplot():
 
 
 def _table(path, figure):
+    if archive.header(path)["kind"] != "point":
+        raise ArchiveError(f"{path} holds a load-approach (path) sweep; {figure} is drawn from a point sweep")
     table = archive.read_table(path)
     ok = table["status"] == "ok"
     if not ok.any():

@@ -192,6 +192,10 @@ def test_path_sweep_stores_the_curves(tmp_path):
     assert table["W_pulloff"][1] < table["W_pulloff"][0]  # viscoelastic toughening at V = 1
     header = export(path)[0]
     assert list(header)[:4] == ["lam", "k", "V", "status"]
+    for command in (["fit-alpha", str(path)], ["plot", "fig3", str(path), "-o", str(tmp_path / "f.png")]):
+        result = CliRunner().invoke(main, command)
+        assert result.exit_code == 2 and "holds a load-approach (path) sweep" in result.stderr
+    assert "path sweep" in CliRunner().invoke(main, ["info", str(path)]).output
 
 
 def test_serial_and_pool_give_the_same_export(tmp_path, reference):
