@@ -168,6 +168,26 @@ class MpiPool:
 
 
 EXECUTORS = ("process", "dask", "mpi")
+#: the modules each executor needs, with the way to get them.
+REQUIREMENTS = {"dask": [("distributed", "pip install \"rollsweep[cluster]\"")],
+                "mpi": [("mpi4py.futures", "pip install \"rollsweep[cluster]\" and an MPI library")]}
+
+
+def check_available(executor, dask_options=None):
+    """Raise InputError naming what is missing before a run touches its archive."""
+    import importlib
+
+    if executor not in EXECUTORS:
+        raise InputError("--executor", f"unknown executor {executor!r} (expected one of {', '.join(EXECUTORS)})")
+    needs = list(REQUIREMENTS.get(executor, []))
+    if executor == "dask" and (dask_options or {}).get("jobqueue"):
+        needs.append(("dask_jobqueue", "pip install dask-jobqueue"))
+    for module, how in needs:
+        try:
+            importlib.import_module(module)
+        except ImportError as exc:
+            where = "dask.jobqueue" if module == "dask_jobqueue" else "--executor"
+            raise InputError(where, f"{executor} needs {module.split('.')[0]} ({how}): {exc}") from None
 
 
 def open_pool(executor, jobs, scheduler=None, dask_options=None):

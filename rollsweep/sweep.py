@@ -31,7 +31,7 @@ from pathlib import Path
 
 from . import archive
 from .errors import ArchiveError, InputError
-from .executors import default_jobs, open_pool
+from .executors import check_available, default_jobs, open_pool
 from .journal import ArchiveLock, Journal
 from .tasks import SEGMENT_CASES, _failed, balanced_order, run_segment, segments, shard as shard_segments
 
@@ -170,6 +170,7 @@ def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retr
     t0 = time.perf_counter()
     path = output_path(spec, output, shard)
     check_archive(path, spec, shard)
+    check_available(executor, spec.dask)
     jobs = jobs or default_jobs()
     with ArchiveLock(path), _stop_requests() as stop:
         journal = Journal(path)

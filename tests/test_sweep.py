@@ -352,6 +352,19 @@ def test_shard_default_output_and_shard_mismatch(tmp_path, monkeypatch):
     assert result.exit_code == 2 and "holds shard 1/2, the run asks for shard none" in result.stderr
 
 
+def test_missing_jobqueue_is_refused_before_the_archive_is_touched(tmp_path):
+    try:
+        import dask_jobqueue  # noqa: F401
+        pytest.skip("dask_jobqueue is installed")
+    except ImportError:
+        pass
+    path = write_spec(tmp_path, n=2, extra="dask: {jobqueue: {cluster: SLURMCluster, jobs: 2, cores: 1}}\n")
+    result = CliRunner().invoke(main, ["run", str(path), "--executor", "dask", "-o", str(tmp_path / "jq.h5")])
+    assert result.exit_code == 2 and "dask.jobqueue: dask needs dask_jobqueue (pip install dask-jobqueue)" in \
+        result.stderr
+    assert not (tmp_path / "jq.h5").exists() and not lock_path(tmp_path / "jq.h5").exists()
+
+
 def test_dask_local_cluster_gives_the_same_export(tmp_path, reference):
     pytest.importorskip("distributed")
     spec = load_spec(write_spec(tmp_path, n=12))
