@@ -106,6 +106,8 @@ def solve(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path,
 
     if adhesion == "none":
         return _solve_adhesionless(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path)
+    from .physical import results_in_si
+
     system = None
     if si:
         system, (lam, k, load, V0) = _si_case(lam, k, load, V0, R, E0, Einf, nu, tau, dgamma, sigma0, w, v)
@@ -122,12 +124,12 @@ def solve(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path,
     if as_json:
         data = result.to_json_dict()
         if system is not None:
-            data["si"] = _si_results(system, result)
+            data["si"] = results_in_si(system, result)
         click.echo(json.dumps(data))
     else:
         click.echo(format_summary(result))
         if system is not None and result.converged:
-            si = _si_results(system, result)
+            si = results_in_si(system, result)
             click.echo(f"SI: w = {si['w']:.6g} N/m, v = {si['v']:.6g} m/s, f_T = {si['f_T']:.6g} N/m, "
                        f"mu = f_T/|w| = {si['mu']:.6g}, contact (tensile peaks) {si['contact_width']:.6g} m, "
                        f"a0 = {si['a0']:.6g} m, beta = {si['beta']:.6g} m")
@@ -136,8 +138,7 @@ def solve(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path,
 
 def _si_case(lam, k, load, V0, R, E0, Einf, nu, tau, dgamma, sigma0, w, v):
     """(system, (lam, k, W, V0)) from the SI options of ``solve --si``."""
-    from .model import JKR_PULLOFF_LOAD, PULLOFF, parse_load
-    from .physical import PhysicalSystem
+    from .physical import PhysicalSystem, dimensionless_case
 
     for value, name in ((lam, "--lam"), (k, "--k"), (load, "--W"), (V0, "--V0")):
         if value is not None:
@@ -152,29 +153,7 @@ def _si_case(lam, k, load, V0, R, E0, Einf, nu, tau, dgamma, sigma0, w, v):
         system = PhysicalSystem(R, E0, Einf, nu, tau, dgamma, sigma0)
     except InputError as exc:
         raise InputError(f"--{exc.where}", exc.message) from None
-    w_value = parse_load(w, "--w")
-    if w_value != PULLOFF and w_value == 0:
-        raise InputError("--w", "the load must be non-zero, or 'pulloff'")
-    if not (math.isfinite(v) and v > 0):
-        raise InputError("--v", f"the speed must be > 0, got {v:g}")
-    if w_value == PULLOFF:  # V0 uses a0 of the unknown pull-off load: take the relaxed JKR value's
-        return system, (system.tabor, system.k, PULLOFF,
-                        system.speed(v, system.load_per_length(JKR_PULLOFF_LOAD)))
-    return system, (system.tabor, system.k, system.load(w_value), system.speed(v, w_value))
-
-
-def _si_results(system, result):
-    """The results of a solve in SI units."""
-    W = result.W
-    out = {"beta": system.beta, "epsilon": system.epsilon, "lam": system.tabor, "k": system.k}
-    if W is None or not result.converged:
-        return out
-    w = system.load_per_length(W)
-    out.update(w=w, v=system.velocity(result.V0, W), a0=system.hertz_half_width(w),
-               f_T=system.friction_force(result.FT_star, W),
-               contact_width=system.length(result.x_leading - result.x_trailing))
-    out["mu"] = out["f_T"] / abs(w)
-    return out
+    return system, dimensionless_case(system, w, v, where=("--w", "--v"))
 
 
 @main.command()

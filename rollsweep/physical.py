@@ -22,8 +22,10 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass
 
+import numpy as np
+
 from .errors import InputError
-from .model import ZETA
+from .model import JKR_PULLOFF_LOAD, PULLOFF, ZETA, parse_load
 
 #: the parameters of a physical system, with units, in the order of the CLI.
 PARAMETERS = {"R": "m", "E0": "Pa", "Einf": "Pa", "nu": "-", "tau": "s", "dgamma": "J/m^2", "sigma0": "Pa"}
@@ -106,8 +108,8 @@ class PhysicalSystem:
         return W * self.load_scale
 
     def hertz_half_width(self, w):
-        """a0 = sqrt(4 |w| R/(pi E*)) [m]."""
-        return math.sqrt(4.0 * abs(w) * self.R / (math.pi * self.E_star))
+        """a0 = sqrt(4 |w| R/(pi E*)) [m] (w a number or an array)."""
+        return np.sqrt(4.0 * np.abs(w) * self.R / (math.pi * self.E_star))
 
     def speed(self, v, w):
         """V0 = v tau/a0 from the speed v [m/s] at the load w [N/m]."""
@@ -131,6 +133,38 @@ class PhysicalSystem:
 
     def as_dict(self):
         return asdict(self)
+
+
+def dimensionless_case(system, w, v, where=("w", "v")):
+    """(lam, k, W, V0) of a case given as the load per length w [N/m] (or "pulloff") and the speed v [m/s].
+
+    A pull-off case scales V0 with a0 of the pull-off load, unknown before
+    solving: the relaxed JKR pull-off load's a0 is used.  Errors name ``where``.
+    """
+    load = parse_load(w, where[0])
+    if load != PULLOFF and load == 0:
+        raise InputError(where[0], "the load per length must be non-zero (or 'pulloff')")
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+        raise InputError(where[1], f"expected a finite speed, got {v!r}")
+    if v <= 0:
+        raise InputError(where[1], f"the speed must be > 0, got {v:g}")
+    if load == PULLOFF:
+        return system.tabor, system.k, PULLOFF, float(system.speed(v, system.load_per_length(JKR_PULLOFF_LOAD)))
+    return system.tabor, system.k, system.load(load), float(system.speed(v, load))
+
+
+def results_in_si(system, result):
+    """The results of a :class:`rollsweep.result.SolveResult` in SI units (a JSON-ready dict)."""
+    out = {"beta": system.beta, "epsilon": system.epsilon, "lam": system.tabor, "k": system.k}
+    W = result.W
+    if W is None or not result.converged:
+        return out
+    w = system.load_per_length(W)
+    out.update(w=w, v=float(system.velocity(result.V0, W)), a0=float(system.hertz_half_width(w)),
+               f_T=float(system.friction_force(result.FT_star, W)),
+               contact_width=system.length(result.x_leading - result.x_trailing))
+    out["mu"] = out["f_T"] / abs(w)
+    return out
 
 
 def system_from_mapping(values, prefix="physical"):

@@ -45,10 +45,10 @@ def _si_columns(table, physical):
     system = PhysicalSystem(**physical)
     W = np.asarray(table["W"], dtype=float)
     w = system.load_per_length(W)
-    a0 = np.sqrt(4.0 * np.abs(w) * system.R / (np.pi * system.E_star))
-    f_T = np.asarray(table["FT_star"], dtype=float) * system.load_scale * a0 / system.R
-    return {"w_N_per_m": w, "v_m_per_s": np.asarray(table["V0"]) * a0 / system.tau, "f_T_N_per_m": f_T,
-            "mu": f_T / np.abs(w), "contact_width_m": system.length(table["x_leading"] - table["x_trailing"])}
+    f_T = system.friction_force(np.asarray(table["FT_star"], dtype=float), W)
+    return {"w_N_per_m": w, "v_m_per_s": system.velocity(np.asarray(table["V0"], dtype=float), W),
+            "f_T_N_per_m": f_T, "mu": f_T / np.abs(w),
+            "contact_width_m": system.length(table["x_leading"] - table["x_trailing"])}
 
 
 def write_csv(path, stream):
@@ -139,7 +139,7 @@ def format_summary(info):
     lines = [f"archive   {info['archive']} ({info['size_bytes'] / 1e6:.2f} MB)",
              f"sweep     {info['name']} ({info['kind']} sweep){' shard ' + info['shard'] if info['shard'] else ''}; "
              f"spec {info['spec_source']} sha256 {info['spec_sha256'][:12]}",
-             f"settings  " + ", ".join(f"{k}={v}" for k, v in info["settings"]["solver"].items() if v is not None)
+             "settings  " + ", ".join(f"{k}={v}" for k, v in info["settings"]["solver"].items() if v is not None)
              + (f"; fields {','.join(info['settings']['fields']) or 'none'}" if info["kind"] == "point" else
                 f"; path {info['settings']['path']}"),
              f"created   {info['created']}, updated {info['updated']} (rollsweep {info['rollsweep_version']})"]

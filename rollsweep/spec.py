@@ -513,24 +513,16 @@ def _checked_path(values, wheres):
 
 def _checked_physical(values, wheres, system):
     """A point case from the load per length w [N/m] (or 'pulloff') and the speed v [m/s]."""
-    w = values["w"]
-    if isinstance(w, str) and w.strip().lower() in (PULLOFF, "pull-off", "pull_off"):
-        from .model import JKR_PULLOFF_LOAD
+    from .physical import dimensionless_case
 
-        # V0 is scaled with a0 of the pull-off load, unknown before solving: the relaxed JKR value's
-        load, a0_load = PULLOFF, system.load_per_length(JKR_PULLOFF_LOAD)
-    else:
+    w, v = values["w"], values["v"]
+    if not (isinstance(w, str) and w.strip().lower() in (PULLOFF, "pull-off", "pull_off")):
         try:
             w = _number(w, wheres["w"])
         except InputError as exc:
             raise InputError(exc.where, exc.message.replace("a number", "a number or 'pulloff'")) from None
-        if w == 0:
-            raise InputError(wheres["w"], "the load per length must be non-zero (or 'pulloff')")
-        load, a0_load = system.load(w), w
-    v = _number(values["v"], wheres["v"])
-    if v <= 0:
-        raise InputError(wheres["v"], f"the speed must be > 0, got {v:g}")
-    return _checked_point({"lam": system.tabor, "k": system.k, "W": load, "V0": system.speed(v, a0_load)},
+    lam, k, load, V0 = dimensionless_case(system, w, _number(v, wheres["v"]), where=(wheres["w"], wheres["v"]))
+    return _checked_point({"lam": lam, "k": k, "W": load, "V0": V0},
                           {"lam": "physical", "k": "physical", "W": wheres["w"], "V0": wheres["v"]})
 
 
