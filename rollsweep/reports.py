@@ -143,6 +143,9 @@ def format_summary(info):
              + (f"; fields {','.join(info['settings']['fields']) or 'none'}" if info["kind"] == "point" else
                 f"; path {info['settings']['path']}"),
              f"created   {info['created']}, updated {info['updated']} (rollsweep {info['rollsweep_version']})"]
+    for extra in ("material", "physical"):
+        if info["settings"].get(extra):
+            lines.append(f"{extra:<10}{info['settings'][extra]}")
     status = ", ".join(f"{n} {s}" for s, n in info["status"].items()) or "none yet"
     lines.append(f"cases     {info['cases']} archived: {status}; the spec has {info['spec_cases']}, "
                  f"{info['missing']} not yet run")
