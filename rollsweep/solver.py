@@ -200,8 +200,11 @@ class CaseSolver:
         start = self._solve_load(system, PULLOFF_REFERENCE_LOAD, guess, cold)
         return self._unload_to_pulloff(start, remesh=True)
 
-    def _unload_to_pulloff(self, level, remesh=True, rtol=PULLOFF_RTOL):
+    def _unload_to_pulloff(self, level, remesh=True, rtol=PULLOFF_RTOL, stop_at=None):
         """Lower the load under load control until the physical branch ends (the pull-off).
+
+        With ``stop_at`` the unloading ends at that load instead, and reaching
+        the fold before it is a failure ("load below pull-off").
 
         The pull-off is the fold of W on the branch: load-controlled Newton
         converges (det B > 0, no jump of the state) above it and fails below.
@@ -221,9 +224,14 @@ class CaseSolver:
         max_step = PULLOFF_FIRST_STEP * max(1.0, abs(level.load))
         step = max_step
         for _ in range(1000):
-            if step <= rtol * abs(level.load):
+            if stop_at is not None and level.load <= stop_at:
                 return level
-            trial = self._try_load(level, level.load - step)
+            if step <= rtol * abs(level.load):
+                if stop_at is None:
+                    return level
+                raise SolveFailure(f"load below pull-off: W = {stop_at:g} is below the minimum load "
+                                   f"{level.load:g} of the stable branch")
+            trial = self._try_load(level, level.load - step if stop_at is None else max(level.load - step, stop_at))
             if trial is None:
                 step *= 0.5
                 continue
@@ -317,7 +325,15 @@ class CaseSolver:
         self.tabor = min(goal, TRACE_TABOR)
         if self.problem.pulloff and self.tabor < goal:
             self.target = PULLOFF_REFERENCE_LOAD
-        level = self.solve_level(graded_mesh(initial_features(self.target), half, 1.0))
+        try:
+            level = self.solve_level(graded_mesh(initial_features(self.target), half, 1.0))
+        except (SolveFailure, ContinuationFailure):
+            # a tensile load beyond the pull-off of the trace's lam (but maybe not of lam itself):
+            # continue in lam at the reference load, then unload to the target at the end
+            if self.problem.pulloff or self.tabor >= goal or self.target >= PULLOFF_REFERENCE_LOAD:
+                raise
+            self.target = PULLOFF_REFERENCE_LOAD
+            level = self.solve_level(graded_mesh(initial_features(self.target), half, 1.0))
         level, _ = self.adapt(level, half, rounds=2)
         factor = TABOR_STEP
         while self.tabor < goal:
@@ -334,7 +350,10 @@ class CaseSolver:
                     raise SolveFailure(f"continuation in lam stalled at lam = {lam_prev:.4g}") from None
         if self.target != self.problem.load:
             self.target = self.problem.load
-            level = self.solve_level(level.mesh, level.guess(), near_pulloff=False)
+            if self.problem.pulloff:
+                level = self.solve_level(level.mesh, level.guess(), near_pulloff=False)
+            else:
+                level = self._unload_to_pulloff(level, remesh=True, stop_at=self.target)
         return level
 
 

@@ -137,3 +137,13 @@ def test_result_scalars_are_json_ready(reference_case):
                 "x_leading", "converged", "reason", "iterations", "residual", "N", "L", "error_estimate", "seconds"):
         assert key in d
     assert d["x_trailing"] < 0 < d["x_leading"]
+
+
+def test_tensile_load_close_to_pull_off_at_large_lam():
+    """W = -1.72 at lam = 3 lies beyond the pull-off of the cold start's trace at lam = 1 (-1.635)
+    but within lam = 3's own (-1.727): the cold start continues in lam at W = 0 and unloads."""
+    near = solve(Problem(3.0, 1e-3, -1.72, 1e-3))
+    assert near.converged and near.accuracy_met, near.reason
+    assert near.W == pytest.approx(-1.72, abs=1e-9)
+    beyond = solve(Problem(3.0, 1e-3, -1.74, 1e-3))
+    assert not beyond.converged and "load below pull-off" in beyond.reason
