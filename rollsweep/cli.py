@@ -380,7 +380,7 @@ def _solve_adhesionless(lam, k, load, V0, tol, atol, n_elements, length, as_json
                    f"(moment: {result.mu_R_over_a0_moment:.6g})\n"
                    f"contact     = [{result.x_trailing:.5g}, {result.x_leading:.5g}] a0: half-width "
                    f"{result.half_width:.5g} a0, centre {result.offset:+.5g} a0\n"
-                   f"N = {result.N}, {result.iterations} active-set steps, {result.seconds:.3f} s")
+                   f"N = {result.N}, {result.iterations} linear solves ({result.method}), {result.seconds:.3f} s")
     else:
         click.echo(f"adhesion-free rolling, k = {k:g}, V0 = {V0:g}\nnot converged: {result.reason}")
     return 0 if result.converged else 1

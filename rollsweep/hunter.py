@@ -13,11 +13,20 @@ friction coefficient follows as mu R/a0 = -(4/pi) int q du/dxi d xi, or from the
 moment of the pressure, (4/pi) int q xi d xi (equal in the continuum because
 h' = 0 where q > 0), and equals F_T*/W of the adhesive problem at large W.
 
-The complementarity problem is solved on each mesh by an active set (the
-contact elements): solve for q and Delta with h = 0 on the set, drop elements
-with q < 0, add elements with h < 0, repeat.  The mesh is uniform over the
-contact found on a coarse mesh (plus a margin); Richardson extrapolation
-over meshes refined by 2 gives the answer and its error estimate.
+Two methods, the first preferred:
+
+* ``edges``: the contact is one interval [a, b], meshed exactly; on it h = 0
+  and the load fix q and Delta, and (a, b) are found by a root solve making
+  the inverse-square-root part of q vanish at both ends (zero stress
+  intensity: a smooth punch with no adhesion cannot pull).  The answer is
+  accepted only if q >= 0 on the interval and h >= 0 outside; it converges
+  smoothly (order about 2), so Richardson extrapolation over meshes refined
+  by 2 gives the answer and its error estimate.
+* ``active set`` (the fallback): on a uniform mesh over the contact found on a
+  coarse mesh (plus a margin), solve with h = 0 on a set of elements, drop
+  elements with q < 0, add elements with h < 0, repeat.  The edges move by
+  whole elements, so the convergence in N is irregular (0.1-1% at V0 ~ 0.1-1
+  for small k); ``accuracy_met`` says when the estimate misses ``tol``.
 
 Limits: V0 -> 0 is the relaxed Hertz contact (a/a0 = 1, no friction);
 V0 -> inf the instantaneous one (a/a0 = sqrt k, no friction).
@@ -32,7 +41,7 @@ from typing import Optional
 import numpy as np
 from scipy import linalg, special
 
-from .kernel import Material, influence_matrices
+from .kernel import Material, influence_matrices, uniform_influence_matrices
 from .mesh import uniform_mesh
 from .richardson import extrapolate
 
@@ -53,7 +62,13 @@ LOAD = math.pi / 4.0
 
 HUNTER_JSON_KEYS = ("k", "V0", "mu_R_over_a0", "mu_R_over_a0_moment", "half_width", "offset", "x_trailing",
                     "x_leading", "Delta", "converged", "reason", "accuracy_met", "error_estimate", "order", "N",
-                    "iterations", "seconds")
+                    "iterations", "seconds", "method")
+#: an edge-fitted pressure may dip this far below 0 (relative) in its end elements (the fit of the
+#: end behaviour from two elements), no further; measured -3e-3 on the coarsest level at V0 = 1.
+NEGATIVE_PRESSURE = 1e-2
+#: elements of the first edge-fitted level, and of the finest.
+EDGE_FIRST_ELEMENTS = 64
+EDGE_MAX_ELEMENTS = 2048
 
 
 @dataclass
@@ -87,6 +102,7 @@ class HunterResult:
     N: int = 0
     iterations: int = 0
     seconds: float = 0.0
+    method: str = ""
     X: Optional[np.ndarray] = None
     P: Optional[np.ndarray] = None
 
@@ -199,6 +215,82 @@ def _run_length(mask):
     return int(off[0]) if off.size else int(mask.size)
 
 
+def _interval_state(a, b, n, material, V0):
+    """q, Delta and the friction with contact on exactly [a, b] (n equal elements)."""
+    mesh = uniform_mesh(n, b - a, centre=0.5 * (a + b))
+    G, D = uniform_influence_matrices(n, 0.5 * (b - a) / n, material, V0)  # Toeplitz: O(n) kernel values
+    x, w = mesh.nodes, mesh.widths
+    A = np.zeros((n + 1, n + 1))
+    A[:n, :n] = (2.0 / math.pi) * G
+    A[:n, n] = -1.0
+    A[n, :n] = w
+    sol = linalg.solve(A, np.concatenate([-0.5 * x ** 2, [LOAD]]))
+    q, Delta = sol[:n], float(sol[n])
+    mu = -(4.0 / math.pi) * float(np.sum(w * q * ((2.0 / math.pi) * D @ q)))
+    mu_moment = (4.0 / math.pi) * float(np.sum(w * q * x))
+    return mesh, ContactState(q, Delta, np.arange(n), 1, mu, mu_moment, float(a), float(b))
+
+
+def _end_intensities(q, h):
+    """The coefficients A of q ~ A/sqrt(d) + B sqrt(d) at both ends, from the two end elements (d = h/2, 3h/2)."""
+    d1, d2 = 0.5 * h, 1.5 * h
+    M = np.array([[d1 ** -0.5, d1 ** 0.5], [d2 ** -0.5, d2 ** 0.5]])
+    return np.array([np.linalg.solve(M, q[:2])[0], np.linalg.solve(M, q[::-1][:2])[0]])
+
+
+def _edge_fitted(material, V0, n, guess):
+    """(mesh, state) of the contact interval whose ends carry no stress intensity; None if not admissible."""
+    from scipy import optimize
+
+    evaluations = [0]
+
+    def intensities(ends):
+        a, b = ends
+        if not b - a > 1e-6:
+            return np.array([1.0, 1.0])
+        _, state = _interval_state(a, b, n, material, V0)
+        evaluations[0] += 1
+        return _end_intensities(state.q, (b - a) / n) / math.sqrt(b - a)
+
+    root = optimize.root(intensities, guess, method="hybr", options={"xtol": 1e-12})
+    if not root.success:
+        return None
+    a, b = root.x
+    mesh, state = _interval_state(a, b, n, material, V0)
+    state.iterations = evaluations[0]
+    scale = float(np.max(np.abs(state.q)))
+    if state.q.min() < -NEGATIVE_PRESSURE * scale:
+        return None
+    width = b - a
+    outside = np.concatenate([a - width * np.geomspace(1e-3, 0.5, 40), b + width * np.geomspace(1e-3, 0.5, 40)])
+    G, _ = influence_matrices(outside, mesh.edges, material, V0)
+    gap = -state.Delta + 0.5 * outside ** 2 + (2.0 / math.pi) * G @ state.q
+    if gap.min() < -1e-9 * max(1.0, abs(state.Delta)):
+        return None
+    return mesh, state
+
+
+def _edge_levels(material, V0, guess, tol, atol):
+    """Richardson levels of the edge-fitted solution, or None when the method does not apply."""
+    levels, n = [], EDGE_FIRST_ELEMENTS
+    while n <= EDGE_MAX_ELEMENTS:
+        found = _edge_fitted(material, V0, n, guess)
+        if found is None:
+            if levels or n >= 4 * EDGE_FIRST_ELEMENTS:
+                return None
+            n *= 2  # too coarse to start from: begin the sequence finer
+            continue
+        mesh, state = found
+        levels.append((state, mesh))
+        guess = (state.x_trailing, state.x_leading)
+        if len(levels) >= 3:
+            mu, err, _, _ = _friction_estimate(levels)
+            if err <= max(tol * abs(mu), atol):
+                break
+        n *= 2
+    return levels
+
+
 def solve_adhesionless(k, V0, tol=1e-3, atol=1e-6, material=None, fields=False):
     """Steady adhesion-free rolling at V0 = v tau/a0 (Hunter's problem) to a relative accuracy ``tol``.
 
@@ -210,28 +302,15 @@ def solve_adhesionless(k, V0, tol=1e-3, atol=1e-6, material=None, fields=False):
     try:
         coarse = _search(material, V0)
         res.iterations += coarse.iterations
-        width = coarse.x_leading - coarse.x_trailing
-        left = coarse.x_trailing - MARGIN * width
-        right = coarse.x_leading + MARGIN * width
-        levels, n = [], FIRST_ELEMENTS
-        while True:
-            mesh = uniform_mesh(n, right - left, centre=0.5 * (left + right))
-            guess = (levels[-1][0].x_trailing, levels[-1][0].x_leading) if levels else (coarse.x_trailing,
-                                                                                          coarse.x_leading)
-            state = contact_on_mesh(mesh, material, V0, guess=guess)
-            res.iterations += state.iterations
-            levels.append((state, mesh))
-            if len(levels) >= 3:
-                mu, err, order = extrapolate([s.mu for s, _ in levels], 2.0)
-                mu_m, _, _ = extrapolate([s.mu_moment for s, _ in levels], 2.0)
-                err = max(err, abs(mu - mu_m))
-                if err <= max(tol * abs(mu), atol) or 2 * n > MAX_ELEMENTS:
-                    break
-            n *= 2
+        levels, res.method = _edge_levels(material, V0, (coarse.x_trailing, coarse.x_leading), tol, atol), "edges"
+        if levels is None:
+            levels, res.method = _active_set_levels(material, V0, coarse, tol, atol), "active set"
     except (RuntimeError, linalg.LinAlgError) as exc:
         res.reason = str(exc)
         res.seconds = time.perf_counter() - t0
         return res
+    res.iterations += sum(state.iterations for state, _ in levels)
+    mu, err, order, mu_m = _friction_estimate(levels)
     xt, _, _ = extrapolate([s.x_trailing for s, _ in levels], 2.0)
     xl, _, _ = extrapolate([s.x_leading for s, _ in levels], 2.0)
     finest, mesh = levels[-1]
@@ -249,6 +328,31 @@ def solve_adhesionless(k, V0, tol=1e-3, atol=1e-6, material=None, fields=False):
         res.X, res.P = mesh.nodes.copy(), finest.q.copy()
     res.seconds = time.perf_counter() - t0
     return res
+
+
+def _friction_estimate(levels):
+    """(mu, error estimate, order, mu from the moment), Richardson over levels refined by 2."""
+    mu, err, order = extrapolate([state.mu for state, _ in levels], 2.0)
+    mu_m, _, _ = extrapolate([state.mu_moment for state, _ in levels], 2.0)
+    return mu, max(err, abs(mu - mu_m)), order, mu_m
+
+
+def _active_set_levels(material, V0, coarse, tol, atol):
+    """Richardson levels of the active-set solution on uniform meshes over the coarse contact plus a margin."""
+    width = coarse.x_leading - coarse.x_trailing
+    left, right = coarse.x_trailing - MARGIN * width, coarse.x_leading + MARGIN * width
+    levels, n = [], FIRST_ELEMENTS
+    guess = (coarse.x_trailing, coarse.x_leading)
+    while True:
+        mesh = uniform_mesh(n, right - left, centre=0.5 * (left + right))
+        state = contact_on_mesh(mesh, material, V0, guess=guess)
+        levels.append((state, mesh))
+        guess = (state.x_trailing, state.x_leading)
+        if len(levels) >= 3:
+            mu, err, _, _ = _friction_estimate(levels)
+            if err <= max(tol * abs(mu), atol) or 2 * n > MAX_ELEMENTS:
+                return levels
+        n *= 2
 
 
 def _search(material, V0):

@@ -16,10 +16,10 @@ from rollsweep.mesh import uniform_mesh
 
 def test_low_speed_limit_is_the_relaxed_hertz_contact():
     r = solve_adhesionless(1e-3, 1e-5)
-    assert r.converged and r.accuracy_met
-    assert r.half_width == pytest.approx(1.0, abs=5e-3) and abs(r.offset) < 5e-3
+    assert r.converged and r.accuracy_met and r.method == "edges"
+    assert r.half_width == pytest.approx(1.0, abs=1e-3) and abs(r.offset) < 1e-3  # measured 1.00002
     # friction vanishes linearly: (1 - k) V0, the low-speed limit of the Hertz-pressure estimate
-    assert r.mu_R_over_a0 == pytest.approx((1 - 1e-3) * 1e-5, rel=2e-2)
+    assert r.mu_R_over_a0 == pytest.approx((1 - 1e-3) * 1e-5, rel=1e-4)  # measured 1.3e-5
     assert hertz_pressure_estimate(1e-5, 1e-3) == pytest.approx((1 - 1e-3) * 1e-5, rel=1e-3)
 
 
@@ -35,6 +35,11 @@ def test_friction_is_bell_shaped_with_a_maximum_near_one_half():
     mu = [solve_adhesionless(1e-3, v).mu_R_over_a0 for v in V0]
     assert mu[0] < mu[1] and mu[2] > mu[3]
     assert 0.45 < max(mu) < 0.65  # the paper: "a maximum of about 0.5 for k < 0.1"
+
+
+def test_the_active_set_fallback_where_the_edge_fit_does_not_apply():
+    r = solve_adhesionless(1e-3, 0.1)  # the edge-fitted pressure dips below 0 near the leading edge
+    assert r.converged and r.method == "active set" and r.mu_R_over_a0 == pytest.approx(0.0949, rel=5e-3)
 
 
 def test_mesh_convergence_of_the_active_set_solution():
