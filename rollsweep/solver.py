@@ -15,7 +15,7 @@ Strategy (each step measured in ``scripts/bench_accuracy.py``):
 
 A pull-off case finds the fold of W on each mesh (load-controlled unloading,
 refined under displacement control) with V made consistent with the pull-off
-load it defines.  A warm start (``initial=`` a neighbouring
+load it defines (:mod:`rollsweep.pulloff`).  A warm start (``initial=`` a neighbouring
 :class:`SolveResult` with fields) replaces step 1 by a Newton solve from the
 interpolated neighbour, checked to be on the physical branch; it falls back
 to the cold start.
@@ -24,19 +24,18 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
 
 import numpy as np
 
-from .adapt import (domain_half_length, edges_moved, features_from_solution, features_settled,
-                    initial_features, interpolate_state)
-from .continuation import MAX_BRANCH_JUMP, ContinuationFailure, Curve, refine_pulloff, trace_to_load
+from .adapt import domain_half_length, features_from_solution, features_settled, initial_features, interpolate_state
+from .continuation import ContinuationFailure, Curve, trace_to_load
 from .edges import contact_measures
 from .kernel import Material
+from .level import Level, SolveFailure, friction, measure
 from .mesh import graded_mesh, uniform_mesh
-from .model import (JKR_PULLOFF_LOAD, PULLOFF, friction_star_factor, gap_from_logy, lj_pressure, logy_from_gap,
-                    speed_from_V0)
+from .model import JKR_PULLOFF_LOAD, PULLOFF, gap_from_logy, lj_pressure, logy_from_gap, speed_from_V0
 from .newton import BemSystem, Constraint
+from .pulloff import PULLOFF_REFERENCE_LOAD, PulloffSearch
 from .result import Fields, SolveResult
 from .richardson import extrapolate, richardson
 
@@ -50,57 +49,7 @@ MAX_ELEMENTS = 2400
 TRACE_TABOR = 1.0
 #: largest factor on lam per step of the cold start's continuation in lam.
 TABOR_STEP = 1.6
-#: a pull-off case is prepared on the physical branch at this load, then unloaded.
-PULLOFF_REFERENCE_LOAD = 0.0
-#: relative accuracy of the pull-off load.
-PULLOFF_RTOL = 1e-7
-#: first unloading step, relative to max(1, |W|).
-PULLOFF_FIRST_STEP = 0.1
-#: a warm pull-off search starts this fraction above the expected pull-off load.
-PULLOFF_MARGIN = 0.05
-
-
-class SolveFailure(Exception):
-    """Internal: a level could not be solved (carries the reason)."""
-
-
-@dataclass
-class Level:
-    """A converged solution on one mesh."""
-
-    system: BemSystem
-    s: np.ndarray
-    approach: float
-    load: float
-    iterations: int
-
-    @property
-    def mesh(self):
-        return self.system.mesh
-
-    def guess(self):
-        """(X, s, Delta): what a neighbouring solve interpolates from."""
-        return self.mesh.nodes, self.s, self.approach
-
-
-def measure(level):
-    """:func:`contact_measures` of a level."""
-    system = level.system
-    H, _ = gap_from_logy(level.s, system.tabor)
-    return contact_measures(system.mesh.nodes, system.pressure(level.s), H)
-
-
-def friction(level):
-    """F_T* from -int P dU/dX dX (eq. 14) and from the moment form int P X dX."""
-    system = level.system
-    X, widths = system.mesh.nodes, system.mesh.widths
-    P = system.pressure(level.s)
-    slope = system.coupling * (system.D @ P)
-    factor = friction_star_factor(system.tabor, level.load)
-    return -factor * float(widths @ (P * slope)), factor * float(widths @ (P * X))
-
-
-class CaseSolver:
+class CaseSolver(PulloffSearch):
     """Solves one Problem on meshes of increasing resolution (see module docstring).
 
     Attributes that change during a solve: ``tabor`` (lower during the cold
@@ -174,122 +123,6 @@ class CaseSolver:
         if not out.converged:
             raise SolveFailure(f"load control after continuation: {out.reason}")
         return Level(system, out.s, out.approach, out.load, out.iterations)
-
-    def _pulloff_on(self, system, guess, cold=True, near_pulloff=True):
-        """Pull-off at fixed V on the given mesh; returns the Level at the load minimum.
-
-        From a pull-off guess: the minimum of W(Delta) under displacement
-        control around the guess (regular at the fold, where load control is
-        singular), or else load-controlled unloading from just above the
-        expected pull-off.  Otherwise, and as the last resort: from the physical
-        branch at the reference load W = 0.
-        """
-        if guess is not None and near_pulloff and self.speed_load < 0:
-            s0 = interpolate_state(system.mesh, system.tabor, *guess)
-            try:
-                out, its = refine_pulloff(system, s0, guess[2])
-                self.iterations += its
-                return Level(system, out.s, out.approach, out.load, its)
-            except ContinuationFailure:
-                pass
-            try:
-                start = self._solve_load(system, (1.0 - PULLOFF_MARGIN) * self.speed_load, guess, cold=False)
-                return self._unload_to_pulloff(start, remesh=False)
-            except (SolveFailure, ContinuationFailure):
-                pass
-        start = self._solve_load(system, PULLOFF_REFERENCE_LOAD, guess, cold)
-        return self._unload_to_pulloff(start, remesh=True)
-
-    def _unload_to_pulloff(self, level, remesh=True, rtol=PULLOFF_RTOL, stop_at=None):
-        """Lower the load under load control until the physical branch ends (the pull-off).
-
-        With ``stop_at`` the unloading ends at that load instead, and reaching
-        the fold before it is a failure ("load below pull-off").
-
-        The pull-off is the fold of W on the branch: load-controlled Newton
-        converges (det B > 0, no jump of the state) above it and fails below.
-        The step grows by 1.5 after a success and is halved after a failure, so
-        near the fold it shrinks geometrically and the last converged load
-        approaches the fold from above to ``rtol``.
-        With ``remesh``, after each converged step the mesh is rebuilt around
-        the current edges when they have left their refined zones (the state
-        is carried over under displacement control, which is regular at the
-        fold of W): at large lam a mesh refined at the starting edges would
-        trap the shrinking contact element by element and put spurious folds
-        on the branch.  Without it the mesh stays fixed, so that W_po is a
-        smooth function of V for the secant iteration on V.
-        """
-        half = 0.5 * level.mesh.length
-        feats = features_from_solution(measure(level), level.system.speed, self.elastic)
-        max_step = PULLOFF_FIRST_STEP * max(1.0, abs(level.load))
-        step = max_step
-        for _ in range(1000):
-            if stop_at is not None and level.load <= stop_at:
-                return level
-            if step <= rtol * abs(level.load):
-                if stop_at is None:
-                    return level
-                raise SolveFailure(f"load below pull-off: W = {stop_at:g} is below the minimum load "
-                                   f"{level.load:g} of the stable branch")
-            trial = self._try_load(level, level.load - step if stop_at is None else max(level.load - step, stop_at))
-            if trial is None:
-                step *= 0.5
-                continue
-            level = trial
-            step = min(1.5 * step, max_step)
-            m = measure(level)
-            if remesh and edges_moved(feats, m):
-                new_feats = features_from_solution(m, level.system.speed, self.elastic)
-                moved = self._carry_over(level, graded_mesh(new_feats, half, 1.0))
-                if moved is not None:  # else stay on this mesh and try again after the next step
-                    level, feats = moved, new_feats
-        raise SolveFailure("pull-off search did not converge")
-
-    def _try_load(self, level, load):
-        """Load-controlled Newton from ``level`` to ``load``; None unless it stays on the stable branch."""
-        system = level.system
-        out = system.newton(level.s, level.approach, Constraint.load_control(load), max_iter=15)
-        self.iterations += out.iterations
-        if not out.converged or out.det_sign <= 0 or np.max(np.abs(out.s - level.s)) > MAX_BRANCH_JUMP:
-            return None
-        return Level(system, out.s, out.approach, out.load, out.iterations)
-
-    def _carry_over(self, level, mesh):
-        """The state of ``level`` on a new mesh at the same approach (displacement control), or None."""
-        system = self.system(mesh, level.system.speed)
-        s0 = interpolate_state(mesh, system.tabor, *level.guess())
-        out = system.newton(s0, level.approach, Constraint.displacement_control(level.approach))
-        self.iterations += out.iterations
-        if not out.converged:
-            return None
-        return Level(system, out.s, out.approach, out.load, out.iterations)
-
-    def _solve_pulloff(self, mesh, guess, cold=True, near_pulloff=True):
-        """Pull-off with V consistent with it: V = V0 a0(W_po(V))/beta, secant on ln V.
-
-        Each solve starts from the state of the best iterate so far, so that
-        on a mesh with slight lattice trapping the same local minimum of W is
-        followed from one V to the next and W_po(V) stays smooth.
-        """
-        lnV = [math.log(speed_from_V0(self.problem.V0, self.speed_load))]
-        resid = []
-        best = best_resid = None
-        for _ in range(30):
-            out = self._pulloff_on(self.system(mesh, math.exp(lnV[-1])), guess, cold, near_pulloff)
-            mesh, cold = out.mesh, False  # later V are a small step away: no trace from separation
-            resid.append(lnV[-1] - math.log(speed_from_V0(self.problem.V0, out.load)))
-            if best is None or abs(resid[-1]) < best_resid:
-                best, best_resid = out, abs(resid[-1])
-            guess, near_pulloff = best.guess(), True
-            self.speed_load = out.load
-            if abs(resid[-1]) < 10 * PULLOFF_RTOL or self.elastic:
-                return out
-            slope = 1.0  # fixed-point step V <- V0 a0(W_po(V))/beta until a secant is available
-            if len(resid) > 1 and lnV[-1] != lnV[-2]:
-                secant = (resid[-1] - resid[-2]) / (lnV[-1] - lnV[-2])
-                slope = secant if 0.1 < secant < 10.0 else slope
-            lnV.append(lnV[-1] - resid[-1] / slope)
-        raise SolveFailure(f"pull-off: V = V0 a0(W)/beta did not settle (ln V residual {best_resid:.1e})")
 
     def adapt(self, level, half, rounds=4):
         """Re-mesh on the solution's own features until they settle; returns (level, features).

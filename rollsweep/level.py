@@ -1,0 +1,50 @@
+"""A converged solution on one mesh, and what is measured on it (shared by the solver and the pull-off search)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .edges import contact_measures
+from .model import friction_star_factor, gap_from_logy
+from .newton import BemSystem
+
+
+class SolveFailure(Exception):
+    """Internal: a level could not be solved (carries the reason)."""
+
+
+@dataclass
+class Level:
+    """A converged solution on one mesh."""
+
+    system: BemSystem
+    s: np.ndarray
+    approach: float
+    load: float
+    iterations: int
+
+    @property
+    def mesh(self):
+        return self.system.mesh
+
+    def guess(self):
+        """(X, s, Delta): what a neighbouring solve interpolates from."""
+        return self.mesh.nodes, self.s, self.approach
+
+
+def measure(level):
+    """:func:`contact_measures` of a level."""
+    system = level.system
+    H, _ = gap_from_logy(level.s, system.tabor)
+    return contact_measures(system.mesh.nodes, system.pressure(level.s), H)
+
+
+def friction(level):
+    """F_T* from -int P dU/dX dX (eq. 14) and from the moment form int P X dX."""
+    system = level.system
+    X, widths = system.mesh.nodes, system.mesh.widths
+    P = system.pressure(level.s)
+    slope = system.coupling * (system.D @ P)
+    factor = friction_star_factor(system.tabor, level.load)
+    return -factor * float(widths @ (P * slope)), factor * float(widths @ (P * X))
