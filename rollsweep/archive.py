@@ -114,7 +114,7 @@ def create(path, spec, shard=None):
             **provenance()})
         _write_table(f, spec.settings.kind, [])
         f.create_group("runs")
-        f.create_group("fields" if spec.settings.kind == "point" else "paths")
+        f.create_group(_arrays_group(spec.settings.kind))
     _publish(tmp, path)
 
 
@@ -131,31 +131,23 @@ def commit(path, records=(), runs=(), root=None):
     root : dict, optional
         Root attributes to set.
     """
-    path = Path(path)
-    tmp = _temporary(path)
-    shutil.copyfile(path, tmp)
-    try:
-        with h5py.File(tmp, "r+") as f:
-            kind = _attr(f.attrs["kind"])
-            rows = {row["key"]: row for row in _read_rows(f, kind)}
-            arrays_group = f["fields" if kind == "point" else "paths"]
-            runs = list(runs)
-            run_index = int(runs[-1][1].get("index", 0)) if runs else 0
-            for record in records:
-                rows[record.key] = _row(record, kind, run_index)
-                _write_arrays(arrays_group, record, kind)
-            ordered = sorted(rows.values(), key=lambda r: case_from_key(r["key"]))
-            _write_table(f, kind, ordered)
-            for name, attrs in runs:
-                group = f["runs"].require_group(name)
-                group.attrs.update({k: v for k, v in attrs.items() if v is not None})
-            statuses = [r["status"] for r in ordered]
-            f.attrs.update({"updated": now_iso(), "n_cases": len(ordered), "n_ok": statuses.count("ok"),
-                            "n_failed": statuses.count("failed"), **(root or {})})
-        _publish(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    with _rewritten(path) as f:
+        kind = _attr(f.attrs["kind"])
+        rows = {row["key"]: row for row in _read_rows(f, kind)}
+        arrays_group = f[_arrays_group(kind)]
+        runs = list(runs)
+        run_index = int(runs[-1][1].get("index", 0)) if runs else 0
+        for record in records:
+            rows[record.key] = _row(record, kind, run_index)
+            _write_arrays(arrays_group, record, kind)
+        ordered = sorted(rows.values(), key=lambda r: case_from_key(r["key"]))
+        _write_table(f, kind, ordered)
+        for name, attrs in runs:
+            group = f["runs"].require_group(name)
+            group.attrs.update({k: v for k, v in attrs.items() if v is not None})
+        statuses = [r["status"] for r in ordered]
+        f.attrs.update({"updated": now_iso(), "n_cases": len(ordered), "n_ok": statuses.count("ok"),
+                        "n_failed": statuses.count("failed"), **(root or {})})
 
 
 def store_analysis(path, name, rows, attrs=None):
@@ -164,32 +156,24 @@ def store_analysis(path, name, rows, attrs=None):
     Values may be numbers, None (stored as NaN), booleans or text; the caller
     holds the archive's lock.
     """
-    path = Path(path)
-    tmp = _temporary(path)
-    shutil.copyfile(path, tmp)
-    try:
-        with h5py.File(tmp, "r+") as f:
-            group = f.require_group("analysis")
-            if name in group:
-                del group[name]
-            table = group.create_group(name)
-            table.attrs.update({"created": now_iso(), **(attrs or {})})
-            scale = table.create_dataset("row", data=np.arange(len(rows), dtype=np.int64))
-            scale.make_scale("row")
-            for column in (rows[0].keys() if rows else ()):
-                values = [r[column] for r in rows]
-                if all(isinstance(v, bool) for v in values):
-                    data = np.array(values, dtype=np.uint8)
-                elif all(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)) for v in values):
-                    data = np.array([math.nan if v is None else float(v) for v in values])
-                else:
-                    data = np.array(["" if v is None else str(v) for v in values], dtype=h5py.string_dtype())
-                ds = table.create_dataset(column, data=data)
-                ds.dims[0].attach_scale(scale)
-        _publish(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    with _rewritten(path) as f:
+        group = f.require_group("analysis")
+        if name in group:
+            del group[name]
+        table = group.create_group(name)
+        table.attrs.update({"created": now_iso(), **(attrs or {})})
+        scale = table.create_dataset("row", data=np.arange(len(rows), dtype=np.int64))
+        scale.make_scale("row")
+        for column in (rows[0].keys() if rows else ()):
+            values = [r[column] for r in rows]
+            if all(isinstance(v, bool) for v in values):
+                data = np.array(values, dtype=np.uint8)
+            elif all(v is None or (isinstance(v, (int, float)) and not isinstance(v, bool)) for v in values):
+                data = np.array([math.nan if v is None else float(v) for v in values])
+            else:
+                data = np.array(["" if v is None else str(v) for v in values], dtype=h5py.string_dtype())
+            ds = table.create_dataset(column, data=data)
+            ds.dims[0].attach_scale(scale)
 
 
 def read_analysis(path, name):
@@ -233,7 +217,7 @@ def read_records(path):
     """Every case as a :class:`CaseRecord`, arrays included (for merging archives)."""
     with open_archive(path) as f:
         kind = _attr(f.attrs["kind"])
-        group = f["fields" if kind == "point" else "paths"]
+        group = f[_arrays_group(kind)]
         out = []
         for row in _read_rows(f, kind):
             arrays = {name: ds[()] for name, ds in group[row["key"]].items()} if row["key"] in group else {}
@@ -257,7 +241,7 @@ def next_run_name(path):
 def fields_of(path, key):
     """The stored fields (or path arrays) of one case, {name: array}."""
     with open_archive(path) as f:
-        group = f["fields" if _attr(f.attrs["kind"]) == "point" else "paths"]
+        group = f[_arrays_group(_attr(f.attrs["kind"]))]
         if key not in group:
             raise ArchiveError(f"{path}: no stored arrays for case {key}")
         return {name: ds[()] for name, ds in group[key].items()}
@@ -267,6 +251,30 @@ def fields_of(path, key):
 
 def _temporary(path):
     return path.with_name(f".{path.name}.tmp-{os.getpid()}")
+
+
+def _arrays_group(kind):
+    """Where the per-case arrays live: fields of point cases, curves of path cases."""
+    return "fields" if kind == "point" else "paths"
+
+
+@contextmanager
+def _rewritten(path):
+    """An open, writable copy of the archive that replaces it when the block ends without error.
+
+    The original is never modified in place (see the module docstring); a
+    failed block leaves it as it was and removes the copy.
+    """
+    path = Path(path)
+    tmp = _temporary(path)
+    shutil.copyfile(path, tmp)
+    try:
+        with h5py.File(tmp, "r+") as f:
+            yield f
+        _publish(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
 
 
 def _publish(tmp, path):
