@@ -95,10 +95,8 @@ class DaskPool:
     name = "dask"
 
     def __init__(self, jobs, scheduler=None, jobqueue=None):
-        try:
-            from distributed import Client, LocalCluster
-        except ImportError:
-            raise InputError("--executor", "dask needs the cluster extra: pip install \"rollsweep[cluster]\"") from None
+        from distributed import Client, LocalCluster
+
         self._cluster = None
         if scheduler:
             self._client = Client(scheduler)
@@ -128,10 +126,8 @@ class DaskPool:
 
 
 def _jobqueue_cluster(options):
-    try:
-        import dask_jobqueue
-    except ImportError:
-        raise InputError("dask.jobqueue", "needs dask-jobqueue: pip install dask-jobqueue") from None
+    import dask_jobqueue
+
     options = dict(options)
     cls = getattr(dask_jobqueue, options.pop("cluster"))
     jobs = options.pop("jobs")
@@ -146,12 +142,8 @@ class MpiPool:
     name = "mpi"
 
     def __init__(self, jobs):
-        try:
-            from mpi4py.futures import MPIPoolExecutor
-        except ImportError:
-            raise InputError("--executor", "mpi needs mpi4py and an MPI library: pip install \"rollsweep[cluster]\"") \
-                from None
         from mpi4py import MPI
+        from mpi4py.futures import MPIPoolExecutor
 
         # under `python -m mpi4py.futures` the pool is the other ranks of the world; otherwise spawn
         self._executor = MPIPoolExecutor(max_workers=None if MPI.COMM_WORLD.Get_size() > 1 else jobs)
@@ -191,12 +183,14 @@ def check_available(executor, dask_options=None):
 
 
 def open_pool(executor, jobs, scheduler=None, dask_options=None):
-    """The pool of ``executor`` (one of :data:`EXECUTORS`) with ``jobs`` workers."""
+    """The pool of ``executor`` (one of :data:`EXECUTORS`) with ``jobs`` workers.
+
+    Raises InputError (:func:`check_available`) for an unknown executor or a missing package.
+    """
     dask_options = dask_options or {}
+    check_available(executor, dask_options)
     if executor == "process":
         return SerialPool() if jobs == 1 else ProcessPool(jobs)
     if executor == "dask":
         return DaskPool(jobs, scheduler or dask_options.get("scheduler"), dask_options.get("jobqueue"))
-    if executor == "mpi":
-        return MpiPool(jobs)
-    raise InputError("--executor", f"unknown executor {executor!r} (expected one of {', '.join(EXECUTORS)})")
+    return MpiPool(jobs)
