@@ -127,9 +127,14 @@ class Problem:
         return isinstance(self.load, str)
 
 
+def is_pulloff(value):
+    """True for the spellings of the pull-off load: "pulloff", "pull-off", "pull_off" (any case)."""
+    return isinstance(value, str) and value.strip().lower() in (PULLOFF, "pull-off", "pull_off")
+
+
 def parse_load(value, where="W"):
     """A load given as number or ``"pulloff"``; returns float or ``PULLOFF``."""
-    if isinstance(value, str) and value.strip().lower() in (PULLOFF, "pull-off", "pull_off"):
+    if is_pulloff(value):
         return PULLOFF
     return _require_finite(where, value)
 

@@ -46,7 +46,7 @@ import numpy as np
 import yaml
 
 from .errors import InputError
-from .model import PULLOFF, parse_load, validate_problem
+from .model import PULLOFF, is_pulloff, validate_problem
 
 #: the parameters of a case, by sweep kind.
 POINT_PARAMETERS = ("lam", "k", "W", "V0")
@@ -490,17 +490,20 @@ def _values(value, where):
 
 
 def _checked_point(values, wheres):
-    lam, k, W, V0 = (values[n] for n in POINT_PARAMETERS)
-    for n in ("lam", "k", "V0"):
-        _number(values[n], wheres[n])
-    if not (isinstance(W, str) and W.strip().lower() in (PULLOFF, "pull-off", "pull_off")):
-        try:
-            W = _number(W, wheres["W"])
-        except InputError as exc:
-            raise InputError(exc.where, exc.message.replace("a number", "a number or 'pulloff'")) from None
-    lam, k, W, V0 = validate_problem(lam, k, parse_load(W, wheres["W"]), V0,
+    lam, k, V0 = (_number(values[n], wheres[n]) for n in ("lam", "k", "V0"))
+    lam, k, W, V0 = validate_problem(lam, k, _load(values["W"], wheres["W"]), V0,
                                      names=tuple(wheres[n] for n in POINT_PARAMETERS))
     return point_case(lam, k, W, V0)
+
+
+def _load(value, where):
+    """A number or the pull-off load (see :func:`rollsweep.model.is_pulloff`)."""
+    if is_pulloff(value):
+        return PULLOFF
+    try:
+        return _number(value, where)
+    except InputError as exc:
+        raise InputError(exc.where, exc.message.replace("a number", "a number or 'pulloff'")) from None
 
 
 def _checked_path(values, wheres):
@@ -515,13 +518,8 @@ def _checked_physical(values, wheres, system):
     """A point case from the load per length w [N/m] (or 'pulloff') and the speed v [m/s]."""
     from .physical import dimensionless_case
 
-    w, v = values["w"], values["v"]
-    if not (isinstance(w, str) and w.strip().lower() in (PULLOFF, "pull-off", "pull_off")):
-        try:
-            w = _number(w, wheres["w"])
-        except InputError as exc:
-            raise InputError(exc.where, exc.message.replace("a number", "a number or 'pulloff'")) from None
-    lam, k, load, V0 = dimensionless_case(system, w, _number(v, wheres["v"]), where=(wheres["w"], wheres["v"]))
+    lam, k, load, V0 = dimensionless_case(system, _load(values["w"], wheres["w"]), _number(values["v"], wheres["v"]),
+                                          where=(wheres["w"], wheres["v"]))
     return _checked_point({"lam": lam, "k": k, "W": load, "V0": V0},
                           {"lam": "physical", "k": "physical", "W": wheres["w"], "V0": wheres["v"]})
 
