@@ -153,17 +153,25 @@ def dimensionless_case(system, w, v, where=("w", "v")):
     return system.tabor, system.k, system.load(load), float(system.speed(v, load))
 
 
+def results_per_length(system, W, V0, FT_star, contact_width):
+    """Load w [N/m], speed v [m/s], a0 [m], friction f_T [N/m], mu = f_T/|w| and the contact width [m].
+
+    From the dimensionless load, speed, F_T* and contact width (numbers, or
+    arrays of a sweep's table).
+    """
+    w = system.load_per_length(W)
+    f_T = system.friction_force(FT_star, W)
+    return {"w": w, "v": system.velocity(V0, W), "a0": system.hertz_half_width(w), "f_T": f_T,
+            "mu": f_T / np.abs(w), "contact_width": system.length(contact_width)}
+
+
 def results_in_si(system, result):
     """The results of a :class:`rollsweep.result.SolveResult` in SI units (a JSON-ready dict)."""
     out = {"beta": system.beta, "epsilon": system.epsilon, "lam": system.tabor, "k": system.k}
-    W = result.W
-    if W is None or not result.converged:
+    if result.W is None or not result.converged:
         return out
-    w = system.load_per_length(W)
-    out.update(w=w, v=float(system.velocity(result.V0, W)), a0=float(system.hertz_half_width(w)),
-               f_T=float(system.friction_force(result.FT_star, W)),
-               contact_width=system.length(result.x_leading - result.x_trailing))
-    out["mu"] = out["f_T"] / abs(w)
+    si = results_per_length(system, result.W, result.V0, result.FT_star, result.x_leading - result.x_trailing)
+    out.update({name: float(value) for name, value in si.items()})
     return out
 
 

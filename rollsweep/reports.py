@@ -40,15 +40,11 @@ def export_rows(path):
 
 
 def _si_columns(table, physical):
-    from .physical import PhysicalSystem
+    from .physical import PhysicalSystem, results_per_length
 
-    system = PhysicalSystem(**physical)
-    W = np.asarray(table["W"], dtype=float)
-    w = system.load_per_length(W)
-    f_T = system.friction_force(np.asarray(table["FT_star"], dtype=float), W)
-    return {"w_N_per_m": w, "v_m_per_s": system.velocity(np.asarray(table["V0"], dtype=float), W),
-            "f_T_N_per_m": f_T, "mu": f_T / np.abs(w),
-            "contact_width_m": system.length(table["x_leading"] - table["x_trailing"])}
+    W, V0, FT_star = (np.asarray(table[c], dtype=float) for c in ("W", "V0", "FT_star"))
+    si = results_per_length(PhysicalSystem(**physical), W, V0, FT_star, table["x_leading"] - table["x_trailing"])
+    return dict(zip(SI_COLUMNS, (si["w"], si["v"], si["f_T"], si["mu"], si["contact_width"])))
 
 
 def write_csv(path, stream):
@@ -79,12 +75,10 @@ def summarize(path):
     status = Counter(table["status"])
     spec = parse_spec(head["spec"], source=head.get("spec_source", "<spec>"))
     keys = set(table["key"])
-    spec_keys = [c.key for c in spec.cases]
-    if head["shard"]:
-        from .sweep import parse_shard, plan
+    from .sweep import parse_shard, segments_of
 
-        todo, _ = plan(spec, {}, parse_shard(head["shard"]))
-        spec_keys = [c.key for seg, _ in todo for c in seg.cases]
+    spec_keys = [c.key for seg in segments_of(spec, parse_shard(head["shard"]) if head["shard"] else None)
+                 for c in seg.cases]
     seconds = np.asarray(table["seconds"], dtype=float)
     out = {
         "archive": str(path), "size_bytes": Path(path).stat().st_size, "name": head["name"], "kind": kind,

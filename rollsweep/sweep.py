@@ -33,7 +33,7 @@ from . import archive
 from .errors import ArchiveError, InputError
 from .executors import check_available, default_jobs, open_pool
 from .journal import ArchiveLock, Journal
-from .tasks import SEGMENT_CASES, _failed, balanced_order, run_segment, segments, shard as shard_segments
+from .tasks import SEGMENT_CASES, balanced_order, failed_record, run_segment, segments, shard as shard_segments
 
 #: shortest time between two commits of the journal, in seconds.
 MIN_COMMIT_INTERVAL = 0.5
@@ -137,26 +137,29 @@ def check_archive(path, spec, shard=None):
     return head
 
 
+def segments_of(spec, shard=None, segment_cases=SEGMENT_CASES):
+    """The segments of ``spec`` in shard ``shard`` (all of them without one)."""
+    segs = segments(spec.cases, segment_cases)
+    return segs if shard is None else shard_segments(segs, *shard)
+
+
 def plan(spec, status, shard=None, retry_failed=False, segment_cases=SEGMENT_CASES):
     """The segments to run, each with the keys of its cases already archived (to skip).
 
     Returns
     -------
     todo : list of (Segment, frozenset)
-    total : int
-        Cases of the spec in this shard.
+    cases : list of Case
+        Every case of the spec in this shard.
     """
-    segs = segments(spec.cases, segment_cases)
-    if shard is not None:
-        segs = shard_segments(segs, *shard)
+    segs = segments_of(spec, shard, segment_cases)
     keep = {"ok", "failed"} if not retry_failed else {"ok"}
-    todo, total = [], 0
+    todo = []
     for seg in balanced_order(segs):
-        total += len(seg.cases)
         skip = frozenset(c.key for c in seg.cases if status.get(c.key) in keep)
         if len(skip) < len(seg.cases):
             todo.append((seg, skip))
-    return todo, total
+    return todo, [c for seg in segs for c in seg.cases]
 
 
 def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retry_failed=False,
@@ -178,9 +181,9 @@ def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retr
             archive.create(path, spec, shard_label(shard))
         _commit_journal(path, journal)
         status = archive.case_status(path)
-        todo, total = plan(spec, status, shard, retry_failed, segment_cases)
-        report = SweepReport(spec.name, str(path), total)
-        report.archived = total - sum(len(seg.cases) - len(skip) for seg, skip in todo)
+        todo, cases = plan(spec, status, shard, retry_failed, segment_cases)
+        report = SweepReport(spec.name, str(path), len(cases))
+        report.archived = len(cases) - sum(len(seg.cases) - len(skip) for seg, skip in todo)
         run_name = archive.next_run_name(path)
         started = archive.now_iso()
         run = {"index": int(run_name), "started": started, "ended": "", "status": "running", "command": command,
@@ -193,13 +196,10 @@ def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retr
             _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, scheduler, progress, stop)
         run.update(ended=archive.now_iso(), status="interrupted" if report.interrupted else "complete",
                    workers=report.workers, cases_run=report.ran, ok=report.ok, failed=report.failed)
-        tick = time.perf_counter()
-        _commit_journal(path, journal, run=(run_name, run), root={"ended": run["ended"]})
-        report.archive_seconds += time.perf_counter() - tick
-        report.commits += 1
+        _commit_journal(path, journal, run=(run_name, run), root={"ended": run["ended"]}, report=report)
         journal.remove()
         status = archive.case_status(path)
-        report.not_ok = sum(1 for seg, _ in plan(spec, {}, shard)[0] for c in seg.cases if status.get(c.key) != "ok")
+        report.not_ok = sum(1 for c in cases if status.get(c.key) != "ok")
     report.seconds = time.perf_counter() - t0
     return report
 
@@ -238,12 +238,9 @@ def _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, 
                 bar.update(len(records))
                 bar.set_postfix(failed=report.failed, refresh=False)
             if time.monotonic() - last_commit >= interval:
-                started = time.monotonic()
-                _commit_journal(path, journal, run=(run_name, dict(run, cases_run=report.ran)))
+                took = _commit_journal(path, journal, run=(run_name, dict(run, cases_run=report.ran)), report=report)
                 last_commit = time.monotonic()
-                report.archive_seconds += last_commit - started
-                report.commits += 1
-                interval = max(MIN_COMMIT_INTERVAL, (last_commit - started) / COMMIT_SHARE)
+                interval = max(MIN_COMMIT_INTERVAL, took / COMMIT_SHARE)
             if not stop.is_set():
                 fill()
         if stop.is_set():
@@ -282,7 +279,7 @@ def _records_of(future, seg, skip, stop):
         if stop.is_set():
             return None
         reason = f"worker failure ({type(exc).__name__}): {exc}"
-        return [_failed(c, reason) for c in seg.cases if c.key not in skip]
+        return [failed_record(c, reason) for c in seg.cases if c.key not in skip]
 
 
 def _tally(report, records):
@@ -295,11 +292,21 @@ def _tally(report, records):
             report.failures.append((r.key, r.reason))
 
 
-def _commit_journal(path, journal, run=None, root=None):
+def _commit_journal(path, journal, run=None, root=None, report=None):
+    """Commit what the journal holds (and run/root attributes); returns the seconds it took.
+
+    With ``report``, the time and the commit are added to its archive accounting.
+    """
+    tick = time.perf_counter()
     files, records = journal.pending()
     if records or run or root:
         archive.commit(path, records, runs=[run] if run else [], root=root)
     journal.discard(files)
+    took = time.perf_counter() - tick
+    if report is not None:
+        report.archive_seconds += took
+        report.commits += 1
+    return took
 
 
 @contextmanager

@@ -137,7 +137,7 @@ def run_segment(segment, settings, skip=frozenset()):
             try:
                 record, previous = _solve_case(case, settings, previous)
             except Exception as exc:  # a bug must not take the other cases of the segment down
-                record, previous = _failed(case, f"internal failure ({type(exc).__name__}): {exc}"), None
+                record, previous = failed_record(case, f"internal failure ({type(exc).__name__}): {exc}"), None
             if case.key not in skip:
                 records.append(record)
     return records
@@ -176,7 +176,8 @@ def _trace_path(case, settings):
                       socket.gethostname(), time.time())
 
 
-def _failed(case, reason):
+def failed_record(case, reason):
+    """The record of a case that failed before its solver could say why (a bug, a dead worker)."""
     scalars = dict(case.values)
     if case.kind == "point":
         scalars["pulloff"] = scalars["W"] == PULLOFF
