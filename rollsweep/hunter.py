@@ -127,6 +127,22 @@ class ContactState:
     x_leading: float
 
 
+def _contact_pressure(G, x, w):
+    """q and Delta with h = 0 at the nodes ``x`` and int q = pi/4 (G the deflection matrix, 2/pi included)."""
+    n = x.size
+    A = np.zeros((n + 1, n + 1))
+    A[:n, :n] = G
+    A[:n, n] = -1.0
+    A[n, :n] = w
+    sol = linalg.solve(A, np.concatenate([-0.5 * x ** 2, [LOAD]]))
+    return sol[:n], float(sol[n])
+
+
+def _friction(q, x, w, D):
+    """mu R/a0 from -(4/pi) int q du/dxi and from the moment (4/pi) int q xi (D the slope matrix, 2/pi included)."""
+    return -(4.0 / math.pi) * float(np.sum(w * q * (D @ q))), (4.0 / math.pi) * float(np.sum(w * q * x))
+
+
 def contact_on_mesh(mesh, material, V0, guess=None, max_iterations=2000):
     """Solve the hard-contact problem on one mesh by moving the ends of the contact interval.
 
@@ -148,23 +164,14 @@ def contact_on_mesh(mesh, material, V0, guess=None, max_iterations=2000):
     seen = set()
     for iteration in range(1, max_iterations + 1):
         idx = np.arange(i, j + 1)
-        n = idx.size
-        A = np.empty((n + 1, n + 1))
-        A[:n, :n] = G[i:j + 1, i:j + 1]
-        A[:n, n] = -1.0
-        A[n, :n] = w[idx]
-        A[n, n] = 0.0
-        sol = linalg.solve(A, np.concatenate([-0.5 * x[idx] ** 2, [LOAD]]))
         q = np.zeros_like(x)
-        q[idx], Delta = sol[:n], sol[n]
+        q[idx], Delta = _contact_pressure(G[i:j + 1, i:j + 1], x[idx], w[idx])
         gap = -Delta + 0.5 * x ** 2 + G @ q
         single = (i, j) in seen
         seen.add((i, j))
         step = _end_moves(q, gap, i, j, single)
         if step is None:
-            mu = -(4.0 / math.pi) * float(np.sum(w * q * (D @ q)))
-            mu_moment = (4.0 / math.pi) * float(np.sum(w * q * x))
-            return ContactState(q, float(Delta), idx, iteration, mu, mu_moment,
+            return ContactState(q, Delta, idx, iteration, *_friction(q, x, w, D),
                                 _edge(x[i], q[i], x[i + 1], q[i + 1], mesh.edges[i]),
                                 _edge(x[j], q[j], x[j - 1], q[j - 1], mesh.edges[j + 1]))
         i, j = step
@@ -220,15 +227,8 @@ def _interval_state(a, b, n, material, V0):
     mesh = uniform_mesh(n, b - a, centre=0.5 * (a + b))
     G, D = uniform_influence_matrices(n, 0.5 * (b - a) / n, material, V0)  # Toeplitz: O(n) kernel values
     x, w = mesh.nodes, mesh.widths
-    A = np.zeros((n + 1, n + 1))
-    A[:n, :n] = (2.0 / math.pi) * G
-    A[:n, n] = -1.0
-    A[n, :n] = w
-    sol = linalg.solve(A, np.concatenate([-0.5 * x ** 2, [LOAD]]))
-    q, Delta = sol[:n], float(sol[n])
-    mu = -(4.0 / math.pi) * float(np.sum(w * q * ((2.0 / math.pi) * D @ q)))
-    mu_moment = (4.0 / math.pi) * float(np.sum(w * q * x))
-    return mesh, ContactState(q, Delta, np.arange(n), 1, mu, mu_moment, float(a), float(b))
+    q, Delta = _contact_pressure((2.0 / math.pi) * G, x, w)
+    return mesh, ContactState(q, Delta, np.arange(n), 1, *_friction(q, x, w, (2.0 / math.pi) * D), float(a), float(b))
 
 
 def _end_intensities(q, h):
