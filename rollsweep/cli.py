@@ -334,7 +334,7 @@ def plot(figure, archive_path, output):
 
     Example: rollsweep run configs/fig3.yaml && rollsweep plot fig3 results/fig3.h5 -o fig3.png
     """
-    from .plots import FIGURES, THEORY_FIGURES, save
+    from .plots import FIGURES, THEORY_FIGURES, check_format, save
 
     if figure in THEORY_FIGURES:
         if archive_path is not None:
@@ -342,11 +342,7 @@ def plot(figure, archive_path, output):
     elif archive_path is None:
         raise click.MissingParameter(f"{figure} is drawn from a sweep archive (configs/{figure}.yaml)",
                                      param_hint="'ARCHIVE'", param_type="argument")
-    from pathlib import Path
-
-    if Path(output).suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise click.BadParameter(f"unknown format {Path(output).suffix or '(none)'!r}: use .png, .pdf or .svg",
-                                 param_hint="-o")
+    check_format(output)  # before the figure is drawn
     fig = FIGURES[figure](archive_path)
     save(fig, output)
     click.echo(f"{figure} -> {output}")

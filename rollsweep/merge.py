@@ -33,8 +33,6 @@ def merge_archives(output, parts):
         raise ArchiveError("merge needs at least one part")
     if output.exists():
         raise ArchiveError(f"{output} exists; merge writes a new archive (remove it or choose another name)")
-    if output.resolve() in {p.resolve() for p in parts}:
-        raise ArchiveError(f"{output} is also a part")
     heads = [archive.header(p) for p in parts]
     first = heads[0]
     for part, head in zip(parts[1:], heads[1:]):

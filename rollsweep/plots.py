@@ -9,6 +9,8 @@ Fig. 2 mirrored, trailing edge on the right).
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 
 import numpy as np
 
@@ -260,14 +262,17 @@ FIGURES = {"fig2": fig2, "fig3": fig3, "fig4": fig4, "fig5": fig5, "fig6": fig6,
 THEORY_FIGURES = ("fig4", "fig9")
 
 
-def save(fig, output):
-    """Write a figure by the extension of ``output`` (atomically)."""
-    import os
-    from pathlib import Path
-
+def check_format(output):
+    """``output`` as a Path, if its extension is one of :data:`FORMATS` (InputError naming -o otherwise)."""
     output = Path(output)
     if output.suffix.lower() not in FORMATS:
-        raise InputError("-o", f"unknown figure format {output.suffix or '(none)'!r}: use {', '.join(FORMATS)}")
+        raise InputError("-o", f"unknown format {output.suffix or '(none)'!r}: use {', '.join(FORMATS)}")
+    return output
+
+
+def save(fig, output):
+    """Write a figure by the extension of ``output`` (atomically)."""
+    output = check_format(output)
     output.parent.mkdir(parents=True, exist_ok=True)
     tmp = output.with_name(f".{output.stem}.tmp-{os.getpid()}{output.suffix}")
     fig.savefig(tmp, dpi=150)
