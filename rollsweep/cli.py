@@ -16,7 +16,10 @@ import click
 
 from . import __version__
 from .errors import InputError, RollsweepError
-from .model import Problem, validate_problem
+from .model import check_k, check_V0, validate_problem
+
+#: how ``rollsweep solve`` spells the solver settings in its errors.
+SETTING_OPTIONS = {"tol": "--tol", "atol": "--atol", "N": "--N", "L": "--L"}
 
 
 class OneLineErrors(click.Group):
@@ -61,7 +64,7 @@ def main():
     """Rolling friction of a rigid cylinder on or under an adhesive viscoelastic half-plane."""
 
 
-@main.command()
+@main.command("solve")
 @click.option("--lam", type=float, default=None, callback=_finite("--lam"),
               help="Maugis-Tabor parameter lam > 0.")
 @click.option("--k", "k", type=float, default=None, callback=_finite("--k"),
@@ -70,14 +73,12 @@ def main():
               help="Dimensionless load W (> 0 on, < 0 under the plane), or 'pulloff'.")
 @click.option("--V0", "V0", type=float, default=None, callback=_finite("--V0"),
               help="Dimensionless speed V0 = v tau / a0 > 0.")
-@click.option("--tol", type=click.FloatRange(min=0, max=1, min_open=True, max_open=True),
-              default=1e-3, show_default=True, help="Relative accuracy asked of F_T*.")
-@click.option("--atol", type=click.FloatRange(min=0, min_open=True), default=1e-6, show_default=True,
-              help="Absolute accuracy floor on F_T* (for F_T* near 0).")
-@click.option("--N", "n_elements", type=click.IntRange(min=8), default=None,
-              help="Uniform mesh of N elements instead of automatic resolution.")
-@click.option("--L", "length", type=click.FloatRange(min=0, min_open=True), default=None,
-              callback=_finite("--L"), help="Domain length (default: chosen from lam, W and tol).")
+@click.option("--tol", type=float, default=1e-3, show_default=True, help="Relative accuracy asked of F_T*, in (0, 1).")
+@click.option("--atol", type=float, default=1e-6, show_default=True,
+              help="Absolute accuracy floor on F_T* (for F_T* near 0), > 0.")
+@click.option("--N", "n_elements", type=int, default=None,
+              help="Uniform mesh of N elements instead of automatic resolution (32 to 10000).")
+@click.option("--L", "length", type=float, default=None, help="Domain length (default: chosen from lam, W and tol).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
 @click.option("--fields", "fields_path", type=click.Path(dir_okay=False, writable=True), default=None,
               help="Save X, P, U, H and element widths of the finest mesh to this .npz file.")
@@ -96,17 +97,18 @@ def main():
 @click.option("--w", "w", type=str, default=None,
               help="[--si] load per unit length, N/m (> 0 on, < 0 under the plane), or 'pulloff'.")
 @click.option("--v", "v", type=float, default=None, help="[--si] rolling speed, m/s.")
-def solve(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path, adhesion, si, R, E0, Einf, nu,
-          tau, dgamma, sigma0, w, v):
+def solve_command(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path, adhesion, si, R, E0, Einf,
+                  nu, tau, dgamma, sigma0, w, v):
     """Solve one steady rolling case.
 
     Example: rollsweep solve --lam 3 --k 0.001 --W 0.1 --V0 1
     """
-    from .solver import solve as solve_case
+    from .science.physical import results_in_si
+    from .solvers import SolverSettings, get_method
 
     if adhesion == "none":
         return _solve_adhesionless(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path)
-    from .physical import results_in_si
+    settings = SolverSettings(tol=tol, atol=atol, N=n_elements, L=length, names=SETTING_OPTIONS)
 
     system = None
     if si:
@@ -117,8 +119,9 @@ def solve(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path,
         if value is None:
             raise click.MissingParameter(param_hint=f"'{name}'", param_type="option")
 
-    problem = Problem(*validate_problem(lam, k, load, V0, names=("--lam", "--k", "--W", "--V0")))
-    result = solve_case(problem, tol=tol, atol=atol, N=n_elements, L=length, fields=fields_path is not None)
+    checked = validate_problem(lam, k, load, V0, names=("--lam", "--k", "--W", "--V0"))
+    values = dict(zip(("lam", "k", "W", "V0"), checked))
+    result = get_method("rolling").solve(values, settings, fields=fields_path is not None)
     if fields_path is not None and result.converged:
         _write_npz(fields_path, result)
     if as_json:
@@ -138,7 +141,7 @@ def solve(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path,
 
 def _si_case(lam, k, load, V0, R, E0, Einf, nu, tau, dgamma, sigma0, w, v):
     """(system, (lam, k, W, V0)) from the SI options of ``solve --si``."""
-    from .physical import PhysicalSystem, dimensionless_case
+    from .science.physical import PhysicalSystem, dimensionless_case
 
     for value, name in ((lam, "--lam"), (k, "--k"), (load, "--W"), (V0, "--V0")):
         if value is not None:
@@ -175,8 +178,8 @@ def run(spec_file, output, jobs, executor, scheduler, shard, retry_failed, progr
 
     Example: rollsweep run configs/quick.yaml -j 2
     """
-    from .spec import load_spec
-    from .sweep import parse_shard, run_sweep
+    from .sweeps.driver import parse_shard, run_sweep
+    from .sweeps.spec import load_spec
 
     spec = load_spec(spec_file)
     shard_ = parse_shard(shard) if shard is not None else None
@@ -210,8 +213,8 @@ def _format_report(r):
 @click.option("--spec", "show_spec", is_flag=True, help="Print the spec text of the last run.")
 def info(archive_path, as_json, show_spec):
     """Spec, counts by status, parameter ranges and timings of an archive."""
-    from .archive import header
-    from .reports import format_summary, summarize
+    from .sweeps.archive import header
+    from .sweeps.reports import format_summary, summarize
 
     if show_spec:
         click.echo(header(archive_path)["spec"], nl=False)
@@ -227,7 +230,7 @@ def info(archive_path, as_json, show_spec):
               help="CSV file to write, - for standard output.")
 def export(archive_path, csv_path):
     """One row per case: lam, k, W, V0, status, then every scalar result by its JSON name."""
-    from .reports import write_csv
+    from .sweeps.reports import write_csv
 
     if csv_path == "-":
         write_csv(archive_path, sys.stdout)
@@ -246,7 +249,7 @@ def merge(output, parts):
 
     Exit code 1 if cases of the spec are in no part (the merged archive is written all the same).
     """
-    from .merge import merge_archives
+    from .sweeps.merge import merge_archives
 
     report = merge_archives(output, parts)
     click.echo(f"merged {report.cases} cases from {report.parts} parts into {report.output}; "
@@ -267,7 +270,7 @@ def merge(output, parts):
               help="Keep the table in the archive as /analysis/alpha.")
 def fit_alpha(archive_path, as_json, store):
     """The Persson-Brener prefactor alpha for every (lam, k, W) group of a sweep (eqs. 21, 22, 17)."""
-    from .fits import fit_archive, format_fits
+    from .science.fits import fit_archive, format_fits
 
     fits = fit_archive(archive_path, store=store)
     click.echo(json.dumps([f.as_dict() for f in fits]) if as_json else format_fits(fits))
@@ -300,7 +303,8 @@ def theory_pb(k, u, u_logspace, s, tau1, tau2, as_json):
     """
     import numpy as np
 
-    from . import theory as pb
+    from .bem.materials import power_law_spectrum, sls_spectrum
+    from .science import theory as pb
 
     speeds = list(u)
     if u_logspace is not None:
@@ -312,7 +316,7 @@ def theory_pb(k, u, u_logspace, s, tau1, tau2, as_json):
         raise click.UsageError("give at least one --u or --u-logspace")
     if s is not None and not tau1 < tau2:
         raise click.BadParameter(f"must be below --tau2 = {tau2:g}, got {tau1:g}", param_hint="--tau1")
-    spectrum = pb.sls_spectrum(k) if s is None else pb.power_law_spectrum(k, s, tau1, tau2)
+    spectrum = sls_spectrum(k) if s is None else power_law_spectrum(k, s, tau1, tau2)
     y = np.atleast_1d(pb.trailing_release_rate(speeds, spectrum))
     rows = [{"u": float(v), "G_trailing": float(g), "fT": float(g - 1.0 / g)} for v, g in zip(speeds, y)]
     if as_json:
@@ -334,7 +338,7 @@ def plot(figure, archive_path, output):
 
     Example: rollsweep run configs/fig3.yaml && rollsweep plot fig3 results/fig3.h5 -o fig3.png
     """
-    from .plots import FIGURES, THEORY_FIGURES, check_format, save
+    from .plotting.figures import FIGURES, THEORY_FIGURES, check_format, save
 
     if figure in THEORY_FIGURES:
         if archive_path is not None:
@@ -359,15 +363,16 @@ def _write_atomically(path, data):
 
 def _solve_adhesionless(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path):
     """``solve --adhesion none``: mu R/a0 depends on V0 and k alone (THEORY.md section 5)."""
-    from .hunter import solve_adhesionless
+    from .solvers import SolverSettings, get_method
 
     for value, name in ((lam, "--lam"), (load, "--W"), (n_elements, "--N"), (length, "--L"),
                         (fields_path, "--fields")):
         if value is not None:
             raise click.BadParameter("not used with --adhesion none (mu R/a0 depends on V0 and k alone)",
                                      param_hint=name)
-    validate_problem(1.0, k, 1.0, V0, names=("--lam", "--k", "--W", "--V0"))
-    result = solve_adhesionless(k, V0, tol=tol, atol=atol)
+    settings = SolverSettings(tol=tol, atol=atol, names=SETTING_OPTIONS)
+    values = {"k": check_k(k, "--k"), "V0": check_V0(V0, "--V0")}
+    result = get_method("adhesionless").solve(values, settings)
     if as_json:
         click.echo(json.dumps(result.to_json_dict()))
     elif result.converged:

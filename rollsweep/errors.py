@@ -39,3 +39,11 @@ class ArchiveError(RollsweepError):
 
 class ArchiveBusy(ArchiveError):
     """Another process is writing the archive."""
+
+
+class NumericalFailure(RollsweepError):
+    """A case could not be solved: Newton, a continuation or a refinement failed (carries the reason).
+
+    The solvers turn it into a non-converged result with this reason; any
+    other exception inside a solver is a bug and propagates.
+    """

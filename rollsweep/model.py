@@ -139,23 +139,51 @@ def parse_load(value, where="W"):
     return _require_finite(where, value)
 
 
-def validate_problem(tabor, k, load, V0, names=("lam", "k", "W", "V0")):
-    """Raise :class:`InputError` naming the first parameter out of its domain."""
-    n_lam, n_k, n_W, n_V0 = names
-    tabor = _require_finite(n_lam, tabor)
+def check_tabor(value, where="lam"):
+    """lam as a float; :class:`InputError` unless finite and > 0."""
+    tabor = _require_finite(where, value)
     if tabor <= 0:
-        raise InputError(n_lam, f"lam must be > 0, got {tabor:g}")
-    k = _require_finite(n_k, k)
+        raise InputError(where, f"lam must be > 0, got {tabor:g}")
+    return tabor
+
+
+def check_k(value, where="k"):
+    """k = E0/E_inf as a float; :class:`InputError` unless in (0, 1]."""
+    k = _require_finite(where, value)
     if not 0 < k <= 1:
-        raise InputError(n_k, f"k must be in (0, 1], got {k:g}")
-    load = parse_load(load, n_W)
+        raise InputError(where, f"k must be in (0, 1], got {k:g}")
+    return k
+
+
+def check_load(value, where="W"):
+    """W as a non-zero float, or ``PULLOFF``."""
+    load = parse_load(value, where)
     if load != PULLOFF and load == 0:
-        raise InputError(n_W, "W must be non-zero (V0 and F_T* are scaled by sqrt(|W|)); "
-                              "use a small load or 'pulloff'")
-    V0 = _require_finite(n_V0, V0)
+        raise InputError(where, "W must be non-zero (V0 and F_T* are scaled by sqrt(|W|)); "
+                                "use a small load or 'pulloff'")
+    return load
+
+
+def check_V0(value, where="V0"):
+    """V0 = v tau/a0 as a float; :class:`InputError` unless finite and > 0."""
+    V0 = _require_finite(where, value)
     if V0 <= 0:
-        raise InputError(n_V0, f"V0 must be > 0, got {V0:g}")
-    return tabor, k, load, V0
+        raise InputError(where, f"V0 must be > 0, got {V0:g}")
+    return V0
+
+
+def check_speed(value, where="V"):
+    """V = v tau/beta as a float; :class:`InputError` unless finite and >= 0."""
+    V = _require_finite(where, value)
+    if V < 0:
+        raise InputError(where, f"V must be >= 0, got {V:g}")
+    return V
+
+
+def validate_problem(tabor, k, load, V0, names=("lam", "k", "W", "V0")):
+    """(lam, k, W, V0) checked; :class:`InputError` names the first parameter out of its domain."""
+    n_lam, n_k, n_W, n_V0 = names
+    return check_tabor(tabor, n_lam), check_k(k, n_k), check_load(load, n_W), check_V0(V0, n_V0)
 
 
 def gap_from_logy(s, tabor):

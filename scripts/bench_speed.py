@@ -23,10 +23,10 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from rollsweep import Problem, solve  # noqa: E402
-from rollsweep.kernel import Material  # noqa: E402
-from rollsweep.mesh import uniform_mesh  # noqa: E402
+from rollsweep.bem.equations import BemSystem, Constraint  # noqa: E402
+from rollsweep.bem.materials import Material  # noqa: E402
+from rollsweep.bem.mesh import uniform_mesh  # noqa: E402
 from rollsweep.model import ZETA, friction_star_factor, speed_from_V0  # noqa: E402
-from rollsweep.newton import BemSystem, Constraint  # noqa: E402
 
 CASE = dict(tabor=3.0, k=1e-3, load=0.1, V0=1.0)
 
@@ -95,17 +95,17 @@ def main():
     print(f"{'rollsweep default (tol 1e-3)':34s} {ours.N:6d} {t_ours:9.3f} {err_ours:11.2e} {ours.iterations:10d}")
     rows = []
     for n in args.sizes:
-        t, (ft, its) = best_time(lambda: textbook_solve(**CASE, n=n, length=16.0), max(1, args.repeat - 1))
+        t, (ft, its) = best_time(lambda n=n: textbook_solve(**CASE, n=n, length=16.0), max(1, args.repeat - 1))
         err = abs(ft - ref.FT_star) / ref.FT_star
         rows.append((n, t, err))
         print(f"{'textbook dense NR, uniform L = 16':34s} {n:6d} {t:9.3f} {err:11.2e} {its:10d}")
     print()
     for n, t, err in rows:
         verdict = "more" if err > err_ours else "as or less"
-        print(f"speed-up over textbook N = {n}: {t / t_ours:6.1f}x  (textbook error {err:.1e}, {verdict} than rollsweep's "
-              f"{err_ours:.1e})")
+        print(f"speed-up over textbook N = {n}: {t / t_ours:6.1f}x  (textbook error {err:.1e}, {verdict} "
+              f"than rollsweep's {err_ours:.1e})")
     print("\nlower bound for any cold start on a uniform mesh: 10 dense Newton iterations")
-    for n, t, err in rows:
+    for n, _, _ in rows:
         t10 = 10 * newton_iteration_seconds(n)
         print(f"  N = {n}: 10 iterations take {t10:.2f} s -> rollsweep is {t10 / t_ours:.1f}x faster")
     matched = [r for r in rows if r[2] <= max(err_ours, 1e-3)]

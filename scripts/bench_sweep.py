@@ -17,9 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from rollsweep import archive
-from rollsweep.spec import parse_spec
-from rollsweep.sweep import run_sweep
+from rollsweep.sweeps import archive
+from rollsweep.sweeps.driver import run_sweep
+from rollsweep.sweeps.spec import parse_spec
 
 SPEC = """
 name: bench-fig3

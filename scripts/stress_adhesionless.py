@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from rollsweep.hunter import solve_adhesionless
+from rollsweep.solvers.adhesionless import solve_adhesionless
 
 
 def main():

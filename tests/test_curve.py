@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from rollsweep import Problem, solve
-from rollsweep.curve import load_curve
+from rollsweep.solvers.load_curve import load_curve
 
 
 @pytest.fixture(scope="module")

@@ -7,16 +7,16 @@ import pytest
 from click.testing import CliRunner
 
 from rollsweep import Problem, solve
+from rollsweep.bem.materials import Material
+from rollsweep.bem.mesh import uniform_mesh
 from rollsweep.cli import main
-from rollsweep.dissipation import dissipation_integral
-from rollsweep.hunter import contact_on_mesh, hertz_pressure_estimate, solve_adhesionless
-from rollsweep.kernel import Material
-from rollsweep.mesh import uniform_mesh
+from rollsweep.science.dissipation import dissipation_integral
+from rollsweep.solvers.adhesionless import contact_on_mesh, hertz_pressure_estimate, solve_adhesionless
 
 
 def test_low_speed_limit_is_the_relaxed_hertz_contact():
     r = solve_adhesionless(1e-3, 1e-5)
-    assert r.converged and r.accuracy_met and r.method == "edges"
+    assert r.converged and r.accuracy_met and r.method == "edge-fitted"
     assert r.half_width == pytest.approx(1.0, abs=1e-3) and abs(r.offset) < 1e-3  # measured 1.00002
     # friction vanishes linearly: (1 - k) V0, the low-speed limit of the Hertz-pressure estimate
     assert r.mu_R_over_a0 == pytest.approx((1 - 1e-3) * 1e-5, rel=1e-4)  # measured 1.3e-5

@@ -6,9 +6,17 @@ import numpy as np
 import pytest
 from scipy import integrate, special
 
-from rollsweep.kernel import (EULER_GAMMA, Material, element_antiderivative, influence_matrices,
-                              point_kernel, qt, scaled_exp1, uniform_influence_matrices)
-from rollsweep.mesh import uniform_mesh
+from rollsweep.bem.kernel import (
+    EULER_GAMMA,
+    element_antiderivative,
+    influence_matrices,
+    point_kernel,
+    qt,
+    scaled_exp1,
+    uniform_influence_matrices,
+)
+from rollsweep.bem.materials import Material
+from rollsweep.bem.mesh import uniform_mesh
 
 K = 1e-3
 SPEEDS = [1e-3, 0.37, 5.0, 1e3]
@@ -21,12 +29,12 @@ def kernel_by_quadrature(r, k, V):
         return math.exp(-q) * math.log(abs(r + V * q))
     warnings.simplefilter("ignore", integrate.IntegrationWarning)  # 1e-14 asked; ~1e-13 reached
     if r > 0:
-        I = integrate.quad(integrand, 0, np.inf, limit=500, epsabs=1e-14, epsrel=1e-14)[0]
+        integral = integrate.quad(integrand, 0, np.inf, limit=500, epsabs=1e-14, epsrel=1e-14)[0]
     else:  # log singularity at q = -r/V: split there
         q0 = -r / V
-        I = (integrate.quad(integrand, 0, q0, limit=500, epsabs=1e-14, epsrel=1e-14)[0]
+        integral = (integrate.quad(integrand, 0, q0, limit=500, epsabs=1e-14, epsrel=1e-14)[0]
              + integrate.quad(integrand, q0, np.inf, limit=500, epsabs=1e-14, epsrel=1e-14)[0])
-    return -(k * math.log(abs(r)) + (1 - k) * I)
+    return -(k * math.log(abs(r)) + (1 - k) * integral)
 
 
 def scipy_scaled_exp1(z):
@@ -72,16 +80,16 @@ def test_slope_matrix_is_the_derivative_of_the_deflection_matrix():
     mat = Material(0.2)
     mesh = uniform_mesh(12, 3.0)
     h = 1e-6
-    G_plus, _ = influence_matrices(mesh.nodes + h, mesh.edges, mat, 0.7)
-    G_minus, _ = influence_matrices(mesh.nodes - h, mesh.edges, mat, 0.7)
-    _, D = influence_matrices(mesh.nodes, mesh.edges, mat, 0.7)
+    G_plus, _ = influence_matrices(mesh.nodes + h, mesh.boundaries, mat, 0.7)
+    G_minus, _ = influence_matrices(mesh.nodes - h, mesh.boundaries, mat, 0.7)
+    _, D = influence_matrices(mesh.nodes, mesh.boundaries, mat, 0.7)
     assert (G_plus - G_minus) / (2 * h) == pytest.approx(D, abs=1e-7)
 
 
 @pytest.mark.parametrize("V", [0.0, 1e-4, 0.3, 1e4, math.inf])
 def test_toeplitz_assembly_equals_general_assembly(V):
     mesh = uniform_mesh(9, 4.0)
-    G1, D1 = influence_matrices(mesh.nodes, mesh.edges, Material(K), V)
+    G1, D1 = influence_matrices(mesh.nodes, mesh.boundaries, Material(K), V)
     G2, D2 = uniform_influence_matrices(9, 0.5 * mesh.widths[0], Material(K), V)
     assert G1 == pytest.approx(G2, abs=1e-13)
     assert D1 == pytest.approx(D2, abs=1e-13)
@@ -90,8 +98,8 @@ def test_toeplitz_assembly_equals_general_assembly(V):
 def test_slow_limit_is_the_relaxed_elastic_kernel():
     """V -> 0: every element sees the relaxed modulus E0 (kernel of k = 1)."""
     mesh = uniform_mesh(20, 8.0)
-    G_slow, _ = influence_matrices(mesh.nodes, mesh.edges, Material(K), 1e-9)
-    G_relaxed, _ = influence_matrices(mesh.nodes, mesh.edges, Material(1.0), 0.3)
+    G_slow, _ = influence_matrices(mesh.nodes, mesh.boundaries, Material(K), 1e-9)
+    G_relaxed, _ = influence_matrices(mesh.nodes, mesh.boundaries, Material(1.0), 0.3)
     assert G_slow == pytest.approx(G_relaxed, abs=1e-7)
 
 
@@ -99,9 +107,9 @@ def test_fast_limit_is_the_instantaneous_kernel_plus_a_log_constant():
     """V -> inf: modulus E0/k plus the additive deflection -(1 - k) ln V * width per unit pressure."""
     mesh = uniform_mesh(20, 8.0)
     V = 1e9
-    G_fast, _ = influence_matrices(mesh.nodes, mesh.edges, Material(K), V)
-    G_inst, _ = influence_matrices(mesh.nodes, mesh.edges, Material(K), math.inf)
-    G_elastic, _ = influence_matrices(mesh.nodes, mesh.edges, Material(1.0), 1.0)
+    G_fast, _ = influence_matrices(mesh.nodes, mesh.boundaries, Material(K), V)
+    G_inst, _ = influence_matrices(mesh.nodes, mesh.boundaries, Material(K), math.inf)
+    G_elastic, _ = influence_matrices(mesh.nodes, mesh.boundaries, Material(1.0), 1.0)
     constant = np.broadcast_to(-(1 - K) * math.log(V) * mesh.widths[None, :], G_fast.shape)
     assert G_fast - G_inst == pytest.approx(constant, abs=1e-6)
     # the instantaneous kernel is k times the elastic one, up to a constant per element
@@ -111,8 +119,8 @@ def test_fast_limit_is_the_instantaneous_kernel_plus_a_log_constant():
 
 def test_one_term_prony_series_is_the_standard_linear_solid():
     mesh = uniform_mesh(15, 5.0)
-    sls = influence_matrices(mesh.nodes, mesh.edges, Material(0.3), 0.8)
-    prony = influence_matrices(mesh.nodes, mesh.edges, Material(0.3, [0.35, 0.35], [1.0, 1.0]), 0.8)
+    sls = influence_matrices(mesh.nodes, mesh.boundaries, Material(0.3), 0.8)
+    prony = influence_matrices(mesh.nodes, mesh.boundaries, Material(0.3, [0.35, 0.35], [1.0, 1.0]), 0.8)
     assert sls[0] == pytest.approx(prony[0], abs=1e-13)
     assert sls[1] == pytest.approx(prony[1], abs=1e-13)
 

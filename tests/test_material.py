@@ -1,11 +1,12 @@
 """Prony-series and power-law materials in the BEM sweeps (spec ``material:``)."""
 import pytest
 
-from rollsweep import Problem, archive, solve
+from rollsweep import Problem, solve
+from rollsweep.bem.materials import material_from_settings, power_law_spectrum
 from rollsweep.errors import InputError
-from rollsweep.spec import parse_spec
-from rollsweep.sweep import run_sweep
-from rollsweep.theory import material_from_settings, power_law_spectrum
+from rollsweep.sweeps import archive
+from rollsweep.sweeps.driver import run_sweep
+from rollsweep.sweeps.spec import parse_spec
 
 GRID = "grid: {lam: 1, k: 0.001, W: 0.1, V0: [0.01, 1, 100]}\nstore: {fields: []}\n"
 

@@ -6,8 +6,17 @@ import pytest
 from scipy import integrate
 
 from rollsweep import InputError, Problem
-from rollsweep.model import (ZETA, V0_from_speed, friction_star_factor, gap_from_logy, hertz_half_width,
-                             lj_pressure, lj_pressure_dlogy, logy_from_gap, speed_from_V0)
+from rollsweep.model import (
+    ZETA,
+    V0_from_speed,
+    friction_star_factor,
+    gap_from_logy,
+    hertz_half_width,
+    lj_pressure,
+    lj_pressure_dlogy,
+    logy_from_gap,
+    speed_from_V0,
+)
 
 
 def test_lj_law_zero_at_equilibrium_and_unit_peak_tension():

@@ -10,10 +10,10 @@ from click.testing import CliRunner
 
 from rollsweep.cli import main
 from rollsweep.errors import InputError
-from rollsweep.physical import PhysicalSystem
-from rollsweep.reports import write_csv
-from rollsweep.spec import parse_spec
-from rollsweep.sweep import run_sweep
+from rollsweep.science.physical import PhysicalSystem
+from rollsweep.sweeps.driver import run_sweep
+from rollsweep.sweeps.reports import write_csv
+from rollsweep.sweeps.spec import parse_spec
 
 RUBBER = dict(R=0.01, E0=1e6, Einf=1e9, nu=0.5, tau=0.01, dgamma=0.05, sigma0=6e4)
 SI_ARGS = ["--si", "--R", "0.01", "--E0", "1e6", "--Einf", "1e9", "--nu", "0.5", "--tau", "0.01",

@@ -3,11 +3,12 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from rollsweep import archive, theory
 from rollsweep.cli import main
-from rollsweep.spec import parse_spec
-from rollsweep.sweep import run_sweep
-from rollsweep.tasks import CaseRecord
+from rollsweep.science import theory
+from rollsweep.sweeps import archive
+from rollsweep.sweeps.driver import run_sweep
+from rollsweep.sweeps.spec import parse_spec
+from rollsweep.sweeps.tasks import CaseRecord
 
 
 @pytest.fixture(scope="module")
@@ -75,7 +76,7 @@ def test_plot_errors(tmp_path, synthetic):
 
 
 def test_fig3_lines_use_the_fitted_alpha(synthetic):
-    from rollsweep.plots import fig3
+    from rollsweep.plotting.figures import fig3
 
     fig = fig3(synthetic)
     labels = [line.get_label() for ax in fig.axes for line in ax.get_lines()]

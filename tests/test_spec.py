@@ -10,7 +10,8 @@ from click.testing import CliRunner
 
 from rollsweep.cli import main
 from rollsweep.errors import InputError
-from rollsweep.spec import case_from_key, parse_spec
+from rollsweep.sweeps.cases import case_from_key
+from rollsweep.sweeps.spec import parse_spec
 
 GOOD = """
 name: good
@@ -104,7 +105,7 @@ MALFORMED = [
     ("grid:\n  lam: 1\n  k: 0.1\n  lam: 2\n  W: 1\n  V0: 1\n", "spec.yaml:4:3: YAML syntax error: duplicate key 'lam' (first on line 2)"),
     (POINT + "solver: {tol: 2}\n", "solver.tol: must be in (0, 1), got 2"),
     (POINT + "solver: {tolerance: 1e-3}\n", "solver.tolerance: unknown key; did you mean 'tol'?"),
-    (POINT + "solver: {N: 4}\n", "solver.N: must be >= 8 elements, got 4"),
+    (POINT + "solver: {N: 4}\n", "solver.N: must be in [32, 10,000] elements, got 4"),
     (POINT + "solver: {N: 100.5}\n", "solver.N: expected an integer, got 100.5"),
     (POINT + "solver: {atol: -1}\n", "solver.atol: must be > 0, got -1"),
     (POINT + "solver: [1]\n", "solver: expected a mapping, got a list"),

@@ -22,15 +22,15 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from rollsweep import archive
 from rollsweep.cli import main
 from rollsweep.errors import ArchiveBusy, ArchiveError
-from rollsweep.journal import ArchiveLock, journal_dir, lock_path
-from rollsweep.merge import merge_archives
-from rollsweep.reports import export_columns, summarize, write_csv
-from rollsweep.result import JSON_KEYS
-from rollsweep.spec import load_spec, parse_spec
-from rollsweep.sweep import run_sweep
+from rollsweep.solvers.result import SolveResult
+from rollsweep.sweeps import archive
+from rollsweep.sweeps.driver import run_sweep
+from rollsweep.sweeps.journal import ArchiveLock, journal_dir, lock_path
+from rollsweep.sweeps.merge import merge_archives
+from rollsweep.sweeps.reports import export_columns, summarize, write_csv
+from rollsweep.sweeps.spec import load_spec, parse_spec
 
 SPEC = """
 name: small
@@ -105,7 +105,7 @@ def test_export_columns_and_csv_file(tmp_path):
     assert result.exit_code == 0
     header = out.read_text().splitlines()[0].split(",")
     assert header[:5] == ["lam", "k", "W", "V0", "status"]
-    assert set(JSON_KEYS) <= set(header) and tuple(header) == export_columns("point")
+    assert set(SolveResult.JSON_KEYS) <= set(header) and tuple(header) == export_columns("point")
     assert len(out.read_text().splitlines()) == 1 + 8
     with h5py.File(path) as f:
         assert len(f["fields"]) == 0  # store.fields: [] keeps scalars only

@@ -6,11 +6,12 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from rollsweep import archive, fits, theory
+from rollsweep.bem.materials import Material, power_law_spectrum, prony_spectrum
 from rollsweep.cli import main
-from rollsweep.kernel import Material
-from rollsweep.spec import parse_spec
-from rollsweep.tasks import CaseRecord
+from rollsweep.science import fits, theory
+from rollsweep.sweeps import archive
+from rollsweep.sweeps.spec import parse_spec
+from rollsweep.sweeps.tasks import CaseRecord
 
 
 def speed_of(y, k):
@@ -52,16 +53,16 @@ def test_both_asymptotes_of_eq_18():
 def test_one_term_prony_and_a_narrow_power_law_are_the_sls():
     u = np.logspace(-3, 5, 17)
     sls = theory.trailing_release_rate(u, 1e-3)
-    assert np.allclose(theory.trailing_release_rate(u, theory.prony_spectrum(1e-3, [2.0], [1.0])), sls, rtol=1e-12)
-    narrow = theory.power_law_spectrum(1e-3, 0.5, 1.0 - 1e-7, 1.0)
+    assert np.allclose(theory.trailing_release_rate(u, prony_spectrum(1e-3, [2.0], [1.0])), sls, rtol=1e-12)
+    narrow = power_law_spectrum(1e-3, 0.5, 1.0 - 1e-7, 1.0)
     assert isinstance(narrow, Material) and narrow.weights.sum() == pytest.approx(1 - 1e-3)
     assert np.allclose(theory.trailing_release_rate(u, narrow), sls, rtol=1e-6)
 
 
 def test_power_law_spectrum_quadrature_is_converged():
     u = np.logspace(-4, 6, 11)
-    coarse = theory.trailing_release_rate(u, theory.power_law_spectrum(1e-3, 0.25, 1e-6, 1.0, points_per_decade=24))
-    fine = theory.trailing_release_rate(u, theory.power_law_spectrum(1e-3, 0.25, 1e-6, 1.0, points_per_decade=96))
+    coarse = theory.trailing_release_rate(u, power_law_spectrum(1e-3, 0.25, 1e-6, 1.0, points_per_decade=24))
+    fine = theory.trailing_release_rate(u, power_law_spectrum(1e-3, 0.25, 1e-6, 1.0, points_per_decade=96))
     assert np.allclose(coarse, fine, rtol=1e-6)
 
 

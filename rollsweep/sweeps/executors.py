@@ -2,7 +2,7 @@
 
 Each executor is a thin adapter over an existing engine that hands out
 :class:`concurrent.futures.Future` objects; the sweep driver
-(:mod:`rollsweep.sweep`) only calls ``submit``, ``abort`` and ``close`` and
+(:mod:`rollsweep.sweeps.driver`) only calls ``submit``, ``abort`` and ``close`` and
 reads ``workers``.  Workers never touch the archive: they return results, and
 the parent is the single writer.
 
@@ -17,7 +17,7 @@ mpi        :class:`mpi4py.futures.MPIPoolExecutor`; launched as
 =========  ==================================================================
 
 BLAS threads are pinned to one per worker by the task itself
-(:func:`rollsweep.tasks.run_segment`), whatever started the worker.
+(:func:`rollsweep.sweeps.tasks.run_segment`), whatever started the worker.
 """
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ import multiprocessing
 import os
 import signal
 
-from .errors import InputError
+from ..errors import InputError
 
 
 def default_jobs():

@@ -1,7 +1,7 @@
 """Mesh adaptation: which graded mesh resolves a solution, and when to rebuild it.
 
-The features (:class:`rollsweep.mesh.Feature`) are read off a solution's
-contact measures (:mod:`rollsweep.edges`); the domain is sized from the
+The features (:class:`rollsweep.bem.mesh.Feature`) are read off a solution's
+contact measures (:mod:`rollsweep.bem.contact`); the domain is sized from the
 Lennard-Jones tail.  Solutions move between meshes by interpolating
 s = ln(h/eps).
 """
@@ -11,8 +11,8 @@ import math
 
 import numpy as np
 
+from ..model import ZETA, hertz_half_width, logy_from_gap
 from .mesh import Feature
-from .model import PULLOFF, ZETA, hertz_half_width, logy_from_gap
 
 #: growth rate of element size away from a feature (size grows by g per unit distance).
 GROWTH = 0.25
@@ -31,9 +31,9 @@ def domain_half_length(tabor, load, tol):
     return max(x_tail, 4.0 * max(hertz_half_width(abs(load)), 1.0), 6.0)
 
 
-def initial_features(load):
-    """Features before anything is known: a contact of about the Hertz or JKR size."""
-    a = max(hertz_half_width(abs(load)) if load != PULLOFF else 0.0, 1.0)
+def initial_features(load=None):
+    """Features before anything is known: a contact of about the Hertz or JKR size (``load`` None: unknown)."""
+    a = max(hertz_half_width(abs(load)) if load is not None else 0.0, 1.0)
     return [Feature(-a, a, a / 8.0, GROWTH), Feature(-a, -a, a / 30.0, GROWTH), Feature(a, a, a / 30.0, GROWTH)]
 
 
@@ -83,7 +83,7 @@ def interpolate_state(mesh, tabor, X_old, s_old, approach):
     return s
 
 
-def edges_moved(feats, measures):
+def peaks_moved(feats, measures):
     """True when a tensile peak moved so far that the elements there have doubled in size.
 
     Elements grow as size + GROWTH d at distance d from the feature, so a

@@ -24,68 +24,19 @@ and k in (0, 1], and found by Brent's method.
 from __future__ import annotations
 
 import math
+
 import numpy as np
 from scipy.optimize import brentq
 
-from .kernel import Material
+from ..bem.materials import Material, sls_spectrum
 
 #: relative tolerance of the root y.
 Y_RTOL = 1e-13
-#: quadrature points per decade of relaxation times for a continuous spectrum.
-POINTS_PER_DECADE = 24
 
 
 def _g(z):
     """sqrt(1 + z^2) - z without cancellation for large z."""
     return 1.0 / (np.sqrt(1.0 + z * z) + z)
-
-
-def sls_spectrum(k):
-    """The standard linear solid: one term of weight 1 - k at tau_ref = tau."""
-    _check_k(k)
-    return Material(k)
-
-
-def power_law_spectrum(k, s, tau1, tau2, points_per_decade=POINTS_PER_DECADE):
-    """The power-law spectrum S(tau) = S0 tau^-s on [tau1, tau2] (paper section 4.1), discretised.
-
-    S0 follows from 1/E0 = 1/E_inf + int S dtau (THEORY.md section 6); the
-    times are given relative to tau2 (so u = 2 pi v tau2/c0, as in the paper's
-    Fig. 9).  The integral over ln tau is done by Gauss-Legendre quadrature
-    with ``points_per_decade`` nodes per decade.
-    """
-    _check_k(k)
-    if not (0 < tau1 < tau2):
-        raise ValueError(f"need 0 < tau1 < tau2, got tau1 = {tau1:g}, tau2 = {tau2:g}")
-    decades = math.log10(tau2 / tau1)
-    n = max(8, int(math.ceil(points_per_decade * decades)))
-    x, w = np.polynomial.legendre.leggauss(n)
-    ln_tau = 0.5 * (math.log(tau2) - math.log(tau1)) * x + 0.5 * (math.log(tau2) + math.log(tau1))
-    tau = np.exp(ln_tau)
-    density = tau ** (1.0 - s)  # S(tau) dtau = S0 tau^(1-s) dln(tau)
-    weights = (1.0 - k) * w * density / np.sum(w * density)
-    return Material(k, weights, tau / tau2)
-
-
-def prony_spectrum(k, weights, times):
-    """A Prony series: relative weights (scaled to sum 1 - k) and times relative to the reference time."""
-    _check_k(k)
-    weights = np.asarray(weights, dtype=float)
-    if weights.size == 0 or np.any(weights < 0) or weights.sum() <= 0:
-        raise ValueError("Prony weights must be >= 0 and not all zero")
-    if np.any(np.asarray(times, dtype=float) <= 0):
-        raise ValueError("Prony times must be > 0")
-    return Material(k, (1.0 - k) * weights / weights.sum(), np.asarray(times, dtype=float))
-
-
-def material_from_settings(options, k):
-    """The Material of a spec's ``material:`` block (:func:`rollsweep.spec.parse_spec`) at E0/E_inf = k."""
-    if options is None:
-        return Material(k)
-    if "prony" in options:
-        return prony_spectrum(k, options["prony"]["weights"], options["prony"]["times"])
-    p = options["power_law"]
-    return power_law_spectrum(k, p["s"], p["tau1"], p["tau2"], points_per_decade=p["points_per_decade"])
 
 
 def trailing_release_rate(u, spectrum):
@@ -96,7 +47,7 @@ def trailing_release_rate(u, spectrum):
     u : float or array_like
         v/v0 >= 0 (0 gives 1, infinity gives 1/k).
     spectrum : Material or float
-        A compliance spectrum (:class:`rollsweep.kernel.Material`, times
+        A compliance spectrum (:class:`rollsweep.bem.materials.Material`, times
         relative to the reference time of u), or k for the standard linear solid.
     """
     spectrum = spectrum if isinstance(spectrum, Material) else sls_spectrum(spectrum)
@@ -169,8 +120,3 @@ def friction_star_intermediate(V0, tabor, load, alpha):
     """Intermediate line: F_T* = pi sqrt(2 pi) alpha lam |W|^(-1/4) pi^(-1/4) V0^(1/2)."""
     return (math.pi * math.sqrt(2.0 * math.pi) * alpha * tabor * abs(load) ** -0.25 * math.pi ** -0.25
             * np.sqrt(np.asarray(V0, dtype=float)))
-
-
-def _check_k(k):
-    if not 0 < k <= 1:
-        raise ValueError(f"k must be in (0, 1], got {k:g}")

@@ -15,7 +15,7 @@ h' = 0 where q > 0), and equals F_T*/W of the adhesive problem at large W.
 
 Two methods, the first preferred:
 
-* ``edges``: the contact is one interval [a, b], meshed exactly; on it h = 0
+* ``edge-fitted``: the contact is one interval [a, b], meshed exactly; on it h = 0
   and the load fix q and Delta, and (a, b) are found by a root solve making
   the inverse-square-root part of q vanish at both ends (zero stress
   intensity: a smooth punch with no adhesion cannot pull).  The answer is
@@ -33,17 +33,21 @@ V0 -> inf the instantaneous one (a/a0 = sqrt k, no friction).
 """
 from __future__ import annotations
 
+import itertools
 import math
-import time
-from dataclasses import asdict, dataclass
-from typing import Optional
+from dataclasses import dataclass
+from typing import ClassVar, Optional
 
 import numpy as np
 from scipy import linalg, special
 
-from .kernel import Material, influence_matrices, uniform_influence_matrices
-from .mesh import uniform_mesh
-from .richardson import extrapolate
+from ..bem.kernel import influence_matrices, uniform_influence_matrices
+from ..bem.materials import Material
+from ..bem.mesh import uniform_mesh
+from ..errors import InputError, NumericalFailure
+from ..model import check_k, check_V0
+from .base import SolverResult, guarded, settings_from
+from .richardson import RestartFiner, estimate_with_check, extrapolate, refine
 
 #: half-length of the coarse search domain, in units of a0.
 SEARCH_HALF_LENGTH = 1.6
@@ -60,9 +64,6 @@ MAX_ELEMENTS = 1600
 #: the load integral int q d xi of the Hertz contact of half-width a0.
 LOAD = math.pi / 4.0
 
-HUNTER_JSON_KEYS = ("k", "V0", "mu_R_over_a0", "mu_R_over_a0_moment", "half_width", "offset", "x_trailing",
-                    "x_leading", "Delta", "converged", "reason", "accuracy_met", "error_estimate", "order", "N",
-                    "iterations", "seconds", "method")
 #: an edge-fitted pressure may dip this far below 0 (relative) in its end elements (the fit of the
 #: end behaviour from two elements), no further; measured -3e-3 on the coarsest level at V0 = 1.
 NEGATIVE_PRESSURE = 1e-2
@@ -71,19 +72,42 @@ EDGE_FIRST_ELEMENTS = 64
 EDGE_MAX_ELEMENTS = 2048
 
 
-@dataclass
-class HunterResult:
+class ContactFailure(NumericalFailure):
+    """The hard-contact interval could not be found on a mesh (carries the reason)."""
+
+
+@dataclass(kw_only=True)
+class AdhesionlessResult(SolverResult):
     """An adhesion-free rolling solution (lengths over a0).
 
     Attributes
     ----------
+    k, V0 : float
+        The case.
     mu_R_over_a0, mu_R_over_a0_moment : float
         Friction coefficient times R/a0, from -int q du/dxi and from the pressure's
         moment (Richardson-extrapolated).
     half_width, offset : float
         (x_leading - x_trailing)/2 and (x_leading + x_trailing)/2: contact half-width
         a/a0 and the shift of its centre towards the leading edge (+xi).
+    x_trailing, x_leading : float
+        The ends of the contact interval (Richardson-extrapolated).
+    Delta : float
+        Approach (over a0^2/R) on the finest mesh.
+    error_estimate, order : float
+        Of mu R/a0 (:func:`rollsweep.solvers.richardson.estimate_with_check`).
+    N : int
+        Elements of the finest mesh.
+    method : str
+        ``"edge-fitted"`` or ``"active set"`` (module docstring).
+    X, P : array, optional
+        Nodes and pressure of the finest mesh (with ``fields=True``).
     """
+
+    JSON_KEYS: ClassVar[tuple] = (
+        "k", "V0", "mu_R_over_a0", "mu_R_over_a0_moment", "half_width", "offset", "x_trailing", "x_leading",
+        "Delta", "converged", "reason", "accuracy_met", "error_estimate", "order", "N", "iterations", "seconds",
+        "method")
 
     k: float
     V0: float
@@ -94,22 +118,12 @@ class HunterResult:
     x_trailing: Optional[float] = None
     x_leading: Optional[float] = None
     Delta: Optional[float] = None
-    converged: bool = False
-    reason: str = ""
-    accuracy_met: bool = False
     error_estimate: Optional[float] = None
     order: Optional[float] = None
     N: int = 0
-    iterations: int = 0
-    seconds: float = 0.0
     method: str = ""
     X: Optional[np.ndarray] = None
     P: Optional[np.ndarray] = None
-
-    def to_json_dict(self):
-        d = asdict(self)
-        return {key: (None if isinstance(d[key], float) and not math.isfinite(d[key]) else d[key])
-                for key in HUNTER_JSON_KEYS}
 
 
 @dataclass
@@ -153,7 +167,7 @@ def contact_on_mesh(mesh, material, V0, guess=None, max_iterations=2000):
     A configuration seen before makes the next move a single element, so the
     iteration cannot cycle.  ``guess`` is a starting (x_trailing, x_leading).
     """
-    G, D = influence_matrices(mesh.nodes, mesh.edges, material, V0)
+    G, D = influence_matrices(mesh.nodes, mesh.boundaries, material, V0)
     G *= 2.0 / math.pi
     D *= 2.0 / math.pi
     x, w = mesh.nodes, mesh.widths
@@ -172,14 +186,14 @@ def contact_on_mesh(mesh, material, V0, guess=None, max_iterations=2000):
         step = _end_moves(q, gap, i, j, single)
         if step is None:
             return ContactState(q, Delta, idx, iteration, *_friction(q, x, w, D),
-                                _edge(x[i], q[i], x[i + 1], q[i + 1], mesh.edges[i]),
-                                _edge(x[j], q[j], x[j - 1], q[j - 1], mesh.edges[j + 1]))
+                                _edge(x[i], q[i], x[i + 1], q[i + 1], mesh.boundaries[i]),
+                                _edge(x[j], q[j], x[j - 1], q[j - 1], mesh.boundaries[j + 1]))
         i, j = step
         if j - i < 2:
-            raise RuntimeError("the contact shrank to fewer than 3 elements: refine the mesh")
+            raise ContactFailure("the contact shrank to fewer than 3 elements: refine the mesh")
         if i < 0 or j >= n_el:
-            raise RuntimeError("the contact reached the end of the domain")
-    raise RuntimeError(f"the contact interval did not settle in {max_iterations} iterations")
+            raise ContactFailure("the contact reached the end of the domain")
+    raise ContactFailure(f"the contact interval did not settle in {max_iterations} iterations")
 
 
 def _edge(x1, q1, x2, q2, fallback):
@@ -263,96 +277,120 @@ def _edge_fitted(material, V0, n, guess):
         return None
     width = b - a
     outside = np.concatenate([a - width * np.geomspace(1e-3, 0.5, 40), b + width * np.geomspace(1e-3, 0.5, 40)])
-    G, _ = influence_matrices(outside, mesh.edges, material, V0)
+    G, _ = influence_matrices(outside, mesh.boundaries, material, V0)
     gap = -state.Delta + 0.5 * outside ** 2 + (2.0 / math.pi) * G @ state.q
     if gap.min() < -1e-9 * max(1.0, abs(state.Delta)):
         return None
     return mesh, state
 
 
-def _edge_levels(material, V0, guess, tol, atol):
+class _NotApplicable(Exception):
+    """The edge-fitted interval is not admissible at this resolution (the active set takes over)."""
+
+
+def _edge_fitted_levels(material, V0, guess, settings):
     """Richardson levels of the edge-fitted solution, or None when the method does not apply."""
-    levels, n = [], EDGE_FIRST_ELEMENTS
-    while n <= EDGE_MAX_ELEMENTS:
-        found = _edge_fitted(material, V0, n, guess)
+    first_guess = guess
+
+    def solve_elements(n, levels):
+        found = _edge_fitted(material, V0, n, (levels[-1][0].x_trailing, levels[-1][0].x_leading) if levels
+                             else first_guess)
         if found is None:
             if levels or n >= 4 * EDGE_FIRST_ELEMENTS:
-                return None
-            n *= 2  # too coarse to start from: begin the sequence finer
-            continue
+                raise _NotApplicable
+            raise RestartFiner  # too coarse to start from: begin the sequence finer
         mesh, state = found
-        levels.append((state, mesh))
-        guess = (state.x_trailing, state.x_leading)
-        if len(levels) >= 3:
-            mu, err, _, _ = _friction_estimate(levels)
-            if err <= max(tol * abs(mu), atol):
-                break
-        n *= 2
-    return levels
+        return state, mesh
+
+    schedule = itertools.takewhile(lambda n: n <= EDGE_MAX_ELEMENTS,
+                                   (EDGE_FIRST_ELEMENTS * 2 ** i for i in itertools.count()))
+    try:
+        return refine(schedule, solve_elements, _friction_estimate, lambda est: settings.met(est.value, est.error),
+                      min_levels=3)
+    except _NotApplicable:
+        return None
 
 
-def solve_adhesionless(k, V0, tol=1e-3, atol=1e-6, material=None, fields=False):
+def solve_adhesionless(k, V0, tol=None, atol=None, material=None, fields=False, settings=None):
     """Steady adhesion-free rolling at V0 = v tau/a0 (Hunter's problem) to a relative accuracy ``tol``.
 
-    Returns a :class:`HunterResult`; never raises for a failed solve.
+    Parameters
+    ----------
+    k : float
+        E0/E_inf in (0, 1] (the material's, when ``material`` is given).
+    V0 : float
+        v tau/a0 > 0.
+    tol, atol : float, optional
+        Relative accuracy asked of mu R/a0 and its absolute floor (1e-3, 1e-6).
+    material : Material, optional
+        A Prony material instead of the standard linear solid of k.
+    fields : bool
+        Keep the nodes and pressure of the finest mesh (``X``, ``P``).
+    settings : SolverSettings, optional
+        tol and atol as one value; a uniform mesh (N, L) is not used by this method.
+
+    Returns
+    -------
+    AdhesionlessResult
+        A case that cannot be solved numerically is returned with
+        ``converged`` False and its reason.
     """
-    t0 = time.perf_counter()
-    material = material or Material(k)
-    res = HunterResult(k=float(material.k), V0=float(V0))
-    try:
-        coarse = _search(material, V0)
+    settings = settings_from(settings, tol=tol, atol=atol)
+    if settings.N is not None or settings.L is not None:
+        raise InputError("N" if settings.N is not None else "L",
+                         "not used by the adhesion-free solver (its meshes fit the contact interval)")
+    material = material or Material(check_k(k))
+    res = AdhesionlessResult(k=float(material.k), V0=check_V0(V0))
+    with guarded(res):
+        coarse = _search(material, res.V0)
         res.iterations += coarse.iterations
-        levels, res.method = _edge_levels(material, V0, (coarse.x_trailing, coarse.x_leading), tol, atol), "edges"
+        guess = (coarse.x_trailing, coarse.x_leading)
+        levels, res.method = _edge_fitted_levels(material, res.V0, guess, settings), "edge-fitted"
         if levels is None:
-            levels, res.method = _active_set_levels(material, V0, coarse, tol, atol), "active set"
-    except (RuntimeError, linalg.LinAlgError) as exc:
-        res.reason = str(exc)
-        res.seconds = time.perf_counter() - t0
-        return res
+            levels, res.method = _active_set_levels(material, res.V0, coarse, settings), "active set"
+        _fill(res, levels, settings, fields)
+    return res
+
+
+def _fill(res, levels, settings, fields):
     res.iterations += sum(state.iterations for state, _ in levels)
-    mu, err, order, mu_m = _friction_estimate(levels)
+    est = _friction_estimate(levels)
     xt, _, _ = extrapolate([s.x_trailing for s, _ in levels], 2.0)
     xl, _, _ = extrapolate([s.x_leading for s, _ in levels], 2.0)
     finest, mesh = levels[-1]
-    res.mu_R_over_a0, res.mu_R_over_a0_moment = mu, mu_m
-    res.error_estimate, res.order = err, order
+    res.mu_R_over_a0, res.mu_R_over_a0_moment = est.value, est.check
+    res.error_estimate, res.order = est.error, est.order
     res.x_trailing, res.x_leading = xt, xl
     res.half_width, res.offset = 0.5 * (xl - xt), 0.5 * (xl + xt)
     res.Delta = finest.Delta
     res.N = mesh.size
     res.converged = True
-    res.accuracy_met = err <= max(tol * abs(mu), atol)
+    res.accuracy_met = settings.met(est.value, est.error)
     if not res.accuracy_met:
-        res.reason = f"error estimate {err:.2e} above tolerance at N = {mesh.size}"
+        res.reason = f"error estimate {est.error:.2e} above tolerance at N = {mesh.size}"
     if fields:
         res.X, res.P = mesh.nodes.copy(), finest.q.copy()
-    res.seconds = time.perf_counter() - t0
-    return res
 
 
 def _friction_estimate(levels):
-    """(mu, error estimate, order, mu from the moment), Richardson over levels refined by 2."""
-    mu, err, order = extrapolate([state.mu for state, _ in levels], 2.0)
-    mu_m, _, _ = extrapolate([state.mu_moment for state, _ in levels], 2.0)
-    return mu, max(err, abs(mu - mu_m)), order, mu_m
+    """mu R/a0 from -int q u' with the moment form as check, Richardson over levels refined by 2."""
+    return estimate_with_check([state.mu for state, _ in levels], [state.mu_moment for state, _ in levels], 2.0)
 
 
-def _active_set_levels(material, V0, coarse, tol, atol):
+def _active_set_levels(material, V0, coarse, settings):
     """Richardson levels of the active-set solution on uniform meshes over the coarse contact plus a margin."""
     width = coarse.x_leading - coarse.x_trailing
     left, right = coarse.x_trailing - MARGIN * width, coarse.x_leading + MARGIN * width
-    levels, n = [], FIRST_ELEMENTS
-    guess = (coarse.x_trailing, coarse.x_leading)
-    while True:
+
+    def solve_elements(n, levels):
         mesh = uniform_mesh(n, right - left, centre=0.5 * (left + right))
-        state = contact_on_mesh(mesh, material, V0, guess=guess)
-        levels.append((state, mesh))
-        guess = (state.x_trailing, state.x_leading)
-        if len(levels) >= 3:
-            mu, err, _, _ = _friction_estimate(levels)
-            if err <= max(tol * abs(mu), atol) or 2 * n > MAX_ELEMENTS:
-                return levels
-        n *= 2
+        guess = (levels[-1][0].x_trailing, levels[-1][0].x_leading) if levels else (coarse.x_trailing,
+                                                                                     coarse.x_leading)
+        return contact_on_mesh(mesh, material, V0, guess=guess), mesh
+
+    return refine((FIRST_ELEMENTS * 2 ** i for i in itertools.count()), solve_elements, _friction_estimate,
+                  lambda est: settings.met(est.value, est.error), min_levels=3,
+                  last=lambda level: 2 * level[1].size > MAX_ELEMENTS)
 
 
 def _search(material, V0):
@@ -369,7 +407,7 @@ def _search(material, V0):
         for half in (1.0, 0.3, 0.1, math.sqrt(material.k)):
             try:
                 state = contact_on_mesh(mesh, material, V0, guess=(-half, half))
-            except RuntimeError as exc:
+            except ContactFailure as exc:
                 failure = exc
                 continue
             if state.active.size >= MIN_SEARCH_ELEMENTS:
@@ -381,7 +419,7 @@ def _search(material, V0):
 
 
 def hertz_pressure_estimate(V0, k):
-    """An estimate of g(V0, k) = mu R/a0 (paper eq. 11) in Persson's (2010) manner: the static Hertz pressure, moved at v.
+    """An estimate of g(V0, k) = mu R/a0 (paper eq. 11) in Persson's (2010) manner: the static Hertz pressure moved.
 
     The dissipated power of a pressure p(x - vt) on the half-plane is
     f_T = (2/pi) int_0^inf Im C(q v) |p^(q)|^2 dq with the plane-strain compliance

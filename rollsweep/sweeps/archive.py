@@ -20,7 +20,7 @@ Crash safety: the archive is never modified in place.  A commit copies it,
 writes the copy, flushes it to disk and renames it over the original
 (:func:`os.replace` is atomic), so a process killed at any moment leaves
 either the old or the new archive, complete.  Results not yet committed wait
-in the journal (:mod:`rollsweep.journal`).
+in the journal (:mod:`rollsweep.sweeps.journal`).
 """
 from __future__ import annotations
 
@@ -36,11 +36,10 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from . import __version__
-from .curve import CURVE_JSON_KEYS
-from .errors import ArchiveError
-from .result import JSON_KEYS
-from .spec import POINT_PARAMETERS, PATH_PARAMETERS, case_from_key
+from .. import __version__
+from ..errors import ArchiveError
+from .cases import case_from_key
+from .kinds import KINDS
 from .tasks import CaseRecord
 
 FORMAT = "rollsweep-archive"
@@ -54,10 +53,10 @@ COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
 
 
 def table_columns(kind):
-    """Columns of the scalar table: parameters, status, results (JSON names), bookkeeping."""
-    params = POINT_PARAMETERS if kind == "point" else PATH_PARAMETERS
-    results = JSON_KEYS if kind == "point" else CURVE_JSON_KEYS
-    return params + ("status",) + tuple(k for k in results if k not in params) + META_COLUMNS
+    """Columns of the scalar table of a sweep kind (by name): parameters, status, results (JSON names), bookkeeping."""
+    sweep_kind = KINDS[kind]
+    params = sweep_kind.parameters
+    return params + ("status",) + tuple(k for k in sweep_kind.result_keys if k not in params) + META_COLUMNS
 
 
 def now_iso():
@@ -206,11 +205,18 @@ def case_status(path):
         return dict(zip(_strings(f["key"]), _strings(f["status"])))
 
 
-def read_table(path):
-    """The scalar table as {column: numpy array}, in the archive's (sorted) order."""
+def read_table(path, kind=None, purpose=""):
+    """The scalar table as {column: numpy array}, in the archive's (sorted) order.
+
+    With ``kind`` (a sweep kind's name) an archive of another kind is refused
+    with an :class:`ArchiveError` saying it is needed for ``purpose``.
+    """
     with open_archive(path) as f:
-        kind = _attr(f.attrs["kind"])
-        return {name: _column(f, name) for name in table_columns(kind)}
+        found = _attr(f.attrs["kind"])
+        if kind is not None and found != kind:
+            raise ArchiveError(f"{path} holds a {KINDS[found].description}; "
+                               f"{purpose} needs a {KINDS[kind].description}")
+        return {name: _column(f, name) for name in table_columns(found)}
 
 
 def read_records(path):
@@ -254,8 +260,7 @@ def _temporary(path):
 
 
 def _arrays_group(kind):
-    """Where the per-case arrays live: fields of point cases, curves of path cases."""
-    return "fields" if kind == "point" else "paths"
+    return KINDS[kind].arrays_group
 
 
 @contextmanager
@@ -294,11 +299,7 @@ def _publish(tmp, path):
 
 def _row(record, kind, run_index):
     row = {name: record.scalars.get(name) for name in table_columns(kind)}
-    case = case_from_key(record.key)
-    row.update({n: v for n, v in case.values.items() if not (n == "W" and v == "pulloff")})
-    if kind == "point" and case.values["W"] == "pulloff":
-        row["W"] = record.scalars.get("W")
-        row["pulloff"] = True
+    row.update(KINDS[kind].table_values(case_from_key(record.key).values, record.scalars))
     row.update(status=record.status, reason=record.reason, key=record.key, host=record.host,
                finished=record.finished, run=run_index)
     return row
@@ -306,7 +307,7 @@ def _row(record, kind, run_index):
 
 def _write_table(f, kind, rows):
     columns = table_columns(kind)
-    coords = POINT_PARAMETERS if kind == "point" else PATH_PARAMETERS
+    coords = KINDS[kind].parameters
     for name in columns + ("case",):
         if name in f:
             del f[name]
@@ -339,8 +340,8 @@ def _write_arrays(group, record, kind):
         return
     sub = group.create_group(record.key)
     sub.attrs.update({k: v for k, v in case_from_key(record.key).values.items() if not isinstance(v, str)})
-    dim = "X" if kind == "point" else "point"
-    first = record.arrays["X"] if kind == "point" else np.arange(len(next(iter(record.arrays.values()))))
+    dim = KINDS[kind].arrays_dimension
+    first = record.arrays[dim] if dim in record.arrays else np.arange(len(next(iter(record.arrays.values()))))
     scale = sub.create_dataset(dim, data=first, **_chunked(first))
     scale.make_scale(dim)
     for name, values in record.arrays.items():

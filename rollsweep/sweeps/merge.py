@@ -4,8 +4,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..errors import ArchiveError
 from . import archive
-from .errors import ArchiveError
 from .journal import ArchiveLock
 from .spec import parse_spec
 

@@ -2,16 +2,18 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
-from .edges import contact_measures
-from .model import friction_star_factor, gap_from_logy
-from .newton import BemSystem
+from ..bem.contact import contact_measures
+from ..bem.equations import BemSystem
+from ..errors import NumericalFailure
+from ..model import friction_star_factor, gap_from_logy
 
 
-class SolveFailure(Exception):
-    """Internal: a level could not be solved (carries the reason)."""
+class SolveFailure(NumericalFailure):
+    """A level could not be solved (carries the reason)."""
 
 
 @dataclass
@@ -31,6 +33,11 @@ class Level:
     def guess(self):
         """(X, s, Delta): what a neighbouring solve interpolates from."""
         return self.mesh.nodes, self.s, self.approach
+
+    @cached_property
+    def friction(self):
+        """(F_T*, F_T* moment) of this level (:func:`friction`)."""
+        return friction(self)
 
 
 def measure(level):

@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 
 from . import archive
-from .spec import PATH_PARAMETERS, POINT_PARAMETERS, parse_spec
+from .kinds import KINDS
+from .spec import parse_spec
 
 
 def export_columns(kind):
@@ -40,7 +41,7 @@ def export_rows(path):
 
 
 def _si_columns(table, physical):
-    from .physical import PhysicalSystem, results_per_length
+    from ..science.physical import PhysicalSystem, results_per_length
 
     W, V0, FT_star = (np.asarray(table[c], dtype=float) for c in ("W", "V0", "FT_star"))
     si = results_per_length(PhysicalSystem(**physical), W, V0, FT_star, table["x_leading"] - table["x_trailing"])
@@ -75,7 +76,7 @@ def summarize(path):
     status = Counter(table["status"])
     spec = parse_spec(head["spec"], source=head.get("spec_source", "<spec>"))
     keys = set(table["key"])
-    from .sweep import parse_shard, segments_of
+    from .driver import parse_shard, segments_of
 
     spec_keys = [c.key for seg in segments_of(spec, parse_shard(head["shard"]) if head["shard"] else None)
                  for c in seg.cases]
@@ -94,16 +95,16 @@ def summarize(path):
         "failure_reasons": dict(Counter(_reason_kind(r) for r, s in zip(table["reason"], table["status"])
                                         if s != "ok").most_common(5)),
     }
-    if kind == "point":
+    if "accuracy_met" in KINDS[kind].result_keys:
         out["accuracy_met"] = int(np.sum(table["accuracy_met"] & (table["status"] == "ok")))
     return out
 
 
 def _ranges(table, kind):
     out = {}
-    for name in (POINT_PARAMETERS if kind == "point" else PATH_PARAMETERS):
+    for name in KINDS[kind].parameters:
         values = np.asarray(table[name], dtype=float)
-        if kind == "point" and name == "W":
+        if name == "W":  # a pull-off case stores its computed load
             pull = np.asarray(table["pulloff"], dtype=bool)
             values = values[~pull]
             out["pulloff_cases"] = int(pull.sum())
@@ -134,7 +135,7 @@ def format_summary(info):
              f"sweep     {info['name']} ({info['kind']} sweep){' shard ' + info['shard'] if info['shard'] else ''}; "
              f"spec {info['spec_source']} sha256 {info['spec_sha256'][:12]}",
              "settings  " + ", ".join(f"{k}={v}" for k, v in info["settings"]["solver"].items() if v is not None)
-             + (f"; fields {','.join(info['settings']['fields']) or 'none'}" if info["kind"] == "point" else
+             + (f"; fields {','.join(info['settings']['fields']) or 'none'}" if KINDS[info["kind"]].stores_fields else
                 f"; path {info['settings']['path']}"),
              f"created   {info['created']}, updated {info['updated']} (rollsweep {info['rollsweep_version']})"]
     for extra in ("material", "physical"):
@@ -150,8 +151,8 @@ def format_summary(info):
             if r:
                 lines.append(f"{'':10}+ {r} pull-off cases")
             continue
-        lines.append(f"{name:<10}" + ("-" if r is None else
-                                     f"{r['min']:.6g} .. {r['max']:.6g} ({r['values']} value{'s' * (r['values'] > 1)})"))
+        span = "-" if r is None else f"{r['min']:.6g} .. {r['max']:.6g} ({r['values']} value{'s' * (r['values'] > 1)})"
+        lines.append(f"{name:<10}" + span)
     t = info["timing"]
     if t:
         lines.append(f"timing    {t['total']:.1f} s of solving in all, median {t['median']:.3g} s, "

@@ -22,9 +22,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .model import ZETA, logy_from_gap
-from .newton import Constraint
-
+from ..errors import NumericalFailure
+from ..model import ZETA, logy_from_gap
+from .equations import Constraint
 
 #: Newton tolerance on the points of a traced curve: they only guide the way to
 #: the solution, which is then converged to the full tolerance.
@@ -33,8 +33,8 @@ PATH_TOL = 1e-7
 MAX_BRANCH_JUMP = 0.5
 
 
-class ContinuationFailure(Exception):
-    """Internal: the curve could not be followed (carries the reason)."""
+class ContinuationFailure(NumericalFailure):
+    """The curve could not be followed (carries the reason)."""
 
 
 @dataclass
@@ -49,7 +49,7 @@ class CurvePoint:
 
 
 @dataclass
-class Curve:
+class Trace:
     """The traced load-approach curve and the cost of tracing it."""
 
     points: list = field(default_factory=list)
@@ -71,9 +71,9 @@ def separated_state(system, gap_ratios=(6.0, 12.0, 30.0)):
     raise ContinuationFailure(f"no separated start: {out.reason}")
 
 
-def follow_curve(system, start, curve, step=0.05, max_step=None, max_steps=2000, max_log_change=0.7,
+def follow_curve(system, start, trace, step=0.05, max_step=None, max_steps=2000, max_log_change=0.7,
                  unload=False):
-    """Yield CurvePoints along W(Delta) from ``start``.
+    """Yield CurvePoints along W(Delta) from ``start``, recording them (and the Newton work) in ``trace``.
 
     The curve is followed towards increasing Delta (approach), or with
     ``unload`` towards decreasing W.
@@ -91,7 +91,7 @@ def follow_curve(system, start, curve, step=0.05, max_step=None, max_steps=2000,
     if (tW > 0) if unload else (tD < 0):
         ds, tD, tW = -ds, -tD, -tW
     point = CurvePoint(s, approach, load, tD, tW)
-    curve.points.append(point)
+    trace.points.append(point)
     yield point
     h = step
     for _ in range(max_steps):
@@ -102,7 +102,7 @@ def follow_curve(system, start, curve, step=0.05, max_step=None, max_steps=2000,
             pred_D, pred_W = approach + h * tD, load + h * tW
             out = system.newton(s + h * ds, pred_D, Constraint(tW, tD, load=pred_W, approach=pred_D),
                                 max_iter=12, tol=PATH_TOL)
-            curve.newton_iterations += out.iterations
+            trace.newton_iterations += out.iterations
             if out.converged and math.hypot(out.approach - pred_D, out.load - pred_W) < 0.5 * h + 1e-12:
                 break
             h *= 0.5
@@ -112,25 +112,25 @@ def follow_curve(system, start, curve, step=0.05, max_step=None, max_steps=2000,
         s, approach, load = out.s, out.approach, out.load
         ds, tD, tW = new_ds, new_tD, new_tW
         point = CurvePoint(s, approach, load, tD, tW)
-        curve.points.append(point)
+        trace.points.append(point)
         yield point
         if out.iterations <= 4:
             h = min(1.5 * h, max_step)
     raise ContinuationFailure(f"no target reached in {max_steps} continuation steps")
 
 
-def trace_to_load(system, target, curve=None, max_step=None):
+def trace_to_load(system, target, trace=None, max_step=None):
     """Follow the curve until it crosses W = target on the stable rising branch.
 
     Returns the bracketing pair of CurvePoints (before, after).  Raises
     ContinuationFailure with reason ``"load below pull-off"`` when the curve turns
     upward at a minimum above the target.
     """
-    curve = curve if curve is not None else Curve()
+    trace = trace if trace is not None else Trace()
     start = separated_state(system)
     prev = None
     minimum = math.inf
-    for point in follow_curve(system, start, curve, max_step=max_step):
+    for point in follow_curve(system, start, trace, max_step=max_step):
         if prev is not None:
             minimum = min(minimum, prev.load)
             rising = point.t_load > 0 and prev.t_load > 0

@@ -24,8 +24,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .errors import InputError
-from .model import JKR_PULLOFF_LOAD, PULLOFF, ZETA, parse_load
+from ..errors import InputError
+from ..model import JKR_PULLOFF_LOAD, PULLOFF, ZETA, parse_load
 
 #: the parameters of a physical system, with units, in the order of the CLI.
 PARAMETERS = {"R": "m", "E0": "Pa", "Einf": "Pa", "nu": "-", "tau": "s", "dgamma": "J/m^2", "sigma0": "Pa"}
@@ -166,7 +166,7 @@ def results_per_length(system, W, V0, FT_star, contact_width):
 
 
 def results_in_si(system, result):
-    """The results of a :class:`rollsweep.result.SolveResult` in SI units (a JSON-ready dict)."""
+    """The results of a :class:`rollsweep.solvers.result.SolveResult` in SI units (a JSON-ready dict)."""
     out = {"beta": system.beta, "epsilon": system.epsilon, "lam": system.tabor, "k": system.k}
     if result.W is None or not result.converged:
         return out

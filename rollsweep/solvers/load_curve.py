@@ -1,6 +1,6 @@
 """The load-approach curve W(Delta) at fixed speed, through its folds, with friction and edges along it.
 
-``load_curve`` follows the curve by pseudo-arclength (:func:`rollsweep.continuation.follow_curve`)
+``load_curve`` follows the curve by pseudo-arclength (:func:`rollsweep.bem.continuation.follow_curve`)
 from a separated state towards compression, through the jump-in and the
 pull-off folds, and records at every point the load, the central gap, the
 friction and the contact edges.  Along a curve the speed is the fixed
@@ -23,33 +23,40 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from typing import ClassVar, Optional
 
 import numpy as np
 
-from .adapt import GROWTH, domain_half_length
-from .continuation import ContinuationFailure, Curve, follow_curve, separated_state
-from .edges import contact_measures
-from .kernel import Material
-from .mesh import Feature, graded_mesh, uniform_mesh
-from .model import gap_from_logy, hertz_half_width, jkr_half_width, validate_problem
-from .newton import BemSystem
+from ..bem.adapt import GROWTH, domain_half_length
+from ..bem.contact import contact_measures
+from ..bem.continuation import Trace, follow_curve, separated_state
+from ..bem.equations import BemSystem
+from ..bem.materials import Material
+from ..bem.mesh import Feature, graded_mesh, uniform_mesh
+from ..model import check_k, check_speed, check_tabor, gap_from_logy, hertz_half_width, jkr_half_width
+from .base import NUMERICAL_FAILURES, SolverResult, settings_from
 
 #: element size over the travel of the edges: this fraction of the tensile-peak
 #: width, estimated as 1.1/lam^2 (measured: 0.12 at lam = 3, 0.016 at lam = 10).
 PEAK_RESOLUTION = 0.25
 #: largest number of elements of the curve's mesh.
 MAX_CURVE_ELEMENTS = 800
-#: the scalars of a traced curve (as stored by a path sweep), in order.
-CURVE_JSON_KEYS = ("lam", "k", "V", "converged", "reason", "points", "W_pulloff", "N", "L",
-                   "iterations", "seconds")
 #: the arrays along a traced curve, one entry per point.
 CURVE_ARRAYS = ("Delta", "W", "H0", "friction", "friction_moment", "FT_star", "x_trailing", "x_leading",
                 "stable")
 
 
-@dataclass
-class LoadCurve:
-    """A traced load-approach curve; one entry per point along the arclength."""
+@dataclass(kw_only=True)
+class LoadCurve(SolverResult):
+    """A traced load-approach curve; one entry per point along the arclength.
+
+    ``accuracy_met`` is None: a traced curve has no error estimate (its
+    points are as accurate as the mesh, which the caller chooses).
+    """
+
+    #: the scalars of a traced curve (as stored by a path sweep), in order.
+    JSON_KEYS: ClassVar[tuple] = ("lam", "k", "V", "converged", "reason", "points", "W_pulloff", "N", "L",
+                                  "iterations", "seconds")
 
     lam: float
     k: float
@@ -62,12 +69,9 @@ class LoadCurve:
     x_trailing: np.ndarray
     x_leading: np.ndarray
     stable: np.ndarray
-    converged: bool = True
-    reason: str = ""
     N: int = 0
     L: float = 0.0
-    iterations: int = 0
-    seconds: float = 0.0
+    accuracy_met: Optional[bool] = None
 
     @property
     def FT_star(self):
@@ -80,12 +84,15 @@ class LoadCurve:
         """The smallest load on the traced curve (the pull-off, to the spacing of the points)."""
         return float(self.W.min()) if self.W.size else math.nan
 
-    def to_json_dict(self):
-        """The scalars of the curve (:data:`CURVE_JSON_KEYS`), JSON-ready (NaN becomes None)."""
-        values = {"lam": self.lam, "k": self.k, "V": self.V, "converged": self.converged, "reason": self.reason,
-                  "points": int(self.W.size), "W_pulloff": self.pulloff_load, "N": int(self.N),
-                  "L": float(self.L), "iterations": int(self.iterations), "seconds": float(self.seconds)}
-        return {key: (None if isinstance(v, float) and not math.isfinite(v) else v) for key, v in values.items()}
+    @property
+    def W_pulloff(self):
+        """:attr:`pulloff_load` under its JSON name."""
+        return self.pulloff_load
+
+    @property
+    def points(self):
+        """Number of traced points."""
+        return int(self.W.size)
 
     def arrays(self):
         """The per-point arrays (:data:`CURVE_ARRAYS`)."""
@@ -104,7 +111,7 @@ def curve_mesh(tabor, load_max, half_length):
     return mesh
 
 
-def load_curve(tabor, k, speed, load_max=1.0, N=None, L=None, material=None, max_points=1000):
+def load_curve(tabor, k, speed, load_max=1.0, N=None, L=None, material=None, max_points=1000, settings=None):
     """Trace W(Delta) at fixed V from separation to W = load_max (THEORY.md section 4).
 
     Parameters
@@ -117,6 +124,13 @@ def load_curve(tabor, k, speed, load_max=1.0, N=None, L=None, material=None, max
         The trace stops once W exceeds it on the physical branch.
     N, L : int, float, optional
         A uniform mesh instead of the default graded one.
+    material : Material, optional
+        A Prony material instead of the standard linear solid of k.
+    max_points : int
+        Largest number of points traced.
+    settings : SolverSettings, optional
+        N and L as one value (its tol and atol are not used: a curve has no
+        error estimate).
 
     Returns
     -------
@@ -125,30 +139,33 @@ def load_curve(tabor, k, speed, load_max=1.0, N=None, L=None, material=None, max
         ``load_max``; the points traced so far are kept.
     """
     t0 = time.perf_counter()
-    validate_problem(tabor, k, 1.0, 1.0)
-    if not (math.isfinite(speed) and speed >= 0):
-        raise ValueError(f"V must be finite and >= 0, got {speed}")
-    half = 0.5 * L if L is not None else domain_half_length(tabor, max(abs(load_max), 1.0), 1e-3)
-    mesh = uniform_mesh(N, 2 * half) if N is not None else curve_mesh(tabor, load_max, half)
+    tabor, k, speed = check_tabor(tabor), check_k(k), check_speed(speed)
+    settings = settings_from(settings, N=N, L=L)
+    half = 0.5 * settings.L if settings.L is not None else domain_half_length(tabor, max(abs(load_max), 1.0), 1e-3)
+    mesh = uniform_mesh(settings.N, 2 * half) if settings.uniform else curve_mesh(tabor, load_max, half)
     system = BemSystem(mesh, tabor, material or Material(k), speed)
-    rows, curve, reason = [], Curve(), ""
+    rows, trace, reason = [], Trace(), ""
     try:
         start = separated_state(system)
         minimum = math.inf
-        for point in follow_curve(system, start, curve, max_steps=max_points):
+        for point in follow_curve(system, start, trace, max_steps=max_points):
             minimum = min(minimum, point.load)
             rows.append(_observe(system, point))
             if point.t_load > 0 and point.load > minimum and point.load >= load_max:
                 break
-    except ContinuationFailure as exc:
+    except NUMERICAL_FAILURES as exc:
         reason = str(exc)
-    arrays = [np.array(c, dtype=float) for c in (zip(*rows) if rows else [()] * 7)]
+    arrays = [np.array(c, dtype=float) for c in (zip(*rows) if rows else [()] * len(_OBSERVED))]
     # the physical branch: everything after the curve's minimum of W (the pull-off); small
     # wiggles of W there are lattice trapping of an under-resolved edge, not a physical branch
     stable = np.arange(len(rows)) > (int(np.argmin(arrays[1])) if rows else 0)
-    return LoadCurve(tabor, k, speed, *arrays, stable=stable,
-                     converged=not reason, reason=reason, N=mesh.size, L=mesh.length,
-                     iterations=curve.newton_iterations, seconds=time.perf_counter() - t0)
+    return LoadCurve(lam=tabor, k=k, V=speed, **dict(zip(_OBSERVED, arrays)),
+                     stable=stable, converged=not reason, reason=reason, N=mesh.size, L=mesh.length,
+                     iterations=trace.newton_iterations, seconds=time.perf_counter() - t0)
+
+
+#: what :func:`_observe` measures at each point, in order.
+_OBSERVED = ("Delta", "W", "H0", "friction", "friction_moment", "x_trailing", "x_leading")
 
 
 def _observe(system, point):

@@ -3,7 +3,7 @@
 The parent of a sweep writes every finished segment to the journal at once
 (one pickle per segment, written to a temporary name and renamed, so a file
 in the journal is always whole), and commits the journal to the archive from
-time to time (:func:`rollsweep.archive.commit`).  After a crash the next run
+time to time (:func:`rollsweep.sweeps.archive.commit`).  After a crash the next run
 commits what the journal holds before doing anything else, so a kill -9
 loses only the cases in flight.
 
@@ -20,7 +20,7 @@ import platform
 import time
 from pathlib import Path
 
-from .errors import ArchiveBusy
+from ..errors import ArchiveBusy
 
 
 def journal_dir(archive):

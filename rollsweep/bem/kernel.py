@@ -125,34 +125,6 @@ def qt(z):
     return _qt(z.ravel()).reshape(z.shape)
 
 
-class Material:
-    """Compliance spectrum in units of 1/E0: instantaneous part k plus retarded terms.
-
-    Parameters
-    ----------
-    k : float
-        E0/E_inf, the instantaneous compliance fraction.
-    weights, times : sequence of float, optional
-        Prony terms (w_m, tau_m/tau): compliance fractions and retardation
-        times relative to the reference time tau; they must satisfy
-        k + sum w_m = 1.  Default: the standard linear solid, one term of
-        weight 1 - k and time 1.
-    """
-
-    def __init__(self, k, weights=None, times=None):
-        self.k = float(k)
-        if weights is None:
-            weights, times = [1.0 - self.k], [1.0]
-        self.weights = np.asarray(weights, dtype=float)
-        self.times = np.asarray(times, dtype=float)
-        if abs(self.k + self.weights.sum() - 1.0) > 1e-12:
-            raise ValueError("k + sum(weights) must be 1")
-
-    def terms(self, V):
-        """(w_m, V_m) pairs with a non-zero weight, V_m = V tau_m/tau."""
-        return [(w, V * t) for w, t in zip(self.weights, self.times) if w > 0]
-
-
 def _retarded_term(r, log_r, V):
     """(V qt(r/V), qt(r/V)): one retarded term of the element antiderivative and of the kernel.
 
@@ -201,15 +173,15 @@ def element_antiderivative(r, material, V):
     return -_kernels(np.asarray(r, dtype=float), material, V)[0]
 
 
-def influence_matrices(nodes, edges, material, V):
+def influence_matrices(nodes, boundaries, material, V):
     """Deflection and slope influence matrices of piecewise-constant pressure elements.
 
     Parameters
     ----------
     nodes : (N,) array
         Collocation points X_i (element midpoints).
-    edges : (N+1,) array
-        Element edges e_0 < ... < e_N.
+    boundaries : (N+1,) array
+        Element boundaries e_0 < ... < e_N.
     material : Material
     V : float
         Dimensionless speed v tau/beta.
@@ -221,7 +193,7 @@ def influence_matrices(nodes, edges, material, V):
     D : (N, N) array
         D_ij = K~(X_i - e_j) - K~(X_i - e_(j+1)) = dG_ij/dX_i, so dU/dX = (2 lam/pi) D P.
     """
-    minus_kint, minus_k = _kernels(nodes[:, None] - edges[None, :], material, V)
+    minus_kint, minus_k = _kernels(nodes[:, None] - boundaries[None, :], material, V)
     return minus_kint[:, 1:] - minus_kint[:, :-1], minus_k[:, 1:] - minus_k[:, :-1]
 
 

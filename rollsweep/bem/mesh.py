@@ -1,6 +1,6 @@
 """Element meshes: uniform (the paper's) and graded by equidistribution.
 
-A mesh is a set of contiguous elements [e_j, e_(j+1)] carrying uniform
+A mesh is a set of contiguous elements [e_j, e_(j+1)] (``boundaries`` e) carrying uniform
 pressure, collocated at their midpoints.  Graded meshes equidistribute a
 density rho(X) = m * sum_f 1/(h_f + g_f d_f(X)) (each feature f asks for
 elements of size h_f at distance d_f = 0, growing linearly away from it), so
@@ -22,32 +22,32 @@ class Mesh:
 
     Attributes
     ----------
-    edges : (N+1,) array
-        Element edges, increasing.
+    boundaries : (N+1,) array
+        Element boundaries, increasing.
     uniform : bool
         True for equal elements (Toeplitz influence matrices).
     """
 
-    edges: np.ndarray
+    boundaries: np.ndarray
     uniform: bool = False
     nodes: np.ndarray = field(init=False, repr=False)
     widths: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self):
-        e = np.asarray(self.edges, dtype=float)
-        object.__setattr__(self, "edges", e)
+        e = np.asarray(self.boundaries, dtype=float)
+        object.__setattr__(self, "boundaries", e)
         object.__setattr__(self, "nodes", 0.5 * (e[1:] + e[:-1]))
         object.__setattr__(self, "widths", np.diff(e))
 
     @property
     def size(self) -> int:
         """Number of elements N."""
-        return self.edges.size - 1
+        return self.boundaries.size - 1
 
     @property
     def length(self) -> float:
         """Domain length L."""
-        return float(self.edges[-1] - self.edges[0])
+        return float(self.boundaries[-1] - self.boundaries[0])
 
 
 def uniform_mesh(n, length, centre=0.0):
@@ -106,6 +106,6 @@ def graded_mesh(features, half_length, multiplier, centre=0.0):
     S = (S - S[0]) / (S[-1] - S[0])
     keep = np.r_[True, np.diff(S) > 0]  # rounding can flatten S where rho is tiny
     inverse = interpolate.PchipInterpolator(S[keep], x[keep])
-    edges = inverse(np.linspace(0.0, 1.0, n + 1))
-    edges[0], edges[-1] = a, b
-    return Mesh(edges)
+    boundaries = inverse(np.linspace(0.0, 1.0, n + 1))
+    boundaries[0], boundaries[-1] = a, b
+    return Mesh(boundaries)

@@ -5,22 +5,25 @@ by load-controlled unloading from the physical branch (re-meshing as the
 contact edges move) and refined as the minimum of W(Delta) under
 displacement control, which is regular at the fold; V = V0 a0(W_po)/beta then
 depends on the answer and is made consistent with it by a secant on ln V.
-These are the pull-off methods of :class:`rollsweep.solver.CaseSolver`
-(a mixin: they use its ``system``, ``_solve_load``, ``problem``, ``speed_load``,
-``elastic`` and ``iterations``).
+
+:class:`PulloffSearch` is a part of the rolling solver
+(:class:`rollsweep.solvers.rolling.CaseSolver` owns one); it uses only the
+services of :class:`Owner`.  Its one piece of state is the current estimate
+of the pull-off load, which sets V.
 """
 from __future__ import annotations
 
 import math
+from typing import Protocol
 
 import numpy as np
 
-from .adapt import edges_moved, features_from_solution, interpolate_state
-from .continuation import MAX_BRANCH_JUMP, ContinuationFailure, refine_pulloff
+from ..bem.adapt import features_from_solution, interpolate_state, peaks_moved
+from ..bem.continuation import MAX_BRANCH_JUMP, ContinuationFailure, refine_pulloff
+from ..bem.equations import BemSystem, Constraint
+from ..bem.mesh import graded_mesh
+from ..model import speed_from_V0
 from .level import Level, SolveFailure, measure
-from .mesh import graded_mesh
-from .model import speed_from_V0
-from .newton import Constraint
 
 #: a pull-off case is prepared on the physical branch at this load, then unloaded.
 PULLOFF_REFERENCE_LOAD = 0.0
@@ -32,8 +35,42 @@ PULLOFF_FIRST_STEP = 0.1
 PULLOFF_MARGIN = 0.05
 
 
+class Owner(Protocol):
+    """What :class:`PulloffSearch` needs from the solver that owns it."""
+
+    problem: object
+    elastic: bool
+
+    def system(self, tabor, mesh, speed=None) -> BemSystem:
+        """The discrete equations at lam = ``tabor`` on ``mesh`` at V = ``speed``."""
+
+    def solve_load(self, system, target, guess, cold=True) -> Level:
+        """A load-controlled solution at W = ``target`` (from ``guess``, or traced from separation)."""
+
+    def count(self, iterations):
+        """Add Newton iterations to the solve's work."""
+
+
 class PulloffSearch:
-    """Pull-off search and load stepping on the physical branch (mixed into CaseSolver)."""
+    """Pull-off search and load stepping on the physical branch.
+
+    Parameters
+    ----------
+    owner : Owner
+        The solver whose systems and load-controlled solves it uses.
+    estimate : float
+        The first estimate of the pull-off load (sets V = V0 a0(W)/beta).
+
+    Attributes
+    ----------
+    estimate : float
+        The pull-off load of the latest solve on the way (it moves with each
+        iterate of the secant in V, also one that ends in failure).
+    """
+
+    def __init__(self, owner: Owner, estimate):
+        self.owner = owner
+        self.estimate = estimate
 
     def _pulloff_on(self, system, guess, cold=True, near_pulloff=True):
         """Pull-off at fixed V on the given mesh; returns the Level at the load minimum.
@@ -44,23 +81,23 @@ class PulloffSearch:
         expected pull-off.  Otherwise, and as the last resort: from the physical
         branch at the reference load W = 0.
         """
-        if guess is not None and near_pulloff and self.speed_load < 0:
+        if guess is not None and near_pulloff and self.estimate < 0:
             s0 = interpolate_state(system.mesh, system.tabor, *guess)
             try:
                 out, its = refine_pulloff(system, s0, guess[2])
-                self.iterations += its
+                self.owner.count(its)
                 return Level(system, out.s, out.approach, out.load, its)
             except ContinuationFailure:
                 pass
             try:
-                start = self._solve_load(system, (1.0 - PULLOFF_MARGIN) * self.speed_load, guess, cold=False)
-                return self._unload_to_pulloff(start, remesh=False)
+                start = self.owner.solve_load(system, (1.0 - PULLOFF_MARGIN) * self.estimate, guess, cold=False)
+                return self.unload(start, remesh=False)
             except (SolveFailure, ContinuationFailure):
                 pass
-        start = self._solve_load(system, PULLOFF_REFERENCE_LOAD, guess, cold)
-        return self._unload_to_pulloff(start, remesh=True)
+        start = self.owner.solve_load(system, PULLOFF_REFERENCE_LOAD, guess, cold)
+        return self.unload(start, remesh=True)
 
-    def _unload_to_pulloff(self, level, remesh=True, rtol=PULLOFF_RTOL, stop_at=None):
+    def unload(self, level, remesh=True, rtol=PULLOFF_RTOL, stop_at=None):
         """Lower the load under load control until the physical branch ends (the pull-off).
 
         With ``stop_at`` the unloading ends at that load instead, and reaching
@@ -80,7 +117,7 @@ class PulloffSearch:
         smooth function of V for the secant iteration on V.
         """
         half = 0.5 * level.mesh.length
-        feats = features_from_solution(measure(level), level.system.speed, self.elastic)
+        feats = features_from_solution(measure(level), level.system.speed, self.owner.elastic)
         max_step = PULLOFF_FIRST_STEP * max(1.0, abs(level.load))
         step = max_step
         for _ in range(1000):
@@ -98,8 +135,8 @@ class PulloffSearch:
             level = trial
             step = min(1.5 * step, max_step)
             m = measure(level)
-            if remesh and edges_moved(feats, m):
-                new_feats = features_from_solution(m, level.system.speed, self.elastic)
+            if remesh and peaks_moved(feats, m):
+                new_feats = features_from_solution(m, level.system.speed, self.owner.elastic)
                 moved = self._carry_over(level, graded_mesh(new_feats, half, 1.0))
                 if moved is not None:  # else stay on this mesh and try again after the next step
                     level, feats = moved, new_feats
@@ -109,40 +146,47 @@ class PulloffSearch:
         """Load-controlled Newton from ``level`` to ``load``; None unless it stays on the stable branch."""
         system = level.system
         out = system.newton(level.s, level.approach, Constraint.load_control(load), max_iter=15)
-        self.iterations += out.iterations
+        self.owner.count(out.iterations)
         if not out.converged or out.det_sign <= 0 or np.max(np.abs(out.s - level.s)) > MAX_BRANCH_JUMP:
             return None
         return Level(system, out.s, out.approach, out.load, out.iterations)
 
     def _carry_over(self, level, mesh):
         """The state of ``level`` on a new mesh at the same approach (displacement control), or None."""
-        system = self.system(mesh, level.system.speed)
+        system = self.owner.system(level.system.tabor, mesh, level.system.speed)
         s0 = interpolate_state(mesh, system.tabor, *level.guess())
         out = system.newton(s0, level.approach, Constraint.displacement_control(level.approach))
-        self.iterations += out.iterations
+        self.owner.count(out.iterations)
         if not out.converged:
             return None
         return Level(system, out.s, out.approach, out.load, out.iterations)
 
-    def _solve_pulloff(self, mesh, guess, cold=True, near_pulloff=True):
-        """Pull-off with V consistent with it: V = V0 a0(W_po(V))/beta, secant on ln V.
+    def solve(self, tabor, mesh, guess, cold=True, near_pulloff=True):
+        """Pull-off at lam = ``tabor`` with V consistent with it: V = V0 a0(W_po(V))/beta, secant on ln V.
+
+        ``guess`` = (X, s, Delta) of a neighbouring solution or None; with
+        ``cold`` the physical branch is traced from separation when there is
+        no guess or the warm start fails.  ``near_pulloff=False`` says the
+        guess is on the physical branch but not near its load minimum: it is
+        unloaded by continuation instead of refined locally.
 
         Each solve starts from the state of the best iterate so far, so that
         on a mesh with slight lattice trapping the same local minimum of W is
         followed from one V to the next and W_po(V) stays smooth.
         """
-        lnV = [math.log(speed_from_V0(self.problem.V0, self.speed_load))]
+        V0 = self.owner.problem.V0
+        lnV = [math.log(speed_from_V0(V0, self.estimate))]
         resid = []
         best = best_resid = None
         for _ in range(30):
-            out = self._pulloff_on(self.system(mesh, math.exp(lnV[-1])), guess, cold, near_pulloff)
+            out = self._pulloff_on(self.owner.system(tabor, mesh, math.exp(lnV[-1])), guess, cold, near_pulloff)
             mesh, cold = out.mesh, False  # later V are a small step away: no trace from separation
-            resid.append(lnV[-1] - math.log(speed_from_V0(self.problem.V0, out.load)))
+            resid.append(lnV[-1] - math.log(speed_from_V0(V0, out.load)))
             if best is None or abs(resid[-1]) < best_resid:
                 best, best_resid = out, abs(resid[-1])
             guess, near_pulloff = best.guess(), True
-            self.speed_load = out.load
-            if abs(resid[-1]) < 10 * PULLOFF_RTOL or self.elastic:
+            self.estimate = out.load
+            if abs(resid[-1]) < 10 * PULLOFF_RTOL or self.owner.elastic:
                 return out
             slope = 1.0  # fixed-point step V <- V0 a0(W_po(V))/beta until a secant is available
             if len(resid) > 1 and lnV[-1] != lnV[-2]:

@@ -23,8 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
-from .kernel import Material, influence_matrices, uniform_influence_matrices
-from .model import gap_from_logy, lj_pressure, lj_pressure_dlogy
+from ..model import gap_from_logy, lj_pressure, lj_pressure_dlogy
+from .kernel import influence_matrices, uniform_influence_matrices
+from .materials import Material
 
 #: Newton stops when the largest update of s = ln(h/eps) is below this.
 STEP_TOL = 1e-10
@@ -96,7 +97,7 @@ class BemSystem:
             self.G, self.D = uniform_influence_matrices(mesh.size, 0.5 * mesh.widths[0], self.material,
                                                         self.speed)
         else:
-            self.G, self.D = influence_matrices(mesh.nodes, mesh.edges, self.material, self.speed)
+            self.G, self.D = influence_matrices(mesh.nodes, mesh.boundaries, self.material, self.speed)
 
     @property
     def size(self):
@@ -140,8 +141,9 @@ class BemSystem:
         MAX_LOG_STEP (a bounded change of every gap).  A backtracking line
         search on the residual norm was tried and rejected: on coarse meshes
         it steered Newton to other (unstable) discrete solutions than the
-        plain capped step, and the continuation already keeps Newton close.  The iteration fails with a reason when it does not
-        converge within max_iter or produces non-finite values.
+        plain capped step, and the continuation already keeps Newton close.
+        The iteration fails with a reason when it does not converge within
+        max_iter or produces non-finite values.
 
         The outcome carries the sign of det B of the bordered matrix.  Under
         load control det B = det J dW/dDelta; unlike dW/dDelta or det J alone

@@ -19,46 +19,47 @@ form::
     output: results/fig3.h5      # default results/<name>.h5
 
 A ``physical:`` block (R, E0, Einf, nu, tau, dgamma, sigma0 in SI units,
-:mod:`rollsweep.physical`) fixes lam and k; the grid then gives the load per
+:mod:`rollsweep.science.physical`) fixes lam and k; the grid then gives the load per
 length ``w`` [N/m] (or "pulloff") and the speed ``v`` [m/s], converted to W and V0.
 
 A load-approach sweep replaces W and V0 by the fixed speed V and traces the
-curve W(Delta) by continuation in Delta (:func:`rollsweep.curve.load_curve`)::
+curve W(Delta) by continuation in Delta (:func:`rollsweep.solvers.load_curve.load_curve`)::
 
     path: {W_max: 1.0}
     grid: {lam: [1, 3], k: 0.001, V: [0.1, 1]}
 
-Parameters are rounded to 12 significant digits, so that a case written by
-hand and the same point of a logspace are one case (its :attr:`Case.key`).
+The cases, settings and the resulting :class:`~rollsweep.sweeps.cases.SweepSpec`
+are the data model of :mod:`rollsweep.sweeps.cases`; this module only reads
+and checks YAML.
 """
 from __future__ import annotations
 
 import difflib
-import hashlib
 import itertools
-import json
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Optional
 
 import numpy as np
 import yaml
 
-from .errors import InputError
-from .model import PULLOFF, is_pulloff, validate_problem
+from ..bem.materials import check_power_law, check_prony
+from ..errors import InputError
+from ..model import PULLOFF, check_k, check_speed, check_tabor, is_pulloff, validate_problem
+from ..solvers.base import SolverSettings
+from .cases import (
+    DEFAULT_FIELDS,
+    FIELD_NAMES,
+    PATH_PARAMETERS,
+    POINT_PARAMETERS,
+    Settings,
+    SweepSpec,
+    path_case,
+    point_case,
+)
+from .kinds import KINDS, PATH, POINT
 
-#: the parameters of a case, by sweep kind.
-POINT_PARAMETERS = ("lam", "k", "W", "V0")
-PATH_PARAMETERS = ("lam", "k", "V")
 #: a sweep with a ``physical:`` block gives the load per length w [N/m] and the speed v [m/s].
 PHYSICAL_PARAMETERS = ("w", "v")
-#: the fields a point case can store.
-FIELD_NAMES = ("P", "U", "H")
-DEFAULT_FIELDS = ("P", "U")
-#: settings of the solver a spec may give, with their checks (see ``rollsweep solve``).
-SOLVER_KEYS = ("tol", "atol", "N", "L")
-PATH_KEYS = ("W_max", "max_points", "N", "L")
 TOP_KEYS = ("name", "description", "grid", "cases", "path", "solver", "store", "output", "dask", "physical",
             "material")
 DASK_KEYS = ("scheduler", "jobqueue")
@@ -67,123 +68,6 @@ JOBQUEUE_CLUSTERS = ("SLURMCluster", "PBSCluster", "SGECluster", "LSFCluster", "
                      "MoabCluster", "OARCluster")
 #: largest number of cases one spec may expand to.
 MAX_CASES = 1_000_000
-SIGNIFICANT_DIGITS = 12
-
-
-@dataclass(frozen=True, order=True)
-class Case:
-    """One case of a sweep: a point (lam, k, W, V0) or a load-approach path (lam, k, V).
-
-    Ordered as the archive and the export list cases: by lam, k, load (numbers
-    before pull-off), speed.
-    """
-
-    sort_key: tuple = field(repr=False)
-    kind: str
-    params: tuple
-
-    @property
-    def values(self):
-        """The parameters as a dict (W is a float or ``"pulloff"``)."""
-        names = POINT_PARAMETERS if self.kind == "point" else PATH_PARAMETERS
-        return dict(zip(names, self.params))
-
-    @property
-    def key(self):
-        """Canonical identity, e.g. ``lam=3;k=0.001;W=pulloff;V0=1``."""
-        return ";".join(f"{n}={_format(v)}" for n, v in self.values.items())
-
-    @property
-    def chain(self):
-        """Cases sharing this tuple (all but the speed) form one warm-start chain."""
-        return self.params[:-1]
-
-    @property
-    def speed(self):
-        return self.params[-1]
-
-
-def point_case(lam, k, W, V0):
-    """A point case from validated parameters."""
-    lam, k, V0 = (_canonical(v) for v in (lam, k, V0))
-    W = W if W == PULLOFF else _canonical(W)
-    load_order = (1, 0.0) if W == PULLOFF else (0, W)
-    return Case((lam, k, *load_order, V0), "point", (lam, k, W, V0))
-
-
-def path_case(lam, k, V):
-    lam, k, V = (_canonical(v) for v in (lam, k, V))
-    return Case((lam, k, V), "path", (lam, k, V))
-
-
-def case_from_key(key):
-    """Inverse of :attr:`Case.key`."""
-    values = dict(item.split("=", 1) for item in key.split(";"))
-    if set(values) == set(POINT_PARAMETERS):
-        W = values["W"] if values["W"] == PULLOFF else float(values["W"])
-        return point_case(float(values["lam"]), float(values["k"]), W, float(values["V0"]))
-    return path_case(*(float(values[n]) for n in PATH_PARAMETERS))
-
-
-@dataclass(frozen=True)
-class Settings:
-    """Everything besides the case list that determines a sweep's results.
-
-    Two runs into one archive must agree on these (``fingerprint``).
-    """
-
-    kind: str
-    solver: dict
-    fields: tuple
-    path: Optional[dict] = None
-    physical: Optional[dict] = None
-    material: Optional[dict] = None
-
-    def as_dict(self):
-        out = {"kind": self.kind, "solver": dict(self.solver), "fields": list(self.fields),
-               "path": None if self.path is None else dict(self.path)}
-        for name in ("physical", "material"):  # only when given, so that older archives keep their fingerprint
-            if getattr(self, name) is not None:
-                out[name] = dict(getattr(self, name))
-        return out
-
-    @property
-    def fingerprint(self):
-        return _sha256(self.as_dict())
-
-    def differences(self, other):
-        """Human-readable list of the settings that differ from ``other`` (a dict)."""
-        mine, out = self.as_dict(), []
-        for group in mine:
-            a, b = mine[group], other.get(group)
-            if a == b:
-                continue
-            if isinstance(a, dict) and isinstance(b, dict):
-                for key in sorted(set(a) | set(b)):
-                    if a.get(key) != b.get(key):
-                        out.append(f"{group}.{key} = {b.get(key)!r} in the archive, {a.get(key)!r} in the spec")
-            else:
-                out.append(f"{group} = {b!r} in the archive, {a!r} in the spec")
-        return out
-
-
-@dataclass(frozen=True)
-class SweepSpec:
-    """A validated sweep: its name, cases (sorted, unique) and settings."""
-
-    name: str
-    cases: tuple
-    settings: Settings
-    output: str
-    text: str = ""
-    source: str = "<spec>"
-    description: str = ""
-    dask: dict = field(default_factory=dict)
-
-    @property
-    def fingerprint(self):
-        """Identity of the whole sweep (settings and cases): shards of one spec share it."""
-        return _sha256({"settings": self.settings.as_dict(), "cases": [c.key for c in self.cases]})
 
 
 def load_spec(path):
@@ -210,19 +94,19 @@ def parse_spec(text, source="<spec>", default_name="sweep"):
     description = data.get("description", "")
     if not isinstance(description, str):
         raise InputError("description", f"expected text, got {_kind(description)}")
-    kind = "path" if "path" in data else "point"
-    path_settings = _path_settings(data["path"]) if kind == "path" else None
+    kind = PATH if "path" in data else POINT
+    path_settings = _path_settings(data["path"]) if kind is PATH else None
     solver = _solver_settings(data.get("solver", {}), kind)
     fields = _store_fields(data.get("store", {}), kind)
     output = _output(data.get("output", f"results/{name}.h5"))
     dask = _dask_options(data.get("dask", {}))
     if "grid" not in data and "cases" not in data:
         raise InputError(source, "the spec needs 'grid' or 'cases' (or both)")
-    system, form = None, kind
+    system, form = None, kind.name
     if "physical" in data:
-        from .physical import system_from_mapping
+        from ..science.physical import system_from_mapping
 
-        if kind == "path":
+        if kind is not POINT:
             raise InputError("physical", "a path sweep is dimensionless (lam, k, V); remove physical: or path:")
         system, form = system_from_mapping(data["physical"]), "physical"
     cases = []
@@ -237,7 +121,8 @@ def parse_spec(text, source="<spec>", default_name="sweep"):
         cases += _listed_cases(data["cases"], form, system)
     cases = tuple(sorted(set(cases)))
     material = _material_settings(data["material"]) if "material" in data else None
-    settings = Settings(kind, solver, fields, path_settings, None if system is None else system.as_dict(), material)
+    physical = None if system is None else system.as_dict()
+    settings = Settings(kind.name, solver, fields, path_settings, physical, material)
     return SweepSpec(name, cases, settings, output, text, source, description, dask)
 
 
@@ -335,32 +220,13 @@ def _mapping(value, where):
 
 
 def _solver_settings(value, kind):
+    """The ``solver:`` block: the keys the kind's method takes, checked by :class:`SolverSettings`."""
     _mapping(value, "solver")
-    allowed = ("N", "L") if kind == "path" else SOLVER_KEYS
-    _reject_unknown(value, allowed, "solver")
-    out = {}
-    if kind == "point":
-        out["tol"] = _number(value.get("tol", 1e-3), "solver.tol")
-        if not 0 < out["tol"] < 1:
-            raise InputError("solver.tol", f"must be in (0, 1), got {out['tol']:g}")
-        out["atol"] = _number(value.get("atol", 1e-6), "solver.atol")
-        if out["atol"] <= 0:
-            raise InputError("solver.atol", f"must be > 0, got {out['atol']:g}")
-    out.update(_mesh_settings(value, "solver"))
-    return out
-
-
-def _mesh_settings(value, prefix):
-    out = {"N": None, "L": None}
-    if value.get("N") is not None:
-        out["N"] = _number(value["N"], f"{prefix}.N", integer=True)
-        if out["N"] < 8:
-            raise InputError(f"{prefix}.N", f"must be >= 8 elements, got {out['N']}")
-    if value.get("L") is not None:
-        out["L"] = _number(value["L"], f"{prefix}.L")
-        if out["L"] <= 0:
-            raise InputError(f"{prefix}.L", f"must be > 0, got {out['L']:g}")
-    return out
+    _reject_unknown(value, kind.solver_keys, "solver")
+    given = {key: _number(value[key], f"solver.{key}", integer=key == "N")
+             for key in kind.solver_keys if value.get(key) is not None}
+    checked = SolverSettings(**given, names={key: f"solver.{key}" for key in kind.solver_keys}).as_dict()
+    return {key: checked[key] for key in kind.solver_keys}
 
 
 def _path_settings(value):
@@ -397,12 +263,7 @@ def _material_settings(value):
             if not isinstance(items, list) or not items:
                 raise InputError(f"{where}.{key}", f"expected a non-empty list of numbers, got {_kind(items)}")
             lists[key] = [_number(v, f"{where}.{key}[{i}]") for i, v in enumerate(items)]
-        if len(lists["weights"]) != len(lists["times"]):
-            raise InputError(where, f"{len(lists['weights'])} weights but {len(lists['times'])} times")
-        if any(w < 0 for w in lists["weights"]) or sum(lists["weights"]) <= 0:
-            raise InputError(f"{where}.weights", "weights must be >= 0 and not all zero")
-        if any(t <= 0 for t in lists["times"]):
-            raise InputError(f"{where}.times", "times must be > 0")
+        check_prony(lists["weights"], lists["times"], where)
         return {"prony": lists}
     _reject_unknown(options, ("s", "tau1", "tau2", "points_per_decade"), where)
     for key in ("s", "tau1", "tau2"):
@@ -411,8 +272,7 @@ def _material_settings(value):
     out = {key: _number(options[key], f"{where}.{key}") for key in ("s", "tau1", "tau2")}
     out["points_per_decade"] = _number(options.get("points_per_decade", 2), f"{where}.points_per_decade",
                                        integer=True)
-    if not 0 < out["tau1"] < out["tau2"]:
-        raise InputError(f"{where}.tau1", f"need 0 < tau1 < tau2, got {out['tau1']:g} and {out['tau2']:g}")
+    check_power_law(out["tau1"], out["tau2"], where)
     if not 1 <= out["points_per_decade"] <= 24:
         raise InputError(f"{where}.points_per_decade", f"must be in [1, 24], got {out['points_per_decade']}")
     return {"power_law": out}
@@ -421,7 +281,7 @@ def _material_settings(value):
 def _store_fields(value, kind):
     _mapping(value, "store")
     _reject_unknown(value, ("fields",), "store")
-    if kind == "path":
+    if not kind.stores_fields:
         if value.get("fields"):
             raise InputError("store.fields", "a path sweep stores its curves, not fields; remove store.fields")
         return ()
@@ -432,7 +292,8 @@ def _store_fields(value, kind):
         raise InputError("store.fields", f"expected a list of field names, got {_kind(fields)}")
     for i, name in enumerate(fields):
         if name not in FIELD_NAMES:
-            raise InputError(f"store.fields[{i}]", f"unknown field {name!r} (expected some of {', '.join(FIELD_NAMES)})")
+            raise InputError(f"store.fields[{i}]",
+                             f"unknown field {name!r} (expected some of {', '.join(FIELD_NAMES)})")
     if len(set(fields)) != len(fields):
         raise InputError("store.fields", "a field is listed twice")
     return tuple(n for n in FIELD_NAMES if n in fields)
@@ -490,6 +351,7 @@ def _values(value, where):
 
 
 def _checked_point(values, wheres):
+    """A point case from its parameters (``wheres`` names each one's key for the errors)."""
     lam, k, V0 = (_number(values[n], wheres[n]) for n in ("lam", "k", "V0"))
     lam, k, W, V0 = validate_problem(lam, k, _load(values["W"], wheres["W"]), V0,
                                      names=tuple(wheres[n] for n in POINT_PARAMETERS))
@@ -508,15 +370,12 @@ def _load(value, where):
 
 def _checked_path(values, wheres):
     lam, k, V = (_number(values[n], wheres[n]) for n in PATH_PARAMETERS)
-    validate_problem(lam, k, 1.0, 1.0, names=(wheres["lam"], wheres["k"], "W", "V0"))
-    if V < 0:
-        raise InputError(wheres["V"], f"V must be >= 0, got {V:g}")
-    return path_case(lam, k, V)
+    return path_case(check_tabor(lam, wheres["lam"]), check_k(k, wheres["k"]), check_speed(V, wheres["V"]))
 
 
 def _checked_physical(values, wheres, system):
     """A point case from the load per length w [N/m] (or 'pulloff') and the speed v [m/s]."""
-    from .physical import dimensionless_case
+    from ..science.physical import dimensionless_case
 
     lam, k, load, V0 = dimensionless_case(system, _load(values["w"], wheres["w"]), _number(values["v"], wheres["v"]),
                                           where=(wheres["w"], wheres["v"]))
@@ -524,14 +383,18 @@ def _checked_physical(values, wheres, system):
                           {"lam": "physical", "k": "physical", "W": wheres["w"], "V0": wheres["v"]})
 
 
-def _make_case(kind, values, wheres, system=None):
-    if kind == "physical":
-        return _checked_physical(values, wheres, system)
-    return _checked_point(values, wheres) if kind == "point" else _checked_path(values, wheres)
+#: how a case of each form of spec is checked and built: the sweep kinds, and a point sweep in SI units.
+_CASE_BUILDERS = {POINT.name: lambda values, wheres, system: _checked_point(values, wheres),
+                  PATH.name: lambda values, wheres, system: _checked_path(values, wheres),
+                  "physical": _checked_physical}
 
 
-def _parameters(kind):
-    return {"point": POINT_PARAMETERS, "path": PATH_PARAMETERS, "physical": PHYSICAL_PARAMETERS}[kind]
+def _make_case(form, values, wheres, system=None):
+    return _CASE_BUILDERS[form](values, wheres, system)
+
+
+def _parameters(form):
+    return PHYSICAL_PARAMETERS if form == "physical" else KINDS[form].parameters
 
 
 def _check_parameter_keys(mapping, kind, prefix):
@@ -585,16 +448,3 @@ def _listed_cases(items, kind, system=None):
                 raise InputError(f"{prefix}.{n}", f"a case takes one value, got {_kind(item[n])}; use grid for lists")
         cases.append(_make_case(kind, item, {n: f"{prefix}.{n}" for n in _parameters(kind)}, system))
     return cases
-
-
-def _canonical(value):
-    return float(f"{float(value):.{SIGNIFICANT_DIGITS}g}")
-
-
-def _format(value):
-    return value if isinstance(value, str) else repr(float(value)) if value != int(value) or abs(value) >= 1e16 \
-        else str(int(value))
-
-
-def _sha256(obj):
-    return hashlib.sha256(json.dumps(obj, sort_keys=True).encode()).hexdigest()

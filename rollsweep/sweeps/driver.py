@@ -6,7 +6,7 @@
    shard) without touching it;
 2. take the archive's lock, commit what a killed run left in the journal,
    create the archive if it does not exist;
-3. plan: the segments (:mod:`rollsweep.tasks`) holding a case not yet archived
+3. plan: the segments (:mod:`rollsweep.sweeps.tasks`) holding a case not yet archived
    (or failed, with ``retry_failed``), longest first;
 4. dispatch them to the executor's workers, a few ahead of the free workers;
    stage each finished segment in the journal at once and commit the journal
@@ -19,21 +19,22 @@
 from __future__ import annotations
 
 import concurrent.futures as cf
-from concurrent.futures import BrokenExecutor
 import signal
 import sys
 import threading
 import time
 from collections import deque
+from concurrent.futures import BrokenExecutor
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..errors import ArchiveError, InputError
 from . import archive
-from .errors import ArchiveError, InputError
 from .executors import check_available, default_jobs, open_pool
 from .journal import ArchiveLock, Journal
-from .tasks import SEGMENT_CASES, balanced_order, failed_record, run_segment, segments, shard as shard_segments
+from .tasks import SEGMENT_CASES, balanced_order, failed_record, run_segment, segments
+from .tasks import shard as shard_segments
 
 #: shortest time between two commits of the journal, in seconds.
 MIN_COMMIT_INTERVAL = 0.5

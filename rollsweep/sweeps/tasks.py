@@ -19,13 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .model import PULLOFF
-
 #: largest number of cases in one segment of a warm-start chain.
 SEGMENT_CASES = 8
-#: relative cost of a pull-off case and of a load-approach path, for load balancing.
-PULLOFF_COST = 4.0
-PATH_COST = 20.0
 
 
 @dataclass
@@ -35,13 +30,13 @@ class CaseRecord:
     Attributes
     ----------
     key : str
-        :attr:`rollsweep.spec.Case.key`.
+        :attr:`rollsweep.sweeps.cases.Case.key`.
     status : str
         ``"ok"`` or ``"failed"`` (not converged; ``reason`` says why).
     reason : str
     scalars : dict
         The JSON scalars of the result (``rollsweep solve --json``, or
-        :data:`rollsweep.curve.CURVE_JSON_KEYS` for a path).
+        ``JSON_KEYS`` of the sweep kind's result type).
     arrays : dict
         Fields (X and the stored ones) or the arrays along a path.
     host : str
@@ -76,12 +71,7 @@ class Segment:
 
 def case_cost(case):
     """A rough relative cost of a case, only for balancing work between workers and shards."""
-    lam = case.params[0]
-    if case.kind == "path":
-        return PATH_COST * (1.0 + lam ** 2)
-    W, V0 = case.params[2], case.params[3]
-    cost = (1.0 + lam ** 1.5) * (PULLOFF_COST if W == PULLOFF else 1.0)
-    return cost * (1.0 + 0.5 * max(0.0, -math.log10(V0)))
+    return case.sweep_kind.cost(case.params)
 
 
 def segments(cases, max_cases=SEGMENT_CASES):
@@ -120,7 +110,7 @@ def run_segment(segment, settings, skip=frozenset()):
     Parameters
     ----------
     segment : Segment
-    settings : rollsweep.spec.Settings
+    settings : rollsweep.sweeps.cases.Settings
     skip : set of str
         Keys of cases already archived: solved (as warm starts) but not returned.
 
@@ -144,44 +134,25 @@ def run_segment(segment, settings, skip=frozenset()):
 
 
 def _solve_case(case, settings, previous):
-    if case.kind == "path":
-        return _trace_path(case, settings), None
-    from .model import Problem
-    from .solver import solve
-    from .theory import material_from_settings
+    """(record, warm start for the next case) of one case, by the method of its sweep kind."""
+    from ..bem.materials import material_from_settings
+    from ..solvers import SolverSettings, get_method
 
-    lam, k, W, V0 = case.params
-    opts = settings.solver
-    result = solve(Problem(lam, k, W, V0), tol=opts["tol"], atol=opts["atol"], N=opts["N"], L=opts["L"],
-                   initial=previous, fields=True, material=material_from_settings(settings.material, k))
-    scalars = result.to_json_dict()
-    arrays = {}
-    if result.converged and settings.fields:
-        arrays = {"X": result.fields.X, **{name: getattr(result.fields, name) for name in settings.fields}}
+    kind = case.sweep_kind
+    options = kind.options(settings)
+    if kind.warm_starts:
+        options["initial"] = previous
+    material = material_from_settings(settings.material, case.values["k"])
+    result = get_method(kind.method).solve(case.values, SolverSettings(**settings.solver), material=material,
+                                           **options)
     status = "ok" if result.converged else "failed"
-    record = CaseRecord(case.key, status, result.reason, scalars, arrays, socket.gethostname(), time.time())
-    return record, (result if result.converged else None)
-
-
-def _trace_path(case, settings):
-    from .curve import load_curve
-    from .theory import material_from_settings
-
-    lam, k, V = case.params
-    path = settings.path
-    curve = load_curve(lam, k, V, load_max=path["W_max"], N=settings.solver["N"], L=settings.solver["L"],
-                       max_points=path["max_points"], material=material_from_settings(settings.material, k))
-    status = "ok" if curve.converged else "failed"
-    return CaseRecord(case.key, status, curve.reason, curve.to_json_dict(), curve.arrays(),
-                      socket.gethostname(), time.time())
+    record = CaseRecord(case.key, status, result.reason, result.to_json_dict(), kind.arrays(result, settings),
+                        socket.gethostname(), time.time())
+    return record, (result if result.converged and kind.warm_starts else None)
 
 
 def failed_record(case, reason):
     """The record of a case that failed before its solver could say why (a bug, a dead worker)."""
-    scalars = dict(case.values)
-    if case.kind == "point":
-        scalars["pulloff"] = scalars["W"] == PULLOFF
-        if scalars["pulloff"]:
-            scalars["W"] = None
+    scalars = case.sweep_kind.failed_scalars(case.values)
     scalars.update(converged=False, reason=reason)
     return CaseRecord(case.key, "failed", reason, scalars, {}, socket.gethostname(), time.time())

@@ -14,8 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import archive, fits, theory
-from .errors import ArchiveError, InputError
+from ..bem.materials import power_law_spectrum
+from ..errors import ArchiveError, InputError
+from ..science import fits, theory
+from ..sweeps import archive
 
 #: line colours by position in a list of groups.
 COLOURS = ("black", "tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:gray",
@@ -33,9 +35,7 @@ def _pyplot():
 
 
 def _table(path, figure):
-    if archive.header(path)["kind"] != "point":
-        raise ArchiveError(f"{path} holds a load-approach (path) sweep; {figure} is drawn from a point sweep")
-    table = archive.read_table(path)
+    table = archive.read_table(path, "point", figure)
     ok = table["status"] == "ok"
     if not ok.any():
         raise ArchiveError(f"{path}: no converged case to plot for {figure}")
@@ -244,7 +244,7 @@ def fig9(path=None, k=1e-3, tau1=1e-6, tau2=1.0):
     u = np.logspace(-4, 8, 241)
     fig, ax = plt.subplots(figsize=(5.8, 4.4))
     for n, s in enumerate((0.0, 0.25, 0.5, 0.75)):
-        ax.loglog(u, theory.friction_over_gamma(u, theory.power_law_spectrum(k, s, tau1, tau2)),
+        ax.loglog(u, theory.friction_over_gamma(u, power_law_spectrum(k, s, tau1, tau2)),
                   color=COLOURS[n], label=f"s = {s:g}")
     for line, label in ((10 * u, "10 u"), (4 * np.sqrt(u), "4 u^(1/2)"), (u ** 0.25, "u^(1/4)")):
         ax.loglog(u, line, "--", color="black", lw=0.8, label=label)

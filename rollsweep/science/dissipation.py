@@ -3,7 +3,7 @@
 A pressure p(x - vt) moving over the half-plane does work at the rate
 f_T v = -v int p du/dx dx, all of it dissipated in the bulk.  With
 u = (2c/pi) K * p (c = lam in the adhesive units of THEORY.md, 1 in the
-adhesion-free units of :mod:`rollsweep.hunter`), the Fourier transform
+adhesion-free units of :mod:`rollsweep.solvers.adhesionless`), the Fourier transform
 p^(s) = int p e^(-isx) dx, and the retarded compliance of the material
 (in units of the relaxed one)
 
@@ -35,29 +35,29 @@ def loss_compliance(omega, material):
     return out
 
 
-def pressure_transform_squared(s, edges, pressure):
-    """|p^(s)|^2 of piecewise-constant pressure on elements [edges[j], edges[j+1]]."""
+def pressure_transform_squared(s, boundaries, pressure):
+    """|p^(s)|^2 of piecewise-constant pressure on elements [boundaries[j], boundaries[j+1]]."""
     if s == 0:
-        return float(np.sum(pressure * np.diff(edges))) ** 2
-    phase = np.exp(-1j * s * edges)
+        return float(np.sum(pressure * np.diff(boundaries))) ** 2
+    phase = np.exp(-1j * s * boundaries)
     return float(abs(np.sum(pressure * (phase[1:] - phase[:-1]) / (-1j * s))) ** 2)
 
 
-def dissipation_integral(edges, pressure, material, V, decades_below=4):
+def dissipation_integral(boundaries, pressure, material, V, decades_below=4):
     """I = (2/pi) int_0^inf Im C(sV) |p^(s)|^2 ds, so that -int p du/dx dx = c I.
 
     The integral runs up to 200 over the smallest element width (beyond it
     the integrand of a piecewise-constant pressure falls as s^-3); pieces a
     tenth of a decade long keep quad on the oscillations of p^.
     """
-    edges = np.asarray(edges, dtype=float)
+    boundaries = np.asarray(boundaries, dtype=float)
     pressure = np.asarray(pressure, dtype=float)
-    length = edges[-1] - edges[0]
-    s_max = 200.0 / float(np.min(np.diff(edges)))
+    length = boundaries[-1] - boundaries[0]
+    s_max = 200.0 / float(np.min(np.diff(boundaries)))
     s_min = 10.0 ** (-decades_below) / length
 
     def integrand(s):
-        return float(loss_compliance(s * V, material)) * pressure_transform_squared(s, edges, pressure)
+        return float(loss_compliance(s * V, material)) * pressure_transform_squared(s, boundaries, pressure)
 
     points = np.concatenate([[0.0], np.logspace(math.log10(s_min), math.log10(s_max),
                                                 int(10 * math.log10(s_max / s_min)) + 1)])

@@ -1,19 +1,12 @@
-"""The result of one solve: scalars, diagnostics and (optionally) the fields."""
+"""The result of one adhesive rolling solve: scalars, diagnostics and (optionally) the fields."""
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass, field
-from typing import Optional
+from dataclasses import dataclass, field
+from typing import ClassVar, Optional
 
 import numpy as np
 
-#: the scalar keys of ``rollsweep solve --json``, in order.
-JSON_KEYS = (
-    "lam", "k", "W", "V0", "V", "FT_star", "FT_star_moment", "Delta", "H0",
-    "x_trailing", "x_leading", "x_trailing_gap", "x_leading_gap", "P_max", "P_min",
-    "converged", "reason", "accuracy_met", "iterations", "residual", "N", "L", "error_estimate",
-    "order", "seconds", "pulloff", "W_error_estimate",
-)
+from .base import SolverResult
 
 
 @dataclass
@@ -30,9 +23,9 @@ class Fields:
         return {name: getattr(self, name) for name in ("X", "P", "U", "H", "widths")}
 
 
-@dataclass
-class SolveResult:
-    """One steady rolling solution.
+@dataclass(kw_only=True)
+class SolveResult(SolverResult):
+    """One steady rolling solution (the common attributes are :class:`~rollsweep.solvers.base.SolverResult`'s).
 
     Attributes
     ----------
@@ -52,8 +45,6 @@ class SolveResult:
     P_max, P_min : float
     converged : bool
         Every Newton solve converged on the physical branch.
-    reason : str
-        Why not, or a caveat; empty when all is well.
     accuracy_met : bool
         error_estimate <= tol * max(|FT_star|, atol/tol).
     iterations : int
@@ -67,13 +58,19 @@ class SolveResult:
         estimate (measured order) and |FT_star - FT_star_moment|.
     order : float or None
         Observed convergence order of F_T*.
-    seconds : float
-        Wall time of the solve.
     pulloff : bool
         The load is the pull-off load (minimum of W on the physical branch).
     W_error_estimate : float or None
         For pull-off cases, the estimated error of W (Richardson, as for F_T*).
     """
+
+    #: the scalar keys of ``rollsweep solve --json``, in order.
+    JSON_KEYS: ClassVar[tuple] = (
+        "lam", "k", "W", "V0", "V", "FT_star", "FT_star_moment", "Delta", "H0",
+        "x_trailing", "x_leading", "x_trailing_gap", "x_leading_gap", "P_max", "P_min",
+        "converged", "reason", "accuracy_met", "iterations", "residual", "N", "L", "error_estimate",
+        "order", "seconds", "pulloff", "W_error_estimate",
+    )
 
     lam: float
     k: float
@@ -90,30 +87,11 @@ class SolveResult:
     x_leading_gap: Optional[float] = None
     P_max: Optional[float] = None
     P_min: Optional[float] = None
-    converged: bool = False
-    reason: str = ""
-    accuracy_met: bool = False
-    iterations: int = 0
     residual: Optional[float] = None
     N: int = 0
     L: float = 0.0
     error_estimate: Optional[float] = None
     order: Optional[float] = None
-    seconds: float = 0.0
     pulloff: bool = False
     W_error_estimate: Optional[float] = None
     fields: Optional[Fields] = field(default=None, repr=False)
-
-    def to_json_dict(self):
-        """The scalar results, JSON-ready (NaN becomes None)."""
-        d = asdict(self)
-        out = {}
-        for key in JSON_KEYS:
-            v = d[key]
-            if isinstance(v, (float, np.floating)):
-                v = float(v)
-                v = v if math.isfinite(v) else None
-            elif isinstance(v, np.integer):
-                v = int(v)
-            out[key] = v
-        return out

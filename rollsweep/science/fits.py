@@ -11,7 +11,7 @@ found three ways:
   F_T* = pi sqrt(2 pi) alpha lam |W|^(-1/4) pi^(-1/4) V0^(1/2) (eq. 22), over the
   longest run below the friction peak whose local slope is 1/2 within the band;
 * ``alpha_pb`` from a least-squares fit (in ln F_T*) of the full PB curve
-  (:func:`rollsweep.theory.friction_star`) over the speeds up to the peak,
+  (:func:`rollsweep.science.theory.friction_star`) over the speeds up to the peak,
   where the crack picture holds (paper, footnote 1).
 
 Each line is also fitted with a free slope (``slope_low``, ``slope_mid``),
@@ -155,7 +155,7 @@ def _fit_full_curve(V0, FT, W, tabor, k):
 
 
 def fit_table(table):
-    """alpha for every (lam, k, W) group of an archive's scalar table (:func:`rollsweep.archive.read_table`)."""
+    """alpha for every (lam, k, W) group of an archive's scalar table (:func:`rollsweep.sweeps.archive.read_table`)."""
     ok = (table["status"] == "ok") & np.isfinite(table["FT_star"]) & (table["FT_star"] > 0)
     groups = {}
     for i in np.flatnonzero(ok):
@@ -170,14 +170,10 @@ def fit_table(table):
 
 def fit_archive(path, store=True):
     """Fit every group of an archive; with ``store``, keep the table as ``/analysis/alpha`` in it."""
-    from . import archive
-    from .journal import ArchiveLock
+    from ..sweeps import archive
+    from ..sweeps.journal import ArchiveLock
 
-    if archive.header(path)["kind"] != "point":
-        from .errors import ArchiveError
-
-        raise ArchiveError(f"{path} holds a load-approach (path) sweep; fit-alpha needs F_T*(V0) of a point sweep")
-    fits = fit_table(archive.read_table(path))
+    fits = fit_table(archive.read_table(path, "point", "fit-alpha (F_T* against V0)"))
     if store:
         rows = []
         for f in fits:
@@ -187,7 +183,7 @@ def fit_archive(path, store=True):
             rows.append(row)
         with ArchiveLock(path):
             archive.store_analysis(path, "alpha", rows, attrs={"slope_band": SLOPE_BAND, "min_points": MIN_POINTS,
-                                                               "method": "rollsweep.fits (eqs. 21, 22, 17)"})
+                                                               "method": "rollsweep.science.fits (eqs. 21, 22, 17)"})
     return fits
 
 

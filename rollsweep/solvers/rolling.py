@@ -1,0 +1,406 @@
+"""One rolling case with resolution control: ``solve(problem, tol=...)``.
+
+Strategy (each step measured in ``scripts/bench_accuracy.py``):
+
+1. cold start (:meth:`CaseSolver.cold_start`): follow the load-approach curve
+   by pseudo-arclength from a separated state at lam0 = min(lam, 1) on a
+   coarse graded mesh until the target load is crossed on the physical
+   branch, then continue in lam under load control, re-meshing on the way;
+2. adapt (:meth:`CaseSolver.adapt`): grade the mesh on the solution's own
+   features (:mod:`rollsweep.bem.adapt`) and re-solve from the interpolated state
+   until the features settle;
+3. Richardson: solve on the graded family at multipliers m = 0.5, 0.5 r,
+   0.5 r^2, ... (r = sqrt 2), measure the order of F_T*, extrapolate, and stop
+   once the error estimate meets ``tol`` (:func:`friction_estimate`).
+
+The state of a solve is explicit: a frozen :class:`Stage` (the lam being
+solved at and the target: a load or :data:`PULLOFF_TARGET`) is passed to
+each step; the continuation in lam makes new stages.  A pull-off case finds
+the fold of W on each mesh (load-controlled unloading, refined under
+displacement control) with V made consistent with the pull-off load it
+defines; that search is a part of the solver (:mod:`rollsweep.solvers.pulloff`).
+A warm start (``initial=`` a neighbouring :class:`SolveResult` with fields) replaces step 1 by a Newton solve from the
+interpolated neighbour, checked to be on the physical branch; it falls back
+to the cold start.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Union
+
+import numpy as np
+
+from ..bem.adapt import (
+    domain_half_length,
+    features_from_solution,
+    features_settled,
+    initial_features,
+    interpolate_state,
+)
+from ..bem.contact import contact_measures
+from ..bem.continuation import Trace, trace_to_load
+from ..bem.equations import BemSystem, Constraint
+from ..bem.materials import Material
+from ..bem.mesh import graded_mesh, uniform_mesh
+from ..errors import NumericalFailure
+from ..model import JKR_PULLOFF_LOAD, gap_from_logy, lj_pressure, logy_from_gap, speed_from_V0
+from .base import guarded, settings_from
+from .level import Level, SolveFailure, measure
+from .pulloff import PULLOFF_REFERENCE_LOAD, PulloffSearch
+from .result import Fields, SolveResult
+from .richardson import RestartFiner, StopRefinement, estimate_with_check, extrapolate, refine
+
+#: refinement ratio between Richardson levels.
+LEVEL_RATIO = math.sqrt(2.0)
+#: resolution multiplier of the coarsest Richardson level (the adapted mesh has 1).
+FIRST_LEVEL = 0.5
+#: the multipliers of the Richardson levels, coarsest first.
+LEVEL_MULTIPLIERS = tuple(FIRST_LEVEL * LEVEL_RATIO ** i for i in range(64))
+#: largest number of elements on the finest mesh.
+MAX_ELEMENTS = 2400
+#: the cold start traces the load-approach curve at lam = min(lam, TRACE_TABOR).
+TRACE_TABOR = 1.0
+#: largest factor on lam per step of the cold start's continuation in lam.
+TABOR_STEP = 1.6
+
+
+class PulloffTarget:
+    """The target of a pull-off case: the minimum load of the physical branch (use :data:`PULLOFF_TARGET`)."""
+
+    def __repr__(self):
+        return "PULLOFF_TARGET"
+
+
+PULLOFF_TARGET = PulloffTarget()
+Target = Union[float, PulloffTarget]
+
+
+@dataclass(frozen=True)
+class Stage:
+    """What one step of a solve aims at: the Maugis-Tabor parameter lam and the target load.
+
+    The problem's own stage is (lam, W) or (lam, PULLOFF_TARGET); the cold
+    start passes through stages at lower lam, and at the reference load
+    W = 0 when the target cannot be reached there directly.
+    """
+
+    tabor: float
+    target: Target
+
+    @property
+    def pulloff(self):
+        return self.target is PULLOFF_TARGET
+
+
+class CaseSolver:
+    """Solves one Problem on meshes of increasing resolution (see module docstring).
+
+    Parameters
+    ----------
+    problem : Problem
+    material : Material
+    settings : SolverSettings
+
+    Attributes
+    ----------
+    stage : Stage
+        The problem's own stage.
+    pulloff : PulloffSearch
+        The pull-off search; its ``estimate`` is the |W| that sets V for a pull-off case.
+    iterations : int
+        Newton iterations so far.
+    notes : list of str
+        Caveats for the result's reason (e.g. refinement stopped early).
+    """
+
+    def __init__(self, problem, material, settings):
+        self.problem = problem
+        self.settings = settings
+        self.stage = Stage(problem.tabor, PULLOFF_TARGET if problem.pulloff else problem.load)
+        self.material = material
+        #: no retarded compliance: speed-independent and mirror-symmetric
+        self.elastic = not self.material.terms(1.0)
+        self.pulloff = PulloffSearch(self, JKR_PULLOFF_LOAD)
+        self.iterations = 0
+        self.notes = []
+        self._matrices = {}
+
+    @property
+    def speed_load(self):
+        """The |W| that turns V0 into V: the load, or the current pull-off estimate."""
+        return self.pulloff.estimate if self.problem.pulloff else self.problem.load
+
+    def count(self, iterations):
+        self.iterations += iterations
+
+    def system(self, tabor, mesh, speed=None):
+        """The discrete equations on ``mesh`` at lam = ``tabor`` (V from the speed load by default).
+
+        The influence matrices do not depend on lam, so the last few are
+        cached by (mesh, V) and reused along the continuation in lam.
+        """
+        speed = speed_from_V0(self.problem.V0, self.speed_load) if speed is None else speed
+        key = (mesh.boundaries.tobytes(), speed)
+        system = BemSystem(mesh, tabor, self.material, speed, self._matrices.get(key))
+        if key not in self._matrices:
+            if len(self._matrices) >= 4:
+                self._matrices.pop(next(iter(self._matrices)))
+            self._matrices[key] = (system.G, system.D)
+        return system
+
+    def solve_level(self, stage, mesh, guess=None, cold=True, near_pulloff=True):
+        """Solve ``stage`` on ``mesh``; ``guess`` = (X, s, Delta) of a neighbouring solution or None.
+
+        With ``cold`` the curve is traced from a separated state when there is
+        no guess or the warm start fails; otherwise that failure is raised.
+        For a pull-off target, see :meth:`PulloffSearch.solve`.
+        """
+        if stage.pulloff:
+            return self.pulloff.solve(stage.tabor, mesh, guess, cold, near_pulloff)
+        return self.solve_load(self.system(stage.tabor, mesh), stage.target, guess, cold)
+
+    def solve_load(self, system, target, guess, cold=True):
+        """Load control at W = ``target``: Newton from ``guess``, else (``cold``) a trace from separation."""
+        if guess is not None:
+            s0 = interpolate_state(system.mesh, system.tabor, *guess)
+            out = system.newton(s0, guess[2], Constraint.load_control(target))
+            self.iterations += out.iterations
+            if out.converged and out.det_sign > 0:
+                return Level(system, out.s, out.approach, out.load, out.iterations)
+            if not cold:
+                raise SolveFailure(out.reason or "warm start reached an unstable branch")
+        trace = Trace()
+        try:
+            before, after = trace_to_load(system, target, trace)
+        finally:
+            self.iterations += trace.newton_iterations
+        frac = (target - before.load) / (after.load - before.load)
+        s0 = before.s + frac * (after.s - before.s)
+        D0 = before.approach + frac * (after.approach - before.approach)
+        out = system.newton(s0, D0, Constraint.load_control(target))
+        self.iterations += out.iterations
+        if not out.converged:
+            raise SolveFailure(f"load control after continuation: {out.reason}")
+        return Level(system, out.s, out.approach, out.load, out.iterations)
+
+    def features(self, level):
+        """Mesh features resolving ``level`` (:func:`rollsweep.bem.adapt.features_from_solution`)."""
+        return features_from_solution(measure(level), level.system.speed, self.elastic)
+
+    def adapt(self, stage, level, half, rounds=4):
+        """Re-mesh on the solution's own features until they settle; returns (level, features).
+
+        Each re-solve starts from the previous mesh's solution and never falls
+        back to a cold trace.  When a re-solve fails, the last solved level is
+        kept with the features that describe it.
+        """
+        feats = self.features(level)
+        for _ in range(rounds):
+            try:
+                new_level = self.solve_level(stage, graded_mesh(feats, half, 1.0), level.guess(), cold=False)
+            except NumericalFailure:
+                break
+            new_feats = self.features(new_level)
+            level, settled = new_level, features_settled(feats, new_feats)
+            if settled:
+                break
+            feats = new_feats
+        return level, feats
+
+    def cold_start(self, half):
+        """Trace the curve at lam0 = min(lam, TRACE_TABOR), then continue in lam under load control.
+
+        At large lam the cohesive zones are narrow and a coarse mesh traps the
+        contact edges element by element (the traced curve zig-zags through
+        many small folds); at lam <= 1 the trace is smooth on a coarse mesh,
+        and from there a load-controlled continuation in lam, re-meshing on the
+        way, reaches the target on the same physical branch.  A pull-off case
+        is continued at the reference load W = 0 and unloaded at the end.
+        """
+        goal = self.stage
+        stage = replace(goal, tabor=min(goal.tabor, TRACE_TABOR))
+        if goal.pulloff and stage.tabor < goal.tabor:
+            stage = replace(stage, target=PULLOFF_REFERENCE_LOAD)
+        try:
+            level = self.solve_level(stage, graded_mesh(_initial_features(stage), half, 1.0))
+        except NumericalFailure:
+            # a tensile load beyond the pull-off of the trace's lam (but maybe not of lam itself):
+            # continue in lam at the reference load, then unload to the target at the end
+            if goal.pulloff or stage.tabor >= goal.tabor or stage.target >= PULLOFF_REFERENCE_LOAD:
+                raise
+            stage = replace(stage, target=PULLOFF_REFERENCE_LOAD)
+            level = self.solve_level(stage, graded_mesh(_initial_features(stage), half, 1.0))
+        level, _ = self.adapt(stage, level, half, rounds=2)
+        factor = TABOR_STEP
+        while stage.tabor < goal.tabor:
+            trial = replace(stage, tabor=min(goal.tabor, stage.tabor * factor))
+            try:
+                level = self.solve_level(trial, level.mesh, level.guess(), cold=False)
+                level, _ = self.adapt(trial, level, half, rounds=1)
+            except NumericalFailure:
+                factor = math.sqrt(factor)
+                if factor < 1.01:
+                    raise SolveFailure(f"continuation in lam stalled at lam = {stage.tabor:.4g}") from None
+                continue
+            stage = trial
+            factor = min(factor * 1.2, TABOR_STEP)
+        if stage.target != goal.target:
+            if goal.pulloff:
+                level = self.solve_level(goal, level.mesh, level.guess(), near_pulloff=False)
+            else:
+                level = self.pulloff.unload(level, remesh=True, stop_at=goal.target)
+        return level
+
+    def uniform_levels(self, half, guess):
+        """The levels on uniform meshes of N/4, N/2 and N elements (a mesh fixed by the user)."""
+        n_finest = self.settings.N
+        if guess is None and self.stage.tabor > TRACE_TABOR:
+            guess = self.cold_start(half).guess()
+        levels = []
+        for n in (n_finest // 4, n_finest // 2, n_finest):
+            level = self.solve_level(self.stage, uniform_mesh(n, 2 * half), guess)
+            guess = level.guess()
+            levels.append(level)
+        return levels
+
+    def graded_levels(self, half, guess):
+        """Richardson levels on the graded family of the adapted mesh, until the estimate meets tol."""
+        level = None
+        if guess is not None:
+            H_old, _ = gap_from_logy(guess[1], self.stage.tabor)
+            measures = contact_measures(guess[0], lj_pressure(np.exp(guess[1])), H_old)
+            feats = features_from_solution(measures, speed_from_V0(self.problem.V0, self.speed_load), self.elastic)
+            try:
+                level = self.solve_level(self.stage, graded_mesh(feats, half, 1.0), guess, cold=False)
+            except NumericalFailure:
+                level = None
+        if level is None:
+            level = self.cold_start(half)
+        adapted, feats = self.adapt(self.stage, level, half)
+
+        def solve_multiplier(mult, levels):
+            if abs(mult - 1.0) < 1e-9:
+                return adapted
+            prev = levels[-1] if levels else adapted
+            try:
+                return self.solve_level(self.stage, graded_mesh(feats, half, mult), prev.guess(), cold=False)
+            except NumericalFailure as exc:
+                if mult < 1.0:  # too coarse for this case: start the sequence finer
+                    raise RestartFiner from None
+                if len(levels) < 3:
+                    raise
+                self.notes.append(f"refinement stopped at N = {levels[-1].mesh.size}: {exc}")
+                raise StopRefinement from None
+
+        return refine(LEVEL_MULTIPLIERS, solve_multiplier, friction_estimate,
+                      lambda est: self.settings.met(est.value, est.error), min_levels=4,
+                      last=lambda level: level.mesh.size * LEVEL_RATIO > MAX_ELEMENTS)
+
+
+def _initial_features(stage):
+    return initial_features(None if stage.pulloff else stage.target)
+
+
+def friction_estimate(levels, extrapolated=True):
+    """F_T* of a sequence of levels (:func:`~rollsweep.solvers.richardson.estimate_with_check`).
+
+    The primary formula is -int P U' (eq. 14), the check the moment form
+    int P X; on the graded family (ratio sqrt 2) the values are
+    extrapolated, on a user's uniform mesh (ratio 2) the finest is reported.
+    """
+    return estimate_with_check([lvl.friction[0] for lvl in levels], [lvl.friction[1] for lvl in levels],
+                               LEVEL_RATIO if extrapolated else 2.0, extrapolated)
+
+
+def solve(problem, tol=None, atol=None, N=None, L=None, initial=None, fields=False, material=None, settings=None):
+    """Solve one steady rolling case (THEORY.md section 4) to a requested accuracy.
+
+    Parameters
+    ----------
+    problem : Problem
+    tol : float
+        Relative accuracy asked of F_T* (default 1e-3).
+    atol : float
+        Absolute floor of the accuracy, for F_T* near 0 (elastic, extreme speeds); default 1e-6.
+    N, L : int, float, optional
+        A uniform mesh of N elements on length L (both, or either: the other is
+        chosen); the error estimate then comes from the same mesh at N/4 and N/2.
+    initial : SolveResult, optional
+        A neighbouring solution with fields, used as warm start.
+    fields : bool
+        Keep the fields X, P, U, H of the finest mesh in the result.
+    material : Material, optional
+        A Prony-series material instead of the standard linear solid of k.
+    settings : SolverSettings, optional
+        tol, atol, N and L as one value (instead of the four keywords).
+
+    Returns
+    -------
+    SolveResult
+        A case that cannot be solved numerically is returned with
+        ``converged`` False and ``reason`` saying why.
+
+    Raises
+    ------
+    InputError
+        A setting out of its domain (before any work).
+    """
+    settings = settings_from(settings, tol=tol, atol=atol, N=N, L=L)
+    cs = CaseSolver(problem, material or Material(problem.k), settings)
+    numeric_load = None if problem.pulloff else problem.load
+    res = SolveResult(lam=problem.tabor, k=problem.k, W=numeric_load, V0=problem.V0,
+                      V=None if numeric_load is None else speed_from_V0(problem.V0, numeric_load),
+                      pulloff=problem.pulloff)
+    with guarded(res):
+        guess, load_guess = _guess_from(initial, problem)
+        if problem.pulloff and load_guess is not None:
+            cs.pulloff.estimate = load_guess
+        half = 0.5 * settings.L if settings.L is not None else domain_half_length(problem.tabor, cs.speed_load,
+                                                                                   settings.tol)
+        levels = cs.uniform_levels(half, guess) if settings.uniform else cs.graded_levels(half, guess)
+        _fill(res, cs, levels, fields=fields)
+    res.iterations = cs.iterations
+    return res
+
+
+def _guess_from(initial, problem):
+    if initial is None or initial.fields is None or not initial.converged:
+        return None, None
+    X = initial.fields.X
+    s = logy_from_gap(initial.fields.H, problem.tabor)
+    return (X, s, initial.Delta), initial.W
+
+
+def _fill(res, cs, levels, fields):
+    """The result from the levels: F_T* and its estimate, the finest level's measures, the caveats."""
+    explicit = cs.settings.uniform
+    finest = levels[-1]
+    system = finest.system
+    est = friction_estimate(levels, extrapolated=not explicit)
+    m = measure(finest)
+    P = system.pressure(finest.s)
+    H, _ = gap_from_logy(finest.s, system.tabor)
+    res.W = finest.load
+    if cs.problem.pulloff and not explicit:
+        res.W, res.W_error_estimate, _ = extrapolate([lvl.load for lvl in levels], LEVEL_RATIO)
+    res.V = system.speed
+    res.FT_star, res.FT_star_moment = est.value, est.check
+    res.error_estimate = est.error
+    res.order = est.order
+    res.Delta = finest.approach
+    res.H0 = float(np.interp(0.0, system.mesh.nodes, H))
+    res.x_trailing, res.x_leading = m["peak_left"], m["peak_right"]
+    res.x_trailing_gap, res.x_leading_gap = m["gap_left"], m["gap_right"]
+    res.P_max, res.P_min = float(P.max()), float(P.min())
+    res.residual = float(np.max(np.abs(system.residual(finest.s, finest.approach)[0])))
+    res.converged = True
+    res.accuracy_met = cs.settings.met(est.value, est.error)
+    notes = list(cs.notes)
+    if not res.accuracy_met and not explicit:
+        notes.append(f"error estimate {est.error:.2e} above tolerance at N = {system.mesh.size}")
+    res.reason = "; ".join(notes)
+    res.N = system.mesh.size
+    res.L = system.mesh.length
+    if fields:
+        res.fields = Fields(system.mesh.nodes.copy(), P, system.deflection(finest.s), H, system.mesh.widths.copy())

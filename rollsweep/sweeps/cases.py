@@ -1,0 +1,166 @@
+"""The data model of a sweep: its cases, its settings and the validated spec.
+
+A :class:`Case` is a point of the parameter space with a canonical identity
+(:attr:`Case.key`, parameters rounded to 12 significant digits so that a case
+written by hand and the same point of a logspace coincide); its kind
+(:mod:`rollsweep.sweeps.kinds`) says which parameters it has.
+:class:`Settings` is everything besides the cases that determines the
+results, and :class:`SweepSpec` is a whole validated sweep, as
+:func:`rollsweep.sweeps.spec.parse_spec` builds it from YAML.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+from typing import Optional
+
+from ..model import PULLOFF
+from .kinds import KINDS, PATH, POINT
+
+#: the parameters of a case, by sweep kind.
+POINT_PARAMETERS = POINT.parameters
+PATH_PARAMETERS = PATH.parameters
+#: the fields a point case can store.
+FIELD_NAMES = ("P", "U", "H")
+DEFAULT_FIELDS = ("P", "U")
+SIGNIFICANT_DIGITS = 12
+
+
+@dataclass(frozen=True, order=True)
+class Case:
+    """One case of a sweep: a point (lam, k, W, V0) or a load-approach path (lam, k, V).
+
+    Ordered as the archive and the export list cases: by lam, k, load (numbers
+    before pull-off), speed.
+    """
+
+    sort_key: tuple = field(repr=False)
+    kind: str
+    params: tuple
+
+    @property
+    def values(self):
+        """The parameters as a dict (W is a float or ``"pulloff"``)."""
+        return dict(zip(KINDS[self.kind].parameters, self.params))
+
+    @property
+    def key(self):
+        """Canonical identity, e.g. ``lam=3;k=0.001;W=pulloff;V0=1``."""
+        return ";".join(f"{n}={_format(v)}" for n, v in self.values.items())
+
+    @property
+    def sweep_kind(self):
+        """The :class:`~rollsweep.sweeps.kinds.SweepKind` of this case."""
+        return KINDS[self.kind]
+
+    @property
+    def chain(self):
+        """Cases sharing this tuple (all but the speed) form one warm-start chain."""
+        return self.params[:-1]
+
+    @property
+    def speed(self):
+        return self.params[-1]
+
+
+def point_case(lam, k, W, V0):
+    """A point case from validated parameters."""
+    lam, k, V0 = (_canonical(v) for v in (lam, k, V0))
+    W = W if W == PULLOFF else _canonical(W)
+    load_order = (1, 0.0) if W == PULLOFF else (0, W)
+    return Case((lam, k, *load_order, V0), POINT.name, (lam, k, W, V0))
+
+
+def path_case(lam, k, V):
+    """A path case from validated parameters."""
+    lam, k, V = (_canonical(v) for v in (lam, k, V))
+    return Case((lam, k, V), PATH.name, (lam, k, V))
+
+
+def case_from_key(key):
+    """Inverse of :attr:`Case.key`."""
+    values = dict(item.split("=", 1) for item in key.split(";"))
+    if set(values) == set(POINT_PARAMETERS):
+        W = values["W"] if values["W"] == PULLOFF else float(values["W"])
+        return point_case(float(values["lam"]), float(values["k"]), W, float(values["V0"]))
+    return path_case(*(float(values[n]) for n in PATH_PARAMETERS))
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Everything besides the case list that determines a sweep's results.
+
+    Two runs into one archive must agree on these (``fingerprint``).
+    """
+
+    kind: str
+    solver: dict
+    fields: tuple
+    path: Optional[dict] = None
+    physical: Optional[dict] = None
+    material: Optional[dict] = None
+
+    @property
+    def sweep_kind(self):
+        """The :class:`~rollsweep.sweeps.kinds.SweepKind` of the sweep."""
+        return KINDS[self.kind]
+
+    def as_dict(self):
+        out = {"kind": self.kind, "solver": dict(self.solver), "fields": list(self.fields),
+               "path": None if self.path is None else dict(self.path)}
+        for name in ("physical", "material"):  # only when given, so that older archives keep their fingerprint
+            if getattr(self, name) is not None:
+                out[name] = dict(getattr(self, name))
+        return out
+
+    @property
+    def fingerprint(self):
+        return sha256(self.as_dict())
+
+    def differences(self, other):
+        """Human-readable list of the settings that differ from ``other`` (a dict)."""
+        mine, out = self.as_dict(), []
+        for group in mine:
+            a, b = mine[group], other.get(group)
+            if a == b:
+                continue
+            if isinstance(a, dict) and isinstance(b, dict):
+                for key in sorted(set(a) | set(b)):
+                    if a.get(key) != b.get(key):
+                        out.append(f"{group}.{key} = {b.get(key)!r} in the archive, {a.get(key)!r} in the spec")
+            else:
+                out.append(f"{group} = {b!r} in the archive, {a!r} in the spec")
+        return out
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep: its name, cases (sorted, unique) and settings."""
+
+    name: str
+    cases: tuple
+    settings: Settings
+    output: str
+    text: str = ""
+    source: str = "<spec>"
+    description: str = ""
+    dask: dict = field(default_factory=dict)
+
+    @property
+    def fingerprint(self):
+        """Identity of the whole sweep (settings and cases): shards of one spec share it."""
+        return sha256({"settings": self.settings.as_dict(), "cases": [c.key for c in self.cases]})
+
+
+def _canonical(value):
+    return float(f"{float(value):.{SIGNIFICANT_DIGITS}g}")
+
+
+def _format(value):
+    return value if isinstance(value, str) else repr(float(value)) if value != int(value) or abs(value) >= 1e16 \
+        else str(int(value))
+
+
+def sha256(obj):
+    return hashlib.sha256(json.dumps(obj, sort_keys=True).encode()).hexdigest()
