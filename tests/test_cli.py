@@ -5,21 +5,25 @@ import sys
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
-
-from rollsweep.cli import main
+from conftest import invoke
 
 FAST_CASE = ["--lam", "1", "--k", "0.01", "--W", "0.5", "--V0", "1"]
 
 
-def run(args):
-    """Run the CLI in a subprocess, as a user would (exit codes and stderr included)."""
-    return subprocess.run([sys.executable, "-m", "rollsweep.cli", *args], capture_output=True, text=True)
+def test_the_installed_command_runs_as_a_user_would_run_it():
+    """The one subprocess test of the CLI: the entry point, exit codes and streams of a real process."""
+    out = subprocess.run([sys.executable, "-m", "rollsweep", "solve", *FAST_CASE, "--json"], capture_output=True,
+                         text=True)
+    assert out.returncode == 0 and json.loads(out.stdout)["converged"] is True, out.stderr
+    bad = subprocess.run([sys.executable, "-m", "rollsweep", "solve", "--lam", "0", "--k", "1", "--W", "1",
+                          "--V0", "1"], capture_output=True, text=True)
+    assert bad.returncode == 2 and bad.stdout == ""
+    assert bad.stderr.strip() == "rollsweep: error: --lam: lam must be > 0, got 0"
 
 
 def test_json_output_has_the_documented_keys():
-    out = run(["solve", *FAST_CASE, "--json"])
-    assert out.returncode == 0, out.stderr
+    out = invoke(["solve", *FAST_CASE, "--json"])
+    assert out.exit_code == 0, out.stderr
     data = json.loads(out.stdout)
     for key in ("lam", "k", "W", "V0", "V", "FT_star", "FT_star_moment", "Delta", "H0", "x_trailing",
                 "x_leading", "converged", "reason", "iterations", "N", "L", "error_estimate", "seconds"):
@@ -29,7 +33,7 @@ def test_json_output_has_the_documented_keys():
 
 def test_readable_summary_and_fields_file(tmp_path):
     path = tmp_path / "case.npz"
-    result = CliRunner().invoke(main, ["solve", *FAST_CASE, "--fields", str(path)], standalone_mode=False)
+    result = invoke(["solve", *FAST_CASE, "--fields", str(path)])
     assert result.exit_code == 0, result.output
     assert "F_T*" in result.output and "tensile peaks" in result.output
     with np.load(path) as f:
@@ -39,13 +43,13 @@ def test_readable_summary_and_fields_file(tmp_path):
 
 
 def test_pulloff_is_accepted_as_a_load():
-    out = run(["solve", "--lam", "1", "--k", "1", "--W", "pulloff", "--V0", "1", "--json"])
+    out = invoke(["solve", "--lam", "1", "--k", "1", "--W", "pulloff", "--V0", "1", "--json"])
     data = json.loads(out.stdout)
-    assert out.returncode == 0 and data["pulloff"] is True and data["W"] < 0
+    assert out.exit_code == 0 and data["pulloff"] is True and data["W"] < 0
 
 
 def test_explicit_uniform_mesh():
-    out = run(["solve", *FAST_CASE, "--N", "200", "--L", "20", "--json"])
+    out = invoke(["solve", *FAST_CASE, "--N", "200", "--L", "20", "--json"])
     data = json.loads(out.stdout)
     assert data["N"] == 200 and data["L"] == pytest.approx(20.0)
 
@@ -71,8 +75,8 @@ def test_explicit_uniform_mesh():
 ])
 def test_bad_input_gives_one_line_naming_the_option_and_exit_2(args, needle, tmp_path):
     fields = tmp_path / "never.npz"
-    out = run(["solve", *args, "--fields", str(fields)])
-    assert out.returncode == 2
+    out = invoke(["solve", *args, "--fields", str(fields)])
+    assert out.exit_code == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("rollsweep: error:") and needle in lines[0]
     assert "Traceback" not in out.stderr and out.stdout == ""
@@ -80,6 +84,6 @@ def test_bad_input_gives_one_line_naming_the_option_and_exit_2(args, needle, tmp
 
 
 def test_a_case_that_cannot_be_solved_exits_1_with_its_reason():
-    out = run(["solve", "--lam", "1", "--k", "1", "--W", "-5", "--V0", "1", "--json"])
+    out = invoke(["solve", "--lam", "1", "--k", "1", "--W", "-5", "--V0", "1", "--json"])
     data = json.loads(out.stdout)
-    assert out.returncode == 1 and data["converged"] is False and "pull-off" in data["reason"]
+    assert out.exit_code == 1 and data["converged"] is False and "pull-off" in data["reason"]

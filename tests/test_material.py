@@ -32,6 +32,7 @@ def test_two_equal_time_terms_and_a_narrow_power_law_are_the_sls():
     assert narrow.FT_star == pytest.approx(sls, rel=1e-4)
 
 
+@pytest.mark.slow
 def test_a_broad_power_law_spreads_the_friction_over_speed(tmp_path):
     sls = friction(GRID, tmp_path / "sls.h5")
     broad = friction(GRID + "material: {power_law: {s: 0.5, tau1: 1e-4, tau2: 1, points_per_decade: 2}}\n",
@@ -47,7 +48,8 @@ def test_material_changes_the_fingerprint():
     assert "material" not in plain.settings.as_dict()
 
 
-@pytest.mark.parametrize("block, message", [
+#: malformed ``material:`` blocks and their messages (part of the spec catalogue, see test_spec)
+BAD_MATERIAL = [
     ("material: {maxwell: {}}", "material: give exactly one of prony"),
     ("material: {prony: {weights: [1, 2], times: [1]}}", "material.prony: 2 weights but 1 times"),
     ("material: {prony: {weights: [-1], times: [1]}}", "material.prony.weights: weights must be >= 0"),
@@ -57,7 +59,10 @@ def test_material_changes_the_fingerprint():
     ("material: {power_law: {s: 0.5, tau2: 1}}", "material.power_law: missing tau1"),
     ("material: {power_law: {s: 0.5, tau1: 1e-3, tau2: 1, points_per_decade: 100}}",
      "material.power_law.points_per_decade: must be in [1, 24]"),
-])
+]
+
+
+@pytest.mark.parametrize("block, message", BAD_MATERIAL)
 def test_bad_material_blocks(block, message):
     with pytest.raises(InputError) as info:
         parse_spec(GRID + block + "\n")

@@ -88,7 +88,8 @@ def test_sweep_in_physical_units(tmp_path):
     assert all(float(r["f_T_N_per_m"]) > 0 and float(r["mu"]) > 0 for r in rows)
 
 
-@pytest.mark.parametrize("text, message", [
+#: malformed ``physical:`` specs and their messages (part of the spec catalogue, see test_spec)
+BAD_PHYSICAL = [
     ("physical: {R: 0.01}\ngrid: {w: 1, v: 1}\n", "physical: missing E0"),
     ("physical: {R: 0.01, E0: 1e6, Einf: 1e9, nu: 0.5, tau: 0.01, dgamma: 0.05, sigma0: 6e4, T: 3}\n"
      "grid: {w: 1, v: 1}\n", "physical.T: unknown key"),
@@ -100,7 +101,10 @@ def test_sweep_in_physical_units(tmp_path):
      "grid: {w: 0, v: 1}\n", "grid.w: the load per length must be non-zero"),
     ("physical: {R: 0.01, E0: 1e6, Einf: 1e9, nu: 0.5, tau: 0.01, dgamma: 0.05, sigma0: 6e4}\n"
      "grid: {w: 1, v: -1}\n", "grid.v: the speed must be > 0"),
-])
+]
+
+
+@pytest.mark.parametrize("text, message", BAD_PHYSICAL)
 def test_bad_physical_specs(text, message):
     with pytest.raises(InputError, match=re.escape(message)):
         parse_spec(text)

@@ -14,7 +14,7 @@ from rollsweep.sweeps.tasks import CaseRecord
 @pytest.fixture(scope="module")
 def synthetic(tmp_path_factory):
     """An archive of PB friction curves (no solving): lam x W x k x V0, plus pull-off cases with widths."""
-    spec = parse_spec("grid:\n  - {lam: [0.1, 3], k: [0.001, 0.1], W: [0.1, -0.1, 1], V0: {logspace: [-5, 1, 31]}}\n"
+    spec = parse_spec("grid:\n  - {lam: [0.1, 3], k: [0.001, 0.1], W: [0.1, -0.1, 1], V0: {logspace: [-5, 1, 16]}}\n"
                       "  - {lam: [0.1, 3], k: 0.001, W: pulloff, V0: {logspace: [-3, 3, 7]}}\n"
                       "store: {fields: []}\n")
     path = tmp_path_factory.mktemp("plots") / "synthetic.h5"
@@ -39,14 +39,22 @@ def with_fields(tmp_path_factory):
     return path
 
 
-@pytest.mark.parametrize("figure", ["fig3", "fig5", "fig6", "fig7", "fig8"])
+@pytest.mark.parametrize("figure", [pytest.param("fig3", marks=pytest.mark.slow),
+                                    pytest.param("fig5", marks=pytest.mark.slow),
+                                    pytest.param("fig6", marks=pytest.mark.slow),
+                                    pytest.param("fig7", marks=pytest.mark.slow), "fig8"])
 def test_figures_from_an_archive(figure, synthetic, tmp_path):
-    for suffix in (".png", ".pdf"):
-        out = tmp_path / f"{figure}{suffix}"
-        result = CliRunner().invoke(main, ["plot", figure, str(synthetic), "-o", str(out)])
-        assert result.exit_code == 0, result.stderr
-        assert out.stat().st_size > 5000
-    assert out.read_bytes()[:4] == b"%PDF"
+    out = tmp_path / f"{figure}.png"
+    result = CliRunner().invoke(main, ["plot", figure, str(synthetic), "-o", str(out)])
+    assert result.exit_code == 0, result.stderr
+    assert out.stat().st_size > 5000 and out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("suffix, magic", [(".pdf", b"%PDF"), (".svg", b"<?xml")])
+def test_the_format_follows_the_extension(suffix, magic, synthetic, tmp_path):
+    out = tmp_path / f"fig8{suffix}"
+    assert CliRunner().invoke(main, ["plot", "fig8", str(synthetic), "-o", str(out)]).exit_code == 0
+    assert out.read_bytes()[:len(magic)] == magic
 
 
 def test_fig2_draws_the_stored_fields(with_fields, tmp_path, synthetic):
@@ -75,10 +83,19 @@ def test_plot_errors(tmp_path, synthetic):
     assert not list(tmp_path.glob("a.*"))
 
 
-def test_fig3_lines_use_the_fitted_alpha(synthetic):
+def test_fig3_draws_the_curves_with_lines_of_the_fitted_alpha(tmp_path):
     from rollsweep.plotting.figures import fig3
 
-    fig = fig3(synthetic)
+    spec = parse_spec("grid: {lam: 3, k: 0.001, W: 0.1, V0: {logspace: [-5, 1, 16]}}\nstore: {fields: []}\n")
+    path = tmp_path / "one.h5"
+    archive.create(path, spec)
+    archive.commit(path, [CaseRecord(c.key, "ok", "", {"converged": True, "W": 0.1, "FT_star": float(
+        theory.friction_star(c.params[3], 3.0, 0.1, 0.001, 0.3))}) for c in spec.cases])
+    out = tmp_path / "fig3.png"
+    result = CliRunner().invoke(main, ["plot", "fig3", str(path), "-o", str(out)])
+    assert result.exit_code == 0 and out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", result.stderr
+    fig = fig3(path)
     labels = [line.get_label() for ax in fig.axes for line in ax.get_lines()]
-    assert any(label.startswith("eq. 21, alpha = 0.3") for label in labels)
+    alphas = [float(label.rsplit("= ", 1)[1]) for label in labels if label.startswith("eq. 21, alpha")]
+    assert alphas and alphas[0] == pytest.approx(0.3, rel=0.02)  # PB data of alpha = 0.3; eq. 21 fits it to 2%
     assert np.isfinite(fig.axes[0].get_ylim()).all()

@@ -3,6 +3,7 @@
 Tolerances come from the convergence studies in scripts/bench_accuracy.py and
 the limits themselves, not from what the code happens to print.
 """
+import functools
 import math
 
 import numpy as np
@@ -30,20 +31,28 @@ def test_elastic_rolling_has_no_friction_and_a_mirror_symmetric_pressure():
 
 
 @pytest.mark.parametrize("case", [(0.1, 1e-3, 0.1, 1.0), (0.1, 1e-3, -0.1, 1.0), (3.0, 0.5, 1.0, 0.01),
-                                  (1.0, 1e-3, -0.5, 100.0), (10.0, 1e-4, 0.1, 0.03)])
+                                  (1.0, 1e-3, -0.5, 100.0),
+                                  pytest.param((10.0, 1e-4, 0.1, 0.03), marks=pytest.mark.slow)])
 def test_viscoelastic_rolling_resists(case):
     res = solve(Problem(*case))
     assert res.converged and res.FT_star > 0 and res.FT_star_moment > 0
 
 
+@functools.lru_cache(maxsize=None)
+def _jkr_pulloff_error(tabor):
+    res = solve(Problem(tabor, 1.0, "pulloff", 1.0))
+    assert res.converged and res.pulloff and res.W < 0
+    return abs(res.W / JKR_PULLOFF_LOAD - 1.0)
+
+
 def test_pulloff_approaches_jkr_as_lambda_grows():
-    errors = []
-    for tabor in (1.0, 3.0, 10.0):
-        res = solve(Problem(tabor, 1.0, "pulloff", 1.0))
-        assert res.converged and res.pulloff and res.W < 0
-        errors.append(abs(res.W / JKR_PULLOFF_LOAD - 1.0))
-    assert errors[0] > errors[1] > errors[2]
-    assert errors[2] < 0.01  # lam = 10 within 1%
+    assert _jkr_pulloff_error(1.0) > _jkr_pulloff_error(3.0)
+
+
+@pytest.mark.slow
+def test_pulloff_at_lam_10_is_within_one_percent_of_jkr():
+    assert _jkr_pulloff_error(3.0) > _jkr_pulloff_error(10.0)
+    assert _jkr_pulloff_error(10.0) < 0.01
 
 
 def test_contact_half_width_approaches_jkr_as_lambda_grows():
@@ -139,6 +148,7 @@ def test_result_scalars_are_json_ready(reference_case):
     assert d["x_trailing"] < 0 < d["x_leading"]
 
 
+@pytest.mark.slow
 def test_tensile_load_close_to_pull_off_at_large_lam():
     """W = -1.72 at lam = 3 lies beyond the pull-off of the cold start's trace at lam = 1 (-1.635)
     but within lam = 3's own (-1.727): the cold start continues in lam at W = 0 and unloads."""

@@ -3,6 +3,7 @@
 Every malformed spec must give one line ``rollsweep: error: <where>: <what>``,
 exit code 2, no traceback, and create or touch no archive.
 """
+import re
 import textwrap
 
 import pytest
@@ -108,6 +109,9 @@ MALFORMED = [
     (POINT + "solver: {N: 4}\n", "solver.N: must be in [32, 10,000] elements, got 4"),
     (POINT + "solver: {N: 100.5}\n", "solver.N: expected an integer, got 100.5"),
     (POINT + "solver: {atol: -1}\n", "solver.atol: must be > 0, got -1"),
+    (POINT + "solver: {L: 0}\n", "solver.L: must be > 0, got 0"),
+    (POINT + "solver: {N: 1e12}\n", "solver.N: must be in [32, 10,000] elements, got 1000000000000"),
+    (POINT + "description: [1, 2]\n", "description: expected text, got a list"),
     (POINT + "solver: [1]\n", "solver: expected a mapping, got a list"),
     (POINT + "store: {fields: [P, Q]}\n", "store.fields[1]: unknown field 'Q'"),
     (POINT + "store: {fields: 3}\n", "store.fields: expected a list of field names, got 3"),
@@ -157,8 +161,17 @@ def test_malformed_spec_gives_one_line_exit_2_and_no_archive(text, message, in_t
     assert sorted(p.name for p in in_tmp.iterdir()) == ["spec.yaml"]  # nothing created
 
 
-def test_the_catalogue_is_large_enough():
-    assert len(MALFORMED) >= 30
+def test_the_catalogues_cover_every_key_a_spec_can_have():
+    """A key added to the spec without a malformed case of its own fails here."""
+    from test_material import BAD_MATERIAL
+    from test_physical import BAD_PHYSICAL
+
+    from rollsweep.sweeps.spec import TOP_KEYS
+
+    tested = {re.split(r"[.:\[]", message, maxsplit=1)[0] for _, message in MALFORMED + BAD_PHYSICAL + BAD_MATERIAL}
+    assert set(TOP_KEYS) <= tested, f"no malformed case for {sorted(set(TOP_KEYS) - tested)}"
+    solver_keys = {m.split(":")[0] for _, m in MALFORMED if m.startswith("solver.")}
+    assert {"solver.tol", "solver.atol", "solver.N", "solver.L"} <= solver_keys
 
 
 @pytest.mark.parametrize("args, message", [

@@ -21,6 +21,7 @@ import h5py
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from conftest import invoke
 
 from rollsweep.cli import main
 from rollsweep.errors import ArchiveBusy, ArchiveError
@@ -57,10 +58,6 @@ def export(path):
     for row in rows:
         del row["seconds"]
     return rows
-
-
-def cli(*args):
-    return subprocess.run([sys.executable, "-m", "rollsweep", *args], capture_output=True, text=True)
 
 
 @pytest.fixture(scope="module")
@@ -198,6 +195,7 @@ def test_path_sweep_stores_the_curves(tmp_path):
     assert "path sweep" in CliRunner().invoke(main, ["info", str(path)]).output
 
 
+@pytest.mark.slow
 def test_serial_and_pool_give_the_same_export(tmp_path, reference):
     spec = load_spec(write_spec(tmp_path, n=12))
     run_sweep(spec, tmp_path / "pool.h5", jobs=2, progress=False)
@@ -210,6 +208,7 @@ def _start(spec, out, *extra):
                             start_new_session=True, text=True)
 
 
+@pytest.mark.slow
 def test_resume_after_sigkill_at_random_moments(tmp_path, reference):
     """Kill -9 (the whole process group) at a random moment, resume, compare; until 5 kills hit a live run."""
     spec, out = write_spec(tmp_path, n=12), tmp_path / "killed.h5"
@@ -234,16 +233,17 @@ def test_resume_after_sigkill_at_random_moments(tmp_path, reference):
         proc.communicate()
         if out.exists():  # the archive always opens, whenever the kill came
             archive.case_status(out)
-        final = cli("run", str(spec), "-o", str(out), "-j", "2", "--no-progress")
-        assert final.returncode == 0, (moment, final.stderr)
+        final = invoke(["run", spec, "-o", out, "-j", "1", "--no-progress"])  # any -j gives the same numbers
+        assert final.exit_code == 0, (moment, final.stderr)
         assert export(out) == reference[1], f"killed at {moment:.2f} s"
         assert not journal_dir(out).exists() and not lock_path(out).exists()
     assert live_kills >= 5
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
 def test_ctrl_c_stops_cleanly_and_leaves_a_resumable_archive(tmp_path, signum):
-    spec, out = write_spec(tmp_path, n=40), tmp_path / "int.h5"  # 160 cases: work left after the first segment
+    spec, out = write_spec(tmp_path, n=20), tmp_path / "int.h5"  # 80 cases: work left after the first segment
     proc = _start(spec, out)
     deadline = time.monotonic() + 60
     while not (journal_dir(out).is_dir() and any(journal_dir(out).glob("*.pkl"))):
@@ -255,10 +255,10 @@ def test_ctrl_c_stops_cleanly_and_leaves_a_resumable_archive(tmp_path, signum):
     assert "interrupted: finished cases are archived" in stderr and "Traceback" not in stderr
     runs = archive.runs(out)
     done = archive.header(out)["n_cases"]
-    assert runs[-1]["status"] == "interrupted" and 0 < done < 160
-    resumed = cli("run", str(spec), "-o", str(out), "--no-progress")
-    assert resumed.returncode == 0
-    assert f"{done} already archived, {160 - done} run ({160 - done} ok, 0 failed)" in resumed.stdout
+    assert runs[-1]["status"] == "interrupted" and 0 < done < 80
+    resumed = invoke(["run", spec, "-o", out, "--no-progress"])
+    assert resumed.exit_code == 0
+    assert f"{done} already archived, {80 - done} run ({80 - done} ok, 0 failed)" in resumed.stdout
     assert archive.runs(out)[-1]["status"] == "complete"
 
 
@@ -275,8 +275,9 @@ def _children(parent):
     return out
 
 
+@pytest.mark.slow
 def test_a_dead_worker_stops_the_run_without_failing_cases(tmp_path):
-    spec, out = write_spec(tmp_path, n=40), tmp_path / "dead.h5"
+    spec, out = write_spec(tmp_path, n=20), tmp_path / "dead.h5"
     proc = _start(spec, out)
     deadline = time.monotonic() + 60
     while not (journal_dir(out).is_dir() and any(journal_dir(out).glob("*.pkl"))):
@@ -287,7 +288,7 @@ def test_a_dead_worker_stops_the_run_without_failing_cases(tmp_path):
     _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 1 and "a worker process died" in stderr, stderr
     assert "failed" not in set(archive.case_status(out).values())
-    assert cli("run", str(spec), "-o", str(out), "--no-progress").returncode == 0
+    assert invoke(["run", spec, "-o", out, "--no-progress"]).exit_code == 0
 
 
 def test_second_writer_is_refused(tmp_path):
@@ -296,13 +297,14 @@ def test_second_writer_is_refused(tmp_path):
         with pytest.raises(ArchiveBusy, match=r"is being written by rollsweep pid \d+"):
             ArchiveLock(out).acquire()
         spec = write_spec(tmp_path, n=2)
-        result = cli("run", str(spec), "-o", str(out))
-        assert result.returncode == 2
+        result = invoke(["run", spec, "-o", out])  # flock: another open of the lock file conflicts in-process too
+        assert result.exit_code == 2
         assert result.stderr.startswith(f"rollsweep: error: {out} is being written by rollsweep pid {os.getpid()}")
         assert not out.exists()
     assert not lock_path(out).exists()
 
 
+@pytest.mark.slow
 def test_second_writer_is_refused_while_a_sweep_runs(tmp_path):
     spec, out = write_spec(tmp_path, n=12), tmp_path / "busy.h5"
     proc = _start(spec, out)
@@ -311,14 +313,19 @@ def test_second_writer_is_refused_while_a_sweep_runs(tmp_path):
         while not out.exists():
             assert time.monotonic() < deadline and proc.poll() is None
             time.sleep(0.02)
-        second = cli("run", str(spec), "-o", str(out), "--no-progress")
-        if proc.poll() is None or second.returncode == 2:
-            assert second.returncode == 2 and "is being written by rollsweep pid" in second.stderr
+        os.kill(proc.pid, signal.SIGSTOP)  # hold the first writer mid-run, so the second surely meets it
+        try:
+            second = invoke(["run", spec, "-o", out, "--no-progress"])
+        finally:
+            os.kill(proc.pid, signal.SIGCONT)
+        assert second.exit_code == 2, second.output
+        assert f"is being written by rollsweep pid {proc.pid} on" in second.stderr
     finally:
         proc.communicate(timeout=120)
     assert proc.returncode == 0
 
 
+@pytest.mark.slow
 def test_shards_merge_to_the_full_run(tmp_path, reference):
     spec = load_spec(write_spec(tmp_path, n=12))
     parts = []
@@ -365,6 +372,7 @@ def test_missing_jobqueue_is_refused_before_the_archive_is_touched(tmp_path):
     assert not (tmp_path / "jq.h5").exists() and not lock_path(tmp_path / "jq.h5").exists()
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_the_same_export(tmp_path, reference):
     pytest.importorskip("distributed")
     spec = load_spec(write_spec(tmp_path, n=12))
@@ -385,6 +393,7 @@ def _mpiexec():
     return [exe, "--oversubscribe"] if "Open MPI" in version or "OpenRTE" in version else [exe]
 
 
+@pytest.mark.slow
 def test_mpi_run_gives_the_same_export(tmp_path, reference):
     mpiexec = _mpiexec()
     if mpiexec is None:
@@ -399,6 +408,7 @@ def test_mpi_run_gives_the_same_export(tmp_path, reference):
     assert export(tmp_path / "mpi.h5") == reference[1]
 
 
+@pytest.mark.slow
 def test_slurm_array_script_runs_shards_that_merge_to_the_full_run(tmp_path, reference):
     """The job-array script, run as SLURM would run its two tasks (environment variables only)."""
     script = Path(__file__).resolve().parents[1] / "scripts" / "slurm_array.sh"

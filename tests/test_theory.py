@@ -100,7 +100,7 @@ def test_fit_reports_missing_regimes():
 
 
 def test_fit_alpha_command_on_an_archive(tmp_path):
-    spec = parse_spec("grid: {lam: 3, k: 0.001, W: [0.1, -0.1], V0: {logspace: [-6, 1, 71]}}\nstore: {fields: []}\n")
+    spec = parse_spec("grid: {lam: 3, k: 0.001, W: [0.1, -0.1], V0: {logspace: [-6, 1, 36]}}\nstore: {fields: []}\n")
     path = tmp_path / "synthetic.h5"
     archive.create(path, spec)
     records = []

@@ -16,6 +16,7 @@ import numpy as np
 
 from ..bem.materials import power_law_spectrum
 from ..errors import ArchiveError, InputError
+from ..model import PULLOFF
 from ..science import fits, theory
 from ..sweeps import archive
 
@@ -172,7 +173,7 @@ def _plot_alpha(ax, x, group, colour, label, filled=True):
 def _alpha_figure(path, figure, xlabel, group_of, x_of, label_of, filled_of=lambda group: True):
     """alpha of every (lam, k, W) group of an archive, one series per ``group_of`` value, against ``x_of``."""
     plt = _pyplot()
-    all_fits = [f for f in fits.fit_table(_table(path, figure)) if f.W != "pulloff"]
+    all_fits = [f for f in fits.fit_table(_table(path, figure)) if f.W != PULLOFF]
     fig, ax = _alpha_axes(plt, xlabel)
     for n, key in enumerate(sorted({group_of(f) for f in all_fits})):
         group = sorted((f for f in all_fits if group_of(f) == key), key=x_of)
@@ -217,16 +218,16 @@ def fig8(path):
     _require(table, tensile, "no pull-off or tensile-load cases", path)
     fig, ax = plt.subplots(figsize=(5.8, 4.4))
     for n, lam in enumerate(sorted(set(table["lam"][tensile]))):
-        loads = [("pulloff", table["pulloff"])] + [
+        loads = [(PULLOFF, table["pulloff"])] + [
             (W, ~table["pulloff"] & (table["W"] == W)) for W in sorted(set(table["W"][tensile & ~table["pulloff"]]))]
         for load, chosen in loads:
             idx = np.flatnonzero(chosen & (table["lam"] == lam))
             if not idx.size:
                 continue
             idx = idx[np.argsort(table["V0"][idx])]
-            ax.loglog(table["V0"][idx], contact_width(table)[idx], "o" + ("--" if load == "pulloff" else "-"),
+            ax.loglog(table["V0"][idx], contact_width(table)[idx], "o" + ("--" if load == PULLOFF else "-"),
                       ms=3, color=COLOURS[n + 1],
-                      label=f"lam = {lam:g}, " + ("W = pull-off" if load == "pulloff" else f"W = {load:g}"))
+                      label=f"lam = {lam:g}, " + ("W = pull-off" if load == PULLOFF else f"W = {load:g}"))
     V0 = np.logspace(-3, 3, 50)
     ref = float(np.median(contact_width(table)[tensile]))
     ax.loglog(V0, ref * V0 ** (1 / 30), ":", color="black", lw=1, label="V0^(1/30) (paper)")

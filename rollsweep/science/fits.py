@@ -26,6 +26,7 @@ from typing import Optional
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from ..model import PULLOFF
 from . import theory
 
 #: a local slope within this distance of 1 (or 1/2) belongs to the low (intermediate) regime.
@@ -159,7 +160,7 @@ def fit_table(table):
     ok = (table["status"] == "ok") & np.isfinite(table["FT_star"]) & (table["FT_star"] > 0)
     groups = {}
     for i in np.flatnonzero(ok):
-        label = "pulloff" if table["pulloff"][i] else float(table["W"][i])
+        label = PULLOFF if table["pulloff"][i] else float(table["W"][i])
         groups.setdefault((float(table["lam"][i]), float(table["k"][i]), label), []).append(i)
     fits = []
     for (tabor, k, label), idx in sorted(groups.items(), key=lambda item: (item[0][0], item[0][1], str(item[0][2]))):
@@ -178,7 +179,7 @@ def fit_archive(path, store=True):
         rows = []
         for f in fits:
             row = f.as_dict()
-            row["pulloff"] = row["W"] == "pulloff"
+            row["pulloff"] = row["W"] == PULLOFF
             row["W"] = None if row["pulloff"] else row["W"]
             rows.append(row)
         with ArchiveLock(path):

@@ -1,0 +1,152 @@
+"""The BEM core on small meshes: Newton, continuation through the folds, mesh adaptation, contact measures."""
+import math
+
+import numpy as np
+import pytest
+
+from rollsweep.bem.adapt import (
+    domain_half_length,
+    features_from_solution,
+    features_settled,
+    interpolate_state,
+    peaks_moved,
+)
+from rollsweep.bem.contact import contact_measures
+from rollsweep.bem.continuation import Trace, follow_curve, refine_pulloff, separated_state, trace_to_load
+from rollsweep.bem.equations import BemSystem, Constraint
+from rollsweep.bem.materials import Material
+from rollsweep.bem.mesh import Feature, graded_mesh, uniform_mesh
+from rollsweep.errors import NumericalFailure
+from rollsweep.model import logy_from_gap
+
+
+@pytest.fixture(scope="module")
+def system():
+    """lam = 1, elastic, on a coarse uniform mesh: every solve takes milliseconds."""
+    return BemSystem(uniform_mesh(96, 12.0), 1.0, Material(1.0), 1.0)
+
+
+@pytest.fixture(scope="module")
+def loaded(system):
+    """The physical solution at W = 0.5 under load control."""
+    before, after = trace_to_load(system, 0.5)
+    frac = (0.5 - before.load) / (after.load - before.load)
+    out = system.newton(before.s + frac * (after.s - before.s),
+                        before.approach + frac * (after.approach - before.approach), Constraint.load_control(0.5))
+    assert out.converged
+    return out
+
+
+def test_newton_converges_quadratically_near_a_solution(system, loaded):
+    F, *_ = system.residual(loaded.s, loaded.approach)
+    assert np.max(np.abs(F)) < 1e-9 and loaded.load == pytest.approx(0.5, abs=1e-10)
+    again = system.newton(loaded.s, loaded.approach, Constraint.load_control(0.5))
+    assert again.converged and again.iterations == 1
+    rng = np.random.default_rng(1)
+    near = system.newton(loaded.s + 1e-3 * rng.standard_normal(loaded.s.size), loaded.approach,
+                         Constraint.load_control(0.5))
+    assert near.converged and near.iterations <= 4
+    assert np.max(np.abs(near.s - loaded.s)) < 1e-9
+
+
+def test_load_and_displacement_control_agree_and_the_physical_branch_has_det_b_positive(system, loaded):
+    assert loaded.det_sign > 0
+    fixed = system.newton(loaded.s, loaded.approach, Constraint.displacement_control(loaded.approach))
+    assert fixed.converged and fixed.load == pytest.approx(0.5, abs=1e-9)
+    slope = system.load_slope(loaded.s, loaded.approach)
+    assert slope > 0  # W rises with Delta on the stable branch
+
+
+def test_newton_reports_non_convergence_with_a_reason(system, loaded):
+    out = system.newton(loaded.s, loaded.approach, Constraint.load_control(0.5), max_iter=1, tol=0.0)
+    assert not out.converged and "did not converge in 1 iterations" in out.reason
+
+
+def test_the_traced_curve_passes_its_folds_with_unit_tangents(system):
+    trace = Trace()
+    start = separated_state(system)
+    points = []
+    for point in follow_curve(system, start, trace, max_steps=400):
+        points.append(point)
+        if point.t_load > 0 and point.load > 1.0:
+            break
+    loads = np.array([p.load for p in points])
+    assert all(math.hypot(p.t_approach, p.t_load) == pytest.approx(1.0) for p in points)
+    assert loads.min() < -1.0 < 1.0 < loads[-1]  # through the pull-off fold and back to compression
+    assert trace.newton_iterations > 0 and len(trace.points) == len(points)
+
+
+def test_the_refined_pull_off_is_the_stationary_minimum_of_the_traced_curve(system):
+    trace = Trace()
+    points = []
+    for point in follow_curve(system, separated_state(system), trace, max_steps=400):
+        points.append(point)
+        if point.t_load > 0 and point.load > 0.5:
+            break
+    i = int(np.argmin([p.load for p in points]))
+    out, iterations = refine_pulloff(system, points[i].s, points[i].approach)
+    assert out.load <= points[i].load + 1e-12 and out.load == pytest.approx(points[i].load, rel=1e-2)
+    assert abs(system.load_slope(out.s, out.approach)) < 1e-6 * (1 + abs(out.load)) and iterations > 0
+
+
+def test_a_load_below_pull_off_is_a_numerical_failure(system):
+    with pytest.raises(NumericalFailure, match="load below pull-off"):
+        trace_to_load(system, -5.0)
+
+
+def test_interpolating_a_state_keeps_it_on_its_own_mesh_and_adds_the_rigid_gap_outside():
+    mesh = uniform_mesh(40, 8.0)
+    s = np.sin(mesh.nodes)
+    assert np.array_equal(interpolate_state(mesh, 1.0, mesh.nodes, s, 0.2), s)
+    wide = uniform_mesh(80, 16.0)
+    out = interpolate_state(wide, 1.0, mesh.nodes, s, 0.2)
+    outside = np.abs(wide.nodes) > 4.0
+    assert np.allclose(out[outside], logy_from_gap(0.5 * wide.nodes[outside] ** 2 - 0.2, 1.0))
+
+
+def test_features_settle_and_peaks_move_by_their_element_size():
+    measures = {"peak_left": -1.0, "peak_right": 1.1, "gap_left": -0.8, "gap_right": 0.9, "width_left": 0.2,
+                "width_right": 0.2}
+    feats = features_from_solution(measures, speed=0.05)
+    assert features_settled(feats, features_from_solution(measures, speed=0.05))
+    peak = next(f for f in feats if f.name == "peak_right")
+    assert peak.size == pytest.approx(0.01)  # width/20, below V/2 = 0.025
+    moved = dict(measures, peak_right=1.1 + 3 * peak.size / 0.25)
+    assert peaks_moved(feats, moved) and not peaks_moved(feats, measures)
+    assert not features_settled(feats, features_from_solution(moved, speed=0.05))
+    symmetric = features_from_solution(measures, speed=0.05, symmetric=True)
+    named = {f.name: f for f in symmetric}
+    assert named["peak_left"].left == pytest.approx(-named["peak_right"].left)
+
+
+def test_graded_meshes_scale_their_elements_with_the_multiplier():
+    feats = [Feature(-1.0, 1.0, 0.05, 0.25)]
+    coarse, fine = graded_mesh(feats, 8.0, 1.0), graded_mesh(feats, 8.0, 2.0)
+    assert fine.size == pytest.approx(2 * coarse.size, rel=0.05)
+    assert coarse.boundaries[0] == -8.0 and coarse.boundaries[-1] == 8.0
+    assert np.max(coarse.widths[np.abs(coarse.nodes) < 1]) < 1.2 * 0.05
+
+
+def test_the_domain_grows_as_the_tolerance_tightens():
+    sizes = [domain_half_length(1.0, 0.1, tol) for tol in (1e-2, 1e-3, 1e-4)]
+    assert sizes == sorted(sizes) and sizes[0] >= 6.0
+    assert domain_half_length(1.0, 30.0, 1e-3) >= 4 * 2 / math.sqrt(math.pi) * math.sqrt(30.0)
+
+
+def test_contact_measures_of_a_known_profile():
+    from scipy.optimize import minimize_scalar
+
+    def pressure(x):
+        return 2.0 * np.exp(-x ** 2) - np.exp(-((x + 1.7) / 0.2) ** 2) - 0.8 * np.exp(-((x - 1.5) / 0.2) ** 2)
+
+    X = np.linspace(-4, 4, 801)  # h = 0.01
+    H = 0.5 * X ** 2 - 1.0  # crosses 0 at +-sqrt 2
+    m = contact_measures(X, pressure(X), H)
+    assert m["gap_left"] == pytest.approx(-math.sqrt(2), abs=1e-4)  # linear interpolation: O(h^2)
+    assert m["gap_right"] == pytest.approx(math.sqrt(2), abs=1e-4)
+    for side, bounds in (("left", (-2.0, -1.4)), ("right", (1.2, 1.8))):
+        exact = minimize_scalar(pressure, bounds=bounds, method="bounded", options={"xatol": 1e-10}).x
+        assert m[f"peak_{side}"] == pytest.approx(exact, abs=1e-4)  # the parabola through three nodes
+    assert m["pmin_left"] < m["pmin_right"] < 0
+    separated = contact_measures(X, -np.exp(-X ** 2), 0.5 * X ** 2 + 0.1)
+    assert separated["gap_left"] is None and separated["gap_right"] is None
