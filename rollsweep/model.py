@@ -84,7 +84,8 @@ def lj_pressure_dlogy(y):
     return -LJ_AMPLITUDE * (-3.0 * y3 + 9.0 * y3 ** 3)
 
 
-def _require_finite(where, value):
+def require_finite(where, value):
+    """``value`` as a finite float; :class:`InputError` naming ``where`` otherwise."""
     try:
         value = float(value)
     except (TypeError, ValueError):
@@ -136,12 +137,12 @@ def parse_load(value, where="W"):
     """A load given as number or ``"pulloff"``; returns float or ``PULLOFF``."""
     if is_pulloff(value):
         return PULLOFF
-    return _require_finite(where, value)
+    return require_finite(where, value)
 
 
 def check_tabor(value, where="lam"):
     """lam as a float; :class:`InputError` unless finite and > 0."""
-    tabor = _require_finite(where, value)
+    tabor = require_finite(where, value)
     if tabor <= 0:
         raise InputError(where, f"lam must be > 0, got {tabor:g}")
     return tabor
@@ -149,7 +150,7 @@ def check_tabor(value, where="lam"):
 
 def check_k(value, where="k"):
     """k = E0/E_inf as a float; :class:`InputError` unless in (0, 1]."""
-    k = _require_finite(where, value)
+    k = require_finite(where, value)
     if not 0 < k <= 1:
         raise InputError(where, f"k must be in (0, 1], got {k:g}")
     return k
@@ -166,7 +167,7 @@ def check_load(value, where="W"):
 
 def check_V0(value, where="V0"):
     """V0 = v tau/a0 as a float; :class:`InputError` unless finite and > 0."""
-    V0 = _require_finite(where, value)
+    V0 = require_finite(where, value)
     if V0 <= 0:
         raise InputError(where, f"V0 must be > 0, got {V0:g}")
     return V0
@@ -174,7 +175,7 @@ def check_V0(value, where="V0"):
 
 def check_speed(value, where="V"):
     """V = v tau/beta as a float; :class:`InputError` unless finite and >= 0."""
-    V = _require_finite(where, value)
+    V = require_finite(where, value)
     if V < 0:
         raise InputError(where, f"V must be >= 0, got {V:g}")
     return V

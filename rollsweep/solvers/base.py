@@ -34,6 +34,7 @@ import numpy as np
 from scipy import linalg
 
 from ..errors import InputError, NumericalFailure
+from ..model import require_finite
 
 #: a uniform mesh needs this many elements, so that its estimate (meshes N/4, N/2, N) has three distinct levels.
 MIN_UNIFORM_ELEMENTS = 32
@@ -71,16 +72,16 @@ class SolverSettings:
 
     def __post_init__(self):
         where = {name: self.names.get(name, name) for name in ("tol", "atol", "N", "L")}
-        tol = _finite(self.tol, where["tol"])
+        tol = require_finite(where["tol"], self.tol)
         if not 0 < tol < 1:
             raise InputError(where["tol"], f"must be in (0, 1), got {tol:g}")
-        atol = _finite(self.atol, where["atol"])
+        atol = require_finite(where["atol"], self.atol)
         if atol <= 0:
             raise InputError(where["atol"], f"must be > 0, got {atol:g}")
         object.__setattr__(self, "tol", tol)
         object.__setattr__(self, "atol", atol)
         if self.N is not None:
-            n = _finite(self.N, where["N"])
+            n = require_finite(where["N"], self.N)
             if n != int(n) or isinstance(self.N, bool):
                 raise InputError(where["N"], f"expected an integer, got {self.N!r}")
             if not MIN_UNIFORM_ELEMENTS <= n <= MAX_UNIFORM_ELEMENTS:
@@ -88,7 +89,7 @@ class SolverSettings:
                                              f"elements, got {int(n)}")
             object.__setattr__(self, "N", int(n))
         if self.L is not None:
-            length = _finite(self.L, where["L"])
+            length = require_finite(where["L"], self.L)
             if length <= 0:
                 raise InputError(where["L"], f"must be > 0, got {length:g}")
             object.__setattr__(self, "L", length)
@@ -114,16 +115,6 @@ def settings_from(settings=None, names=None, **given):
         return settings
     values = {k: v for k, v in given.items() if v is not None}
     return SolverSettings(**values, names=names or {})
-
-
-def _finite(value, where):
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise InputError(where, f"must be a number, got {value!r}") from None
-    if not math.isfinite(value):
-        raise InputError(where, f"must be finite, got {value}")
-    return value
 
 
 @dataclass(kw_only=True)
