@@ -33,9 +33,10 @@ from .model import Problem  # noqa: E402
 from .solvers import METHODS, SolverSettings, get_method  # noqa: E402
 from .solvers.adhesionless import AdhesionlessResult, solve_adhesionless  # noqa: E402
 from .solvers.load_curve import LoadCurve, load_curve  # noqa: E402
+from .solvers.lowspeed import LowSpeedLimit, low_speed_limit  # noqa: E402
 from .solvers.result import SolveResult  # noqa: E402
 from .solvers.rolling import solve  # noqa: E402
 
 __all__ = ["Problem", "SolveResult", "solve", "solve_adhesionless", "AdhesionlessResult", "load_curve", "LoadCurve",
-           "Material", "prony_spectrum", "power_law_spectrum", "SolverSettings", "METHODS", "get_method",
-           "InputError", "RollsweepError", "__version__"]
+           "low_speed_limit", "LowSpeedLimit", "Material", "prony_spectrum", "power_law_spectrum", "SolverSettings",
+           "METHODS", "get_method", "InputError", "RollsweepError", "__version__"]

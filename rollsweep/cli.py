@@ -97,8 +97,10 @@ def main():
 @click.option("--w", "w", type=str, default=None,
               help="[--si] load per unit length, N/m (> 0 on, < 0 under the plane), or 'pulloff'.")
 @click.option("--v", "v", type=float, default=None, help="[--si] rolling speed, m/s.")
+@click.option("--low-speed-limit", "limit", is_flag=True,
+              help="Instead of a speed: c = lim F_T*/V0 as V0 -> 0 and the exact alpha of eq. 21 (no --V0).")
 def solve_command(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path, adhesion, si, R, E0, Einf,
-                  nu, tau, dgamma, sigma0, w, v):
+                  nu, tau, dgamma, sigma0, w, v, limit):
     """Solve one steady rolling case.
 
     Example: rollsweep solve --lam 3 --k 0.001 --W 0.1 --V0 1
@@ -107,7 +109,12 @@ def solve_command(lam, k, load, V0, tol, atol, n_elements, length, as_json, fiel
     from .solvers import SolverSettings, get_method
 
     if adhesion == "none":
+        if limit:
+            raise click.BadParameter("not with --adhesion none (the limit is of the adhesive friction)",
+                                     param_hint="--low-speed-limit")
         return _solve_adhesionless(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path)
+    if limit:
+        return _low_speed_limit(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path, si)
     settings = SolverSettings(tol=tol, atol=atol, N=n_elements, L=length, names=SETTING_OPTIONS)
 
     system = None
@@ -268,11 +275,13 @@ def merge(output, parts):
 @click.option("--json", "as_json", is_flag=True, help="Print a JSON list, one object per (lam, k, W) group.")
 @click.option("--store/--no-store", default=True, show_default=True,
               help="Keep the table in the archive as /analysis/alpha.")
-def fit_alpha(archive_path, as_json, store):
+@click.option("--exact/--no-exact", default=True, show_default=True,
+              help="Also the exact alpha of eq. 21 from each group's low-speed limit (one relaxed solve a group).")
+def fit_alpha(archive_path, as_json, store, exact):
     """The Persson-Brener prefactor alpha for every (lam, k, W) group of a sweep (eqs. 21, 22, 17)."""
     from .science.fits import fit_archive, format_fits
 
-    fits = fit_archive(archive_path, store=store)
+    fits = fit_archive(archive_path, store=store, exact=exact)
     click.echo(json.dumps([f.as_dict() for f in fits]) if as_json else format_fits(fits))
     return 0
 
@@ -384,6 +393,36 @@ def _solve_adhesionless(lam, k, load, V0, tol, atol, n_elements, length, as_json
                    f"N = {result.N}, {result.iterations} linear solves ({result.method}), {result.seconds:.3f} s")
     else:
         click.echo(f"adhesion-free rolling, k = {k:g}, V0 = {V0:g}\nnot converged: {result.reason}")
+    return 0 if result.converged else 1
+
+
+def _low_speed_limit(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path, si):
+    """``solve --low-speed-limit``: c = lim F_T*/V0 from one relaxed solve (rollsweep/solvers/lowspeed.py)."""
+    from .solvers import SolverSettings, get_method
+
+    for value, name in ((V0, "--V0"), (n_elements, "--N"), (length, "--L"), (fields_path, "--fields"),
+                        (si or None, "--si")):
+        if value is not None:
+            raise click.BadParameter("not used with --low-speed-limit (the limit V0 -> 0 of the dimensionless case)",
+                                     param_hint=name)
+    for value, name in ((lam, "--lam"), (k, "--k"), (load, "--W")):
+        if value is None:
+            raise click.MissingParameter(param_hint=f"'{name}'", param_type="option")
+    settings = SolverSettings(tol=tol, atol=atol, names=SETTING_OPTIONS)
+    tabor, k, load, _ = validate_problem(lam, k, load, 1.0, names=("--lam", "--k", "--W", "--V0"))
+    result = get_method("low_speed_limit").solve({"lam": tabor, "k": k, "W": load}, settings)
+    if as_json:
+        click.echo(json.dumps(result.to_json_dict()))
+    elif result.converged:
+        load_text = f"{result.W:.6g}" + (" (relaxed pull-off)" if result.pulloff else "")
+        click.echo(f"lam = {result.lam:g}, k = {result.k:g}, W = {load_text}: the limit V0 -> 0\n"
+                   f"F_T*/V0     -> {result.FT_star_over_V0:.6g} +- {result.error_estimate:.2g}"
+                   + (f" (order {result.order:.2f})" if result.order is not None else "") + "\n"
+                   f"alpha (eq. 21) = {result.alpha_low:.6g}, exact: F_T* = (2 pi)^2 alpha^2 lam^2 V0 as V0 -> 0\n"
+                   f"N = {result.N}, {result.iterations} Newton iterations, {result.seconds:.3f} s"
+                   + ("" if result.accuracy_met else f"; {result.reason}"))
+    else:
+        click.echo(f"lam = {lam}, k = {k}, W = {load}: the limit V0 -> 0\nnot converged: {result.reason}")
     return 0 if result.converged else 1
 
 

@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from rollsweep import low_speed_limit
 from rollsweep.cli import main
 from rollsweep.science import theory
 from rollsweep.sweeps import archive
@@ -96,6 +97,7 @@ def test_fig3_draws_the_curves_with_lines_of_the_fitted_alpha(tmp_path):
     assert result.exit_code == 0 and out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", result.stderr
     fig = fig3(path)
     labels = [line.get_label() for ax in fig.axes for line in ax.get_lines()]
-    alphas = [float(label.rsplit("= ", 1)[1]) for label in labels if label.startswith("eq. 21, alpha")]
-    assert alphas and alphas[0] == pytest.approx(0.3, rel=0.02)  # PB data of alpha = 0.3; eq. 21 fits it to 2%
+    exact = [label for label in labels if label.startswith("eq. 21, alpha")]
+    # eq. 21 is drawn with the exact alpha of the low-speed limit of the BEM (not the fit of the PB data)
+    assert exact == [f"eq. 21, alpha = {low_speed_limit(3.0, 0.001, 0.1).alpha_low:.4g} (exact)"]
     assert np.isfinite(fig.axes[0].get_ylim()).all()

@@ -48,6 +48,15 @@ class Material:
         """(w_m, V_m) pairs with a non-zero weight, V_m = V tau_m/tau."""
         return [(w, V * t) for w, t in zip(self.weights, self.times) if w > 0]
 
+    def loss_compliance(self, omega):
+        """Im C(w) in units of the relaxed compliance: sum_m w_m w t_m / (1 + (w t_m)^2) (w in units of 1/tau)."""
+        omega = np.asarray(omega, dtype=float)
+        out = np.zeros_like(omega)
+        for weight, time in zip(self.weights, self.times):
+            wt = omega * time
+            out += weight * wt / (1.0 + wt * wt)
+        return out
+
 
 def sls_spectrum(k):
     """The standard linear solid: one term of weight 1 - k at tau_ref = tau."""

@@ -96,10 +96,17 @@ def _alpha_fits(table):
 
 
 def fig3(path):
-    """F_T* against V0 with the PB lines of eqs. 21 (slope 1) and 22 (slope 1/2) (paper Fig. 3)."""
+    """F_T* against V0 with the PB lines of eqs. 21 (slope 1) and 22 (slope 1/2) (paper Fig. 3).
+
+    Eq. 21's line uses the exact alpha of the low-speed limit (one relaxed
+    solve per curve on the plane, :func:`rollsweep.science.fits.add_exact_alpha`),
+    eq. 22's the fitted one.
+    """
     plt = _pyplot()
     table = _table(path, "fig3")
     fitted = _alpha_fits(table)
+    fits.add_exact_alpha([f for f in fitted.values() if f.W != PULLOFF and f.W > 0],
+                         archive.header(path)["settings"].get("material"))
     lams = sorted(set(table["lam"]))
     ncols = min(2, len(lams))
     nrows = math.ceil(len(lams) / ncols)
@@ -116,9 +123,10 @@ def fig3(path):
                 fit = fitted.get((lam, k, W))
                 if fit is None:
                     continue
-                if fit.alpha_low is not None and W > 0:
-                    ax.loglog(V0, theory.friction_star_low(V0, lam, fit.alpha_low), "-", color="tab:blue", lw=1,
-                              label=f"eq. 21, alpha = {fit.alpha_low:.3g}")
+                alpha_low = fit.alpha_exact if fit.alpha_exact is not None else fit.alpha_low
+                if alpha_low is not None and W > 0:
+                    ax.loglog(V0, theory.friction_star_low(V0, lam, alpha_low), "-", color="tab:blue", lw=1,
+                              label=f"eq. 21, alpha = {alpha_low:.4g}" + (" (exact)" if fit.alpha_exact else ""))
                 if fit.alpha_mid is not None and W > 0:
                     ax.loglog(V0, theory.friction_star_intermediate(V0, lam, W, fit.alpha_mid), "--",
                               color="tab:red", lw=1, label=f"eq. 22, alpha = {fit.alpha_mid:.3g}")

@@ -25,16 +25,6 @@ import numpy as np
 from scipy import integrate
 
 
-def loss_compliance(omega, material):
-    """Im C(w) / C_relaxed for the Prony terms of ``material`` (times relative to tau)."""
-    omega = np.asarray(omega, dtype=float)
-    out = np.zeros_like(omega)
-    for weight, time in zip(material.weights, material.times):
-        wt = omega * time
-        out += weight * wt / (1.0 + wt * wt)
-    return out
-
-
 def pressure_transform_squared(s, boundaries, pressure):
     """|p^(s)|^2 of piecewise-constant pressure on elements [boundaries[j], boundaries[j+1]]."""
     if s == 0:
@@ -57,7 +47,7 @@ def dissipation_integral(boundaries, pressure, material, V, decades_below=4):
     s_min = 10.0 ** (-decades_below) / length
 
     def integrand(s):
-        return float(loss_compliance(s * V, material)) * pressure_transform_squared(s, boundaries, pressure)
+        return float(material.loss_compliance(s * V)) * pressure_transform_squared(s, boundaries, pressure)
 
     points = np.concatenate([[0.0], np.logspace(math.log10(s_min), math.log10(s_max),
                                                 int(10 * math.log10(s_max / s_min)) + 1)])

@@ -16,6 +16,10 @@ found three ways:
 
 Each line is also fitted with a free slope (``slope_low``, ``slope_mid``),
 and every fit reports its V0 range and the rms residual of ln F_T*.
+
+Beside the fits, ``alpha_exact`` is eq. 21's alpha without a fit: the exact
+limit c = lim F_T*/V0 of the group from one relaxed solve
+(:func:`rollsweep.solvers.lowspeed.low_speed_limit`), alpha = sqrt(c)/(2 pi lam).
 """
 from __future__ import annotations
 
@@ -56,6 +60,9 @@ class AlphaFit:
     alpha_pb: Optional[float] = None
     pb_V0_min: Optional[float] = None
     pb_V0_max: Optional[float] = None
+    alpha_exact: Optional[float] = None
+    FT_over_V0_limit: Optional[float] = None
+    limit_error: Optional[float] = None
     residual_pb: Optional[float] = None
     V0_peak: Optional[float] = None
     FT_peak: Optional[float] = None
@@ -169,12 +176,34 @@ def fit_table(table):
     return fits
 
 
-def fit_archive(path, store=True):
-    """Fit every group of an archive; with ``store``, keep the table as ``/analysis/alpha`` in it."""
+def add_exact_alpha(fits, material_options=None):
+    """Set ``alpha_exact`` (and the limit c with its error) of every fit from its low-speed limit.
+
+    ``material_options`` is a sweep's ``material:`` block (None: the SLS of each k).
+    A limit that does not converge leaves the fit's exact alpha None, with a note.
+    """
+    from ..bem.materials import material_from_settings
+    from ..solvers.lowspeed import low_speed_limit
+
+    for fit in fits:
+        limit = low_speed_limit(fit.lam, fit.k, fit.W, material=material_from_settings(material_options, fit.k))
+        if limit.converged:
+            fit.alpha_exact, fit.FT_over_V0_limit, fit.limit_error = (limit.alpha_low, limit.FT_star_over_V0,
+                                                                      limit.error_estimate)
+        else:
+            fit.note = "; ".join(filter(None, [fit.note, f"low-speed limit: {limit.reason}"]))
+    return fits
+
+
+def fit_archive(path, store=True, exact=True):
+    """Fit every group of an archive; with ``exact``, add each group's exact alpha of eq. 21;
+    with ``store``, keep the table as ``/analysis/alpha`` in the archive."""
     from ..sweeps import archive
     from ..sweeps.journal import ArchiveLock
 
     fits = fit_table(archive.read_table(path, "point", "fit-alpha (F_T* against V0)"))
+    if exact:
+        add_exact_alpha(fits, archive.header(path)["settings"].get("material"))
     if store:
         rows = []
         for f in fits:
@@ -196,11 +225,12 @@ def format_fits(fits):
     def span(a, b):
         return "" if a is None else f"[{a:.3g}, {b:.3g}]"
 
-    lines = [f"{'lam':>6} {'k':>8} {'W':>8} | {'alpha_low':>9} {'V0 range':>18} {'slope':>6} | "
+    lines = [f"{'lam':>6} {'k':>8} {'W':>8} | {'alpha_exact':>11} | {'alpha_low':>9} {'V0 range':>18} {'slope':>6} | "
              f"{'alpha_mid':>9} {'V0 range':>18} {'slope':>6} | {'alpha_pb':>8} {'rms':>6} | {'V0_peak':>7}"]
     for f in fits:
         W = f.W if isinstance(f.W, str) else f"{f.W:g}"
-        lines.append(f"{f.lam:>6g} {f.k:>8g} {W:>8} | {num(f.alpha_low):>9} {span(f.low_V0_min, f.low_V0_max):>18} "
+        lines.append(f"{f.lam:>6g} {f.k:>8g} {W:>8} | {num(f.alpha_exact, '.5g'):>11} | "
+                     f"{num(f.alpha_low):>9} {span(f.low_V0_min, f.low_V0_max):>18} "
                      f"{num(f.slope_low, '.3f'):>6} | {num(f.alpha_mid):>9} {span(f.mid_V0_min, f.mid_V0_max):>18} "
                      f"{num(f.slope_mid, '.3f'):>6} | {num(f.alpha_pb):>8} {num(f.residual_pb, '.3f'):>6} | "
                      f"{num(f.V0_peak, '.3g'):>7}" + (f"  ({f.note})" if f.note else ""))

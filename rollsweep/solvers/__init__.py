@@ -12,6 +12,7 @@ name                      parameters                             result
 ``rolling``               lam, k, W (or "pulloff"), V0           :class:`~.result.SolveResult`
 ``adhesionless``          k, V0                                  :class:`~.adhesionless.AdhesionlessResult`
 ``load_curve``            lam, k, V                              :class:`~.load_curve.LoadCurve`
+``low_speed_limit``       lam, k, W (or "pulloff")               :class:`~.lowspeed.LowSpeedLimit`
 ========================  =====================================  =====================================
 """
 from __future__ import annotations
@@ -24,6 +25,7 @@ from ..model import Problem
 from .adhesionless import AdhesionlessResult
 from .base import SolverResult, SolverSettings
 from .load_curve import LoadCurve
+from .lowspeed import LowSpeedLimit
 from .result import SolveResult
 
 
@@ -73,6 +75,12 @@ def _run_adhesionless(values, settings, material=None, fields=False):
     return solve_adhesionless(values["k"], values["V0"], settings=settings, material=material, fields=fields)
 
 
+def _run_low_speed_limit(values, settings, material=None):
+    from .lowspeed import low_speed_limit
+
+    return low_speed_limit(values["lam"], values["k"], values["W"], material=material, settings=settings)
+
+
 def _run_load_curve(values, settings, material=None, load_max=1.0, max_points=1000):
     from .load_curve import load_curve
 
@@ -88,6 +96,8 @@ METHODS = {
                            "hard contact without adhesion (Hunter's problem)"),
     "load_curve": Method("load_curve", ("lam", "k", "V"), LoadCurve, _run_load_curve,
                          "the load-approach curve W(Delta) at fixed V, through its folds"),
+    "low_speed_limit": Method("low_speed_limit", ("lam", "k", "W"), LowSpeedLimit, _run_low_speed_limit,
+                              "c = lim F_T*/V0 and the exact alpha of eq. 21, from one relaxed solve"),
 }
 
 

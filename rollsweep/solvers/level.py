@@ -39,6 +39,14 @@ class Level:
         """(F_T*, F_T* moment) of this level (:func:`friction`)."""
         return friction(self)
 
+    def observed(self, functional, *args):
+        """``functional(self, *args)``, computed once per level (the refinement asks again as levels are added)."""
+        cache = self.__dict__.setdefault("_observed", {})
+        key = (functional, *map(id, args))
+        if key not in cache:
+            cache[key] = functional(self, *args)
+        return cache[key]
+
 
 def measure(level):
     """:func:`contact_measures` of a level."""

@@ -18,7 +18,7 @@ from typing import Protocol
 
 import numpy as np
 
-from ..bem.adapt import features_from_solution, interpolate_state, peaks_moved
+from ..bem.adapt import interpolate_state, peaks_moved
 from ..bem.continuation import MAX_BRANCH_JUMP, ContinuationFailure, refine_pulloff
 from ..bem.equations import BemSystem, Constraint
 from ..bem.mesh import graded_mesh
@@ -43,6 +43,9 @@ class Owner(Protocol):
 
     def system(self, tabor, mesh, speed=None) -> BemSystem:
         """The discrete equations at lam = ``tabor`` on ``mesh`` at V = ``speed``."""
+
+    def features(self, measures, speed) -> list:
+        """Mesh features resolving a solution's ``measures`` at V = ``speed``."""
 
     def solve_load(self, system, target, guess, cold=True) -> Level:
         """A load-controlled solution at W = ``target`` (from ``guess``, or traced from separation)."""
@@ -117,7 +120,7 @@ class PulloffSearch:
         smooth function of V for the secant iteration on V.
         """
         half = 0.5 * level.mesh.length
-        feats = features_from_solution(measure(level), level.system.speed, self.owner.elastic)
+        feats = self.owner.features(measure(level), level.system.speed)
         max_step = PULLOFF_FIRST_STEP * max(1.0, abs(level.load))
         step = max_step
         for _ in range(1000):
@@ -136,7 +139,7 @@ class PulloffSearch:
             step = min(1.5 * step, max_step)
             m = measure(level)
             if remesh and peaks_moved(feats, m):
-                new_feats = features_from_solution(m, level.system.speed, self.owner.elastic)
+                new_feats = self.owner.features(m, level.system.speed)
                 moved = self._carry_over(level, graded_mesh(new_feats, half, 1.0))
                 if moved is not None:  # else stay on this mesh and try again after the next step
                     level, feats = moved, new_feats

@@ -53,12 +53,19 @@ def extrapolate(values, ratio):
 
 @dataclass(frozen=True)
 class Estimate:
-    """A result, its error estimate and observed order, and the second formula's value."""
+    """A result, its error estimate and observed order, and the second formula's value.
+
+    ``monotone`` says that the last four levels of the result change in one
+    direction: the sign that the sequence is in its asymptotic range (a
+    pre-asymptotic sequence turns, and three levels before the turn can fit a
+    spurious order).
+    """
 
     value: float
     error: float
     order: Optional[float]
     check: float
+    monotone: bool = False
 
 
 def estimate_with_check(primary, check, ratio, extrapolated=True):
@@ -89,7 +96,9 @@ def estimate_with_check(primary, check, ratio, extrapolated=True):
     else:
         _, err, order = richardson(list(primary)[-3:], ratio)
         value, other = primary[-1], check[-1]
-    return Estimate(value, max(err, abs(value - other)), order, other)
+    steps = [b - a for a, b in zip(list(primary)[-4:-1], list(primary)[-3:])]
+    monotone = len(steps) == 3 and (all(d > 0 for d in steps) or all(d < 0 for d in steps))
+    return Estimate(value, max(err, abs(value - other)), order, other, monotone)
 
 
 class RestartFiner(Exception):

@@ -47,6 +47,7 @@ from ..errors import NumericalFailure
 from ..model import JKR_PULLOFF_LOAD, gap_from_logy, lj_pressure, logy_from_gap, speed_from_V0
 from .base import guarded, settings_from
 from .level import Level, SolveFailure, measure
+from .lowspeed import spectral_friction
 from .pulloff import PULLOFF_REFERENCE_LOAD, PulloffSearch
 from .result import Fields, SolveResult
 from .richardson import RestartFiner, StopRefinement, estimate_with_check, extrapolate, refine
@@ -63,6 +64,13 @@ MAX_ELEMENTS = 2400
 TRACE_TABOR = 1.0
 #: largest factor on lam per step of the cold start's continuation in lam.
 TABOR_STEP = 1.6
+#: low-speed mode below this ratio of V to the peak element size (:func:`is_low_speed`).
+LOW_SPEED_RATIO = 2.0
+#: in low-speed mode above this lam the Richardson levels start at the adapted mesh (multiplier 1): coarser
+#: levels are pre-asymptotic there (measured at lam = 10: the sequence turns at N ~ 350)
+LOW_SPEED_FINE_START_TABOR = 5.0
+#: the half-minimum width of the tensile peaks is about PEAK_WIDTH/lam^2 (measured 0.12 at lam = 3, 0.016 at 10).
+PEAK_WIDTH = 1.1
 
 
 class PulloffTarget:
@@ -101,6 +109,8 @@ class CaseSolver:
     problem : Problem
     material : Material
     settings : SolverSettings
+    observable : callable(levels) -> Estimate, optional
+        What the Richardson levels converge (default: F_T*, :meth:`estimate`).
 
     Attributes
     ----------
@@ -114,7 +124,7 @@ class CaseSolver:
         Caveats for the result's reason (e.g. refinement stopped early).
     """
 
-    def __init__(self, problem, material, settings):
+    def __init__(self, problem, material, settings, observable=None):
         self.problem = problem
         self.settings = settings
         self.stage = Stage(problem.tabor, PULLOFF_TARGET if problem.pulloff else problem.load)
@@ -122,6 +132,14 @@ class CaseSolver:
         #: no retarded compliance: speed-independent and mirror-symmetric
         self.elastic = not self.material.terms(1.0)
         self.pulloff = PulloffSearch(self, JKR_PULLOFF_LOAD)
+        self.low_speed = False
+        #: refine until the observable shows a measured order on a monotone sequence (the low-speed
+        #: functionals, whose coarse levels can be pre-asymptotic at large lam, :meth:`accepts`)
+        self.require_order = False
+        #: the coarsest Richardson multiplier (the low-speed functionals start at the adapted mesh)
+        self.first_level = FIRST_LEVEL
+        #: levels -> Estimate of what the refinement converges: F_T* (:meth:`estimate`) unless told otherwise
+        self.observable = observable or self.estimate
         self.iterations = 0
         self.notes = []
         self._matrices = {}
@@ -184,9 +202,29 @@ class CaseSolver:
             raise SolveFailure(f"load control after continuation: {out.reason}")
         return Level(system, out.s, out.approach, out.load, out.iterations)
 
-    def features(self, level):
-        """Mesh features resolving ``level`` (:func:`rollsweep.bem.adapt.features_from_solution`)."""
-        return features_from_solution(measure(level), level.system.speed, self.elastic)
+    def features(self, measures, speed):
+        """Mesh features resolving a solution's ``measures`` (:func:`rollsweep.bem.adapt.features_from_solution`).
+
+        At low speed V is left unresolved: the friction then comes from the
+        dissipation form, which does not need it (:mod:`rollsweep.solvers.lowspeed`).
+        """
+        return features_from_solution(measures, math.inf if self.low_speed else speed, self.elastic)
+
+    def level_features(self, level):
+        return self.features(measure(level), level.system.speed)
+
+    def accepts(self, est):
+        """True when an estimate ends the refinement: it meets the settings, and (where
+        :attr:`require_order`) it comes from a measured order on a monotone sequence."""
+        regular = est.order is not None and est.monotone
+        return self.settings.met(est.value, est.error) and (regular or not self.require_order)
+
+    def estimate(self, levels):
+        """F_T* of the levels and its error estimate, by the friction functional of this case."""
+        if self.low_speed:
+            pairs = [level.observed(spectral_friction, self.material) for level in levels]
+            return estimate_with_check([p[0] for p in pairs], [p[1] for p in pairs], LEVEL_RATIO)
+        return friction_estimate(levels, extrapolated=not self.settings.uniform)
 
     def adapt(self, stage, level, half, rounds=4):
         """Re-mesh on the solution's own features until they settle; returns (level, features).
@@ -195,13 +233,13 @@ class CaseSolver:
         back to a cold trace.  When a re-solve fails, the last solved level is
         kept with the features that describe it.
         """
-        feats = self.features(level)
+        feats = self.level_features(level)
         for _ in range(rounds):
             try:
                 new_level = self.solve_level(stage, graded_mesh(feats, half, 1.0), level.guess(), cold=False)
             except NumericalFailure:
                 break
-            new_feats = self.features(new_level)
+            new_feats = self.level_features(new_level)
             level, settled = new_level, features_settled(feats, new_feats)
             if settled:
                 break
@@ -270,7 +308,7 @@ class CaseSolver:
         if guess is not None:
             H_old, _ = gap_from_logy(guess[1], self.stage.tabor)
             measures = contact_measures(guess[0], lj_pressure(np.exp(guess[1])), H_old)
-            feats = features_from_solution(measures, speed_from_V0(self.problem.V0, self.speed_load), self.elastic)
+            feats = self.features(measures, speed_from_V0(self.problem.V0, self.speed_load))
             try:
                 level = self.solve_level(self.stage, graded_mesh(feats, half, 1.0), guess, cold=False)
             except NumericalFailure:
@@ -280,6 +318,8 @@ class CaseSolver:
         adapted, feats = self.adapt(self.stage, level, half)
 
         def solve_multiplier(mult, levels):
+            if mult < self.first_level - 1e-9:
+                raise RestartFiner
             if abs(mult - 1.0) < 1e-9:
                 return adapted
             prev = levels[-1] if levels else adapted
@@ -293,9 +333,30 @@ class CaseSolver:
                 self.notes.append(f"refinement stopped at N = {levels[-1].mesh.size}: {exc}")
                 raise StopRefinement from None
 
-        return refine(LEVEL_MULTIPLIERS, solve_multiplier, friction_estimate,
-                      lambda est: self.settings.met(est.value, est.error), min_levels=4,
+        return refine(LEVEL_MULTIPLIERS, solve_multiplier, self.observable, self.accepts, min_levels=4,
                       last=lambda level: level.mesh.size * LEVEL_RATIO > MAX_ELEMENTS)
+
+
+def is_low_speed(problem, material, speed_load, settings):
+    """True when the friction is to come from the dissipation form on meshes that leave V unresolved.
+
+    That is when every retardation length V_m is below LOW_SPEED_RATIO of the
+    size of the elements at the tensile peaks (a twentieth of their width,
+    estimated as PEAK_WIDTH/lam^2 and at most 1/20): resolving V there would
+    refine the mesh beyond what the pressure needs, and the pressure-slope
+    friction loses its order.  Not on a user's uniform mesh, nor for an
+    elastic solid (no friction).
+    """
+    terms = material.terms(speed_from_V0(problem.V0, speed_load))
+    if settings.uniform or not terms:
+        return False
+    peak_element = min(PEAK_WIDTH / problem.tabor ** 2, 1.0) / 20.0
+    return max(V for _, V in terms) < LOW_SPEED_RATIO * peak_element
+
+
+def low_speed_first_level(tabor):
+    """The coarsest Richardson multiplier of the low-speed functionals at this lam."""
+    return 1.0 if tabor > LOW_SPEED_FINE_START_TABOR else FIRST_LEVEL
 
 
 def _initial_features(stage):
@@ -358,6 +419,9 @@ def solve(problem, tol=None, atol=None, N=None, L=None, initial=None, fields=Fal
             cs.pulloff.estimate = load_guess
         half = 0.5 * settings.L if settings.L is not None else domain_half_length(problem.tabor, cs.speed_load,
                                                                                    settings.tol)
+        cs.low_speed = cs.require_order = is_low_speed(problem, cs.material, cs.speed_load, settings)
+        if cs.low_speed:
+            cs.first_level = low_speed_first_level(problem.tabor)
         levels = cs.uniform_levels(half, guess) if settings.uniform else cs.graded_levels(half, guess)
         _fill(res, cs, levels, fields=fields)
     res.iterations = cs.iterations
@@ -377,7 +441,8 @@ def _fill(res, cs, levels, fields):
     explicit = cs.settings.uniform
     finest = levels[-1]
     system = finest.system
-    est = friction_estimate(levels, extrapolated=not explicit)
+    est = cs.estimate(levels)
+    moment = est.check if not cs.low_speed else friction_estimate(levels).check
     m = measure(finest)
     P = system.pressure(finest.s)
     H, _ = gap_from_logy(finest.s, system.tabor)
@@ -385,7 +450,7 @@ def _fill(res, cs, levels, fields):
     if cs.problem.pulloff and not explicit:
         res.W, res.W_error_estimate, _ = extrapolate([lvl.load for lvl in levels], LEVEL_RATIO)
     res.V = system.speed
-    res.FT_star, res.FT_star_moment = est.value, est.check
+    res.FT_star, res.FT_star_moment = est.value, moment
     res.error_estimate = est.error
     res.order = est.order
     res.Delta = finest.approach
@@ -395,10 +460,13 @@ def _fill(res, cs, levels, fields):
     res.P_max, res.P_min = float(P.max()), float(P.min())
     res.residual = float(np.max(np.abs(system.residual(finest.s, finest.approach)[0])))
     res.converged = True
-    res.accuracy_met = cs.settings.met(est.value, est.error)
+    res.accuracy_met = cs.accepts(est)
     notes = list(cs.notes)
-    if not res.accuracy_met and not explicit:
+    if not explicit and not cs.settings.met(est.value, est.error):
         notes.append(f"error estimate {est.error:.2e} above tolerance at N = {system.mesh.size}")
+    elif not explicit and not res.accuracy_met:
+        notes.append(f"irregular convergence up to N = {system.mesh.size}: the estimate {est.error:.2e} has no "
+                     "measured order")
     res.reason = "; ".join(notes)
     res.N = system.mesh.size
     res.L = system.mesh.length

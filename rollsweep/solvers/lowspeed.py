@@ -1,0 +1,193 @@
+"""Friction at low speed: the dissipation form on a smooth pressure, and the exact limit of F_T*/V0.
+
+Why.  With piecewise-constant pressure elements the friction -int P U' dX
+is an O(V) difference of O(1) quantities, and the jumps of the discrete
+pressure at the element ends dissipate spuriously in the retarded kernel:
+once the elements are longer than V the relative error grows like h/V (the
+order drops to one, THEORY.md section 5).  The dissipated power does not
+have that defect.  For a pressure p(x - vt) on the half-plane
+
+    -int P U' dX = lam (2/pi) int_0^inf Im C(s V) |P^(s)|^2 ds       (THEORY.md section 4)
+
+with Im C(w) = sum_m w_m w t_m / (1 + (w t_m)^2) (SLS: one term, w = 1 - k,
+t = 1).  Evaluated on a *smooth* reconstruction of the solution (a cubic
+spline of the gap H through the nodes, then the Lennard-Jones law), the
+spectrum has no spurious tail and the formula is accurate for any V on a
+mesh that resolves the pressure but not V.  The spline of P itself is the
+second formula that the error estimate compares with.
+
+The limit.  As V -> 0, Im C(sV) -> (sum_m w_m t_m) s V and the pressure
+tends to the relaxed (elastic, modulus E0) one, P0; with V = V0 a0/beta and
+F_T* = (sqrt(pi)/2)(lam/sqrt|W|)(-int P U') the friction is linear in V0:
+
+    F_T*/V0 -> c = (2/pi) (sum_m w_m t_m) lam^2 int_0^inf s |P0^(s)|^2 ds,
+
+so one relaxed solve gives c, and the Persson-Brener prefactor of eq. 21
+follows exactly, alpha_low = sqrt(c)/(2 pi lam), with no fit.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar, Optional
+
+import numpy as np
+
+from ..model import ZETA, friction_star_factor, gap_from_logy, lj_pressure
+from .base import SolverResult
+
+#: the reconstruction is sampled at this fraction of the smallest element ...
+SAMPLES_PER_ELEMENT = 4
+#: ... but no finer than this (in units of beta), and on at most 2^MAX_LOG2_SAMPLES points.
+MIN_SAMPLE_SPACING = 1e-5
+MAX_LOG2_SAMPLES = 21
+
+
+def pressure_spectra(X, H, P, widths, tabor):
+    """(s, |P^(s)|^2 from the spline of H, the same from the spline of P) on s >= 0.
+
+    The reconstructions are sampled on a uniform grid over the elements'
+    span and transformed by the FFT; the trapezoidal sums are spectrally
+    accurate for these smooth, decaying functions.
+    """
+    from scipy.interpolate import CubicSpline
+
+    lo, hi = X[0] - 0.5 * widths[0], X[-1] + 0.5 * widths[-1]
+    spacing = max(float(np.min(widths)) / SAMPLES_PER_ELEMENT, MIN_SAMPLE_SPACING)
+    n = 2 ** min(MAX_LOG2_SAMPLES, math.ceil(math.log2((hi - lo) / spacing)))
+    x = np.linspace(lo, hi, n, endpoint=False)
+    dx = x[1] - x[0]
+    from_gap = lj_pressure(1.0 + ZETA * tabor * CubicSpline(X, H)(x))
+    from_pressure = CubicSpline(X, P)(x)
+    s = 2.0 * math.pi * np.fft.rfftfreq(n, dx)
+    return s, (np.abs(np.fft.rfft(from_gap) * dx) ** 2, np.abs(np.fft.rfft(from_pressure) * dx) ** 2)
+
+
+def level_spectra(level):
+    """:func:`pressure_spectra` of a solved level (its nodes, gap, pressure and widths)."""
+    system = level.system
+    H, _ = gap_from_logy(level.s, system.tabor)
+    return pressure_spectra(system.mesh.nodes, H, system.pressure(level.s), system.mesh.widths, system.tabor)
+
+
+def spectral_friction(level, material):
+    """(F_T*, the same from the other reconstruction) of a level by the dissipation form (module docstring)."""
+    system = level.system
+    s, spectra = level_spectra(level)
+    ds = s[1] - s[0]
+    weight = material.loss_compliance(s * system.speed)
+    factor = friction_star_factor(system.tabor, level.load) * system.tabor * 2.0 / math.pi
+    return tuple(factor * float(np.sum(weight * spectrum)) * ds for spectrum in spectra)
+
+
+def low_speed_slope(material):
+    """sum_m w_m t_m: Im C(w) ~ this times w as w -> 0."""
+    return float(sum(weight * time for weight, time in material.terms(1.0)))
+
+
+def limit_coefficients(level, material):
+    """(c, c from the other reconstruction): lim F_T*/V0 from a level of the *relaxed* problem."""
+    system = level.system
+    s, spectra = level_spectra(level)
+    ds = s[1] - s[0]
+    factor = 2.0 / math.pi * low_speed_slope(material) * system.tabor ** 2
+    return tuple(factor * float(np.sum(s * spectrum)) * ds for spectrum in spectra)
+
+
+def alpha_from_limit(c, tabor):
+    """alpha of eq. 21 from c = lim F_T*/V0: F_T* = (2 pi)^2 alpha^2 lam^2 V0."""
+    return math.sqrt(c) / (2.0 * math.pi * tabor) if c is not None and c >= 0 else None
+
+
+@dataclass(kw_only=True)
+class LowSpeedLimit(SolverResult):
+    """The low-speed limit of the friction of one (lam, k, W) (module docstring).
+
+    Attributes
+    ----------
+    lam, k : float
+    W : float or None
+        The load of the relaxed solution (the relaxed pull-off load for a pull-off case).
+    pulloff : bool
+    FT_star_over_V0 : float
+        c = lim F_T*/V0 (Richardson-extrapolated over the graded family).
+    error_estimate, order : float
+        Of c: the larger of the Richardson estimate and the gap between the two reconstructions.
+    alpha_low : float
+        sqrt(c)/(2 pi lam), the exact prefactor of eq. 21.
+    N : int
+        Elements of the finest relaxed mesh.
+    """
+
+    JSON_KEYS: ClassVar[tuple] = ("lam", "k", "W", "pulloff", "FT_star_over_V0", "error_estimate", "order",
+                                  "alpha_low", "converged", "reason", "accuracy_met", "iterations", "N", "seconds")
+
+    lam: float
+    k: float
+    W: Optional[float] = None
+    pulloff: bool = False
+    FT_star_over_V0: Optional[float] = None
+    error_estimate: Optional[float] = None
+    order: Optional[float] = None
+    alpha_low: Optional[float] = None
+    N: int = 0
+
+
+def low_speed_limit(tabor, k, load, material=None, tol=None, atol=None, settings=None):
+    """c = lim F_T*/V0 as V0 -> 0 and the exact alpha of eq. 21, from one relaxed solve (module docstring).
+
+    Parameters
+    ----------
+    tabor, k : float
+        lam and E0/E_inf.
+    load : float or "pulloff"
+        W; for "pulloff" the relaxed pull-off load (the limit's own).
+    material : Material, optional
+        A Prony material instead of the standard linear solid of k (its
+        sum_m w_m t_m sets the slope).
+    tol, atol, settings
+        As for :func:`rollsweep.solve`: the accuracy asked of c.
+
+    Returns
+    -------
+    LowSpeedLimit
+    """
+    from ..bem.adapt import domain_half_length
+    from ..bem.materials import Material
+    from ..model import Problem, check_k
+    from .base import guarded, settings_from
+    from .richardson import estimate_with_check, extrapolate
+    from .rolling import LEVEL_RATIO, CaseSolver, low_speed_first_level
+
+    settings = settings_from(settings, tol=tol, atol=atol)
+    if settings.uniform:
+        from ..errors import InputError
+
+        raise InputError("N", "the low-speed limit is converged on its own graded meshes; give tol, not N")
+    material = material or Material(check_k(k))
+    relaxed = Problem(tabor, 1.0, load, 1.0)  # V0 does not enter a relaxed solid
+
+    def coefficient(levels):
+        pairs = [level.observed(limit_coefficients, material) for level in levels]
+        return estimate_with_check([p[0] for p in pairs], [p[1] for p in pairs], LEVEL_RATIO)
+
+    cs = CaseSolver(relaxed, Material(1.0), settings, observable=coefficient)
+    cs.require_order = True
+    cs.first_level = low_speed_first_level(relaxed.tabor)
+    res = LowSpeedLimit(lam=relaxed.tabor, k=float(material.k), pulloff=relaxed.pulloff,
+                        W=None if relaxed.pulloff else relaxed.load)
+    with guarded(res):
+        half = domain_half_length(relaxed.tabor, cs.speed_load, settings.tol)
+        levels = cs.graded_levels(half, None)
+        est = coefficient(levels)
+        res.FT_star_over_V0, res.error_estimate, res.order = est.value, est.error, est.order
+        res.alpha_low = alpha_from_limit(est.value, relaxed.tabor)
+        res.W = extrapolate([lvl.load for lvl in levels], LEVEL_RATIO)[0] if relaxed.pulloff else levels[-1].load
+        res.N = levels[-1].mesh.size
+        res.converged = True
+        res.accuracy_met = cs.accepts(est)
+        res.reason = "; ".join(cs.notes + ([] if res.accuracy_met else
+                                           [f"error estimate {est.error:.2e} not met with a measured order "
+                                            f"at N = {res.N}"]))
+    res.iterations = cs.iterations
+    return res

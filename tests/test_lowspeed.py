@@ -1,0 +1,81 @@
+"""Low speed: the dissipation functional, the exact limit of F_T*/V0, and the switch between the two friction paths.
+
+References are independent of the path under test: the limit comes from a
+relaxed solve that never sees a speed; the dissipation functional is checked
+against the pressure-slope friction where V is resolved (V0 = 1).
+Tolerances from scripts/bench_lowspeed.py (measured: |F/V0/c - 1| <= 1e-4 for
+lam <= 3 at V0 <= 1e-3, estimates 1e-5 to 3e-4).
+"""
+import json
+import math
+
+import pytest
+from conftest import invoke
+
+from rollsweep import Material, Problem, SolverSettings, low_speed_limit, solve
+from rollsweep.model import speed_from_V0
+from rollsweep.solvers.lowspeed import alpha_from_limit, pressure_spectra
+from rollsweep.solvers.rolling import is_low_speed
+
+
+@pytest.fixture(scope="module")
+def limit_3():
+    return low_speed_limit(3.0, 1e-3, 0.1, tol=1e-5)
+
+
+def test_the_limit_converges_and_gives_alpha_of_eq_21_exactly(limit_3):
+    coarse = low_speed_limit(3.0, 1e-3, 0.1)
+    assert limit_3.converged and limit_3.accuracy_met and limit_3.order == pytest.approx(2.0, abs=0.5)
+    assert abs(coarse.FT_star_over_V0 - limit_3.FT_star_over_V0) <= 2 * coarse.error_estimate
+    c, lam = limit_3.FT_star_over_V0, 3.0
+    assert (2 * math.pi) ** 2 * limit_3.alpha_low ** 2 * lam ** 2 == pytest.approx(c, rel=1e-12)
+    assert alpha_from_limit(c, lam) == limit_3.alpha_low
+
+
+@pytest.mark.parametrize("V0", [1e-3, 1e-4, 1e-5])
+def test_friction_over_speed_tends_to_the_limit(V0, limit_3):
+    res = solve(Problem(3.0, 1e-3, 0.1, V0))
+    assert res.converged and res.accuracy_met and res.N < 1000  # no mesh on the scale of V
+    c = limit_3.FT_star_over_V0
+    assert res.FT_star / V0 == pytest.approx(c, rel=1e-3)
+    assert abs(res.FT_star / V0 - c) <= 2 * res.error_estimate / V0 + 2 * limit_3.error_estimate
+
+
+def test_the_dissipation_functional_equals_the_pressure_slope_friction_where_v_is_resolved():
+    res = solve(Problem(3.0, 1e-3, 0.1, 1.0), tol=1e-4, fields=True)
+    f = res.fields
+    s, (from_gap, from_pressure) = pressure_spectra(f.X, f.H, f.P, f.widths, 3.0)
+    weight = Material(1e-3).loss_compliance(s * res.V)
+    dissipation = 0.5 * math.sqrt(math.pi) * 3.0 / math.sqrt(0.1) * 3.0 * 2 / math.pi * float(
+        (weight * from_gap).sum() * (s[1] - s[0]))
+    assert dissipation == pytest.approx(res.FT_star, rel=1e-3)
+
+
+def test_the_limit_of_a_prony_material_scales_with_its_retardation_moment():
+    """Im C(w) -> sum_m w_m t_m w: two terms at times 0.5 and 2 of weight (1 - k)/2 give 1.25 times the SLS."""
+    k = 1e-3
+    sls = low_speed_limit(1.0, k, 0.1)
+    prony = low_speed_limit(1.0, k, 0.1, material=Material(k, [(1 - k) / 2] * 2, [0.5, 2.0]))
+    assert prony.FT_star_over_V0 == pytest.approx(1.25 * sls.FT_star_over_V0, rel=1e-12)
+
+
+def test_the_switch_to_the_dissipation_functional():
+    settings = SolverSettings()
+    slow, fast = Problem(3.0, 1e-3, 0.1, 1e-3), Problem(3.0, 1e-3, 0.1, 1.0)
+    assert is_low_speed(slow, Material(1e-3), 0.1, settings)
+    assert not is_low_speed(fast, Material(1e-3), 0.1, settings)
+    assert not is_low_speed(slow, Material(1.0), 0.1, settings)  # elastic: no friction to compute
+    assert not is_low_speed(slow, Material(1e-3), 0.1, SolverSettings(N=500))  # the user's uniform mesh
+    # the threshold: V below twice the peak elements (PEAK_WIDTH/lam^2/20)
+    V = speed_from_V0(1e-3, 0.1)
+    assert V < 2 * 1.1 / 9 / 20 < speed_from_V0(1.0, 0.1)
+
+
+def test_low_speed_limit_command(tmp_path):
+    text = invoke(["solve", "--lam", "1", "--k", "0.001", "--W", "0.1", "--low-speed-limit"])
+    assert text.exit_code == 0 and "F_T*/V0     -> 4.8357" in text.output and "alpha (eq. 21) = 0.34998" in text.output
+    data = json.loads(invoke(["solve", "--lam", "1", "--k", "0.001", "--W", "0.1", "--low-speed-limit",
+                              "--json"]).output)
+    assert data["FT_star_over_V0"] == pytest.approx(4.8357, rel=1e-4) and data["converged"] is True
+    bad = invoke(["solve", "--lam", "1", "--k", "0.001", "--W", "0.1", "--V0", "1", "--low-speed-limit"])
+    assert bad.exit_code == 2 and "--V0: not used with --low-speed-limit" in bad.stderr
