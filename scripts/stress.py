@@ -1,7 +1,7 @@
 """Stress test: cold-start solves over the whole parameter range.
 
 Samples (lam, k, W, V0) log-uniformly over lam in [0.05, 10], k in [1e-4, 1],
-V0 in [1e-4, 1e4] and W from pull-off to 10 on both signs (W > 0 log-uniform
+V0 in [1e-5, 1e5] and W from pull-off to 10 on both signs (W > 0 log-uniform
 in [1e-2, 10]; W < 0 a log-uniform fraction in [0.01, 0.95] of the relaxed
 pull-off load; W = pulloff for a tenth), adds the corners of the box, solves each case
 from a cold start at the default tolerance in worker processes, and reports
@@ -23,7 +23,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 
-RANGE = {"lam": (0.05, 10.0), "k": (1e-4, 1.0), "V0": (1e-4, 1e4), "absW": (1e-2, 10.0)}
+RANGE = {"lam": (0.05, 10.0), "k": (1e-4, 1.0), "V0": (1e-5, 1e5), "absW": (1e-2, 10.0)}
 
 #: relaxed (elastic, k = 1) pull-off loads measured with rollsweep (`rollsweep solve --k 1 --W pulloff`).
 #: Viscoelasticity only raises |W_po|, so a tensile load -f |W_po,el(lam)|, 0 < f < 1, is always above
@@ -114,6 +114,19 @@ def summarise(results):
         walls = np.array([r["wall"] for r in results])
         lines.append(f"wall time per case: median {np.median(walls):.2f} s, 90% {np.percentile(walls, 90):.2f} s, "
                      f"max {walls.max():.1f} s")
+        lines.append("slowest case and misses by region (lam below/above 3, W a load or pull-off, decade of V0):")
+        regions = collections.defaultdict(list)
+        for r in results:
+            c = r["case"]
+            lam_part = "lam<=3" if c["lam"] <= 3 else "lam>3"
+            load_part = "pulloff" if c["W"] == "pulloff" else ("W>0" if c["W"] > 0 else "W<0")
+            regions[(lam_part, load_part, int(math.floor(math.log10(c["V0"]))))].append(r)
+        for key in sorted(regions):
+            rs = regions[key]
+            slowest = max(rs, key=lambda r: r["wall"])
+            missed = sum(1 for r in rs if not (r.get("converged") and r.get("accuracy_met")))
+            lines.append(f"  {key[0]:7s} {key[1]:8s} V0~1e{key[2]:+d}: {len(rs):3d} cases, {missed} not met, "
+                         f"slowest {slowest['wall']:6.2f} s {slowest['case']}")
     for r in failed[:30]:
         lines.append(f"  FAILED {r['case']}: {r.get('reason')}")
     return "\n".join(lines)

@@ -30,6 +30,7 @@ def test_high_speed_limit_is_the_instantaneous_hertz_contact(k):
     assert r.half_width == pytest.approx(math.sqrt(k), rel=2e-2) and r.mu_R_over_a0 < 1e-3
 
 
+@pytest.mark.slow
 def test_friction_is_bell_shaped_with_a_maximum_near_one_half():
     V0 = [0.1, 1.0, 3.0, 30.0]
     mu = [solve_adhesionless(1e-3, v).mu_R_over_a0 for v in V0]

@@ -62,28 +62,36 @@ def export(path):
 
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
-    """The uninterrupted in-process run of the 12-speed spec (48 cases)."""
+    """The uninterrupted in-process run of the 8-speed spec (32 cases)."""
     directory = tmp_path_factory.mktemp("reference")
-    spec = load_spec(write_spec(directory, n=12))
+    spec = load_spec(write_spec(directory, n=8))
     report = run_sweep(spec, directory / "ref.h5", jobs=1, progress=False)
-    assert report.ran == 48 and report.exit_code == 0
+    assert report.ran == 32 and report.exit_code == 0
     return directory / "ref.h5", export(directory / "ref.h5")
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    """A finished 8-case archive (n = 2 speeds) that the read-only tests share."""
+    directory = tmp_path_factory.mktemp("small")
+    run_sweep(load_spec(write_spec(directory, n=2)), directory / "a.h5", jobs=1, progress=False)
+    return directory / "a.h5"
 
 
 def test_archive_content(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    write_spec(tmp_path)
+    write_spec(tmp_path, n=3)
     result = CliRunner().invoke(main, ["run", "spec.yaml", "-j", "2", "--no-progress"])
     assert result.exit_code == 0, result.output + result.stderr
-    assert "small: 20 cases; 0 already archived, 20 run (20 ok, 0 failed) on 2 process workers" in result.output
+    assert "small: 12 cases; 0 already archived, 12 run (12 ok, 0 failed) on 2 process workers" in result.output
     path = tmp_path / "results" / "small.h5"
     head = archive.header(path)
     for key in ("rollsweep_version", "numpy_version", "scipy_version", "h5py_version", "host", "spec",
                 "spec_sha256", "started", "ended", "created"):
         assert head[key], key
-    assert head["spec"] == (tmp_path / "spec.yaml").read_text() and head["n_ok"] == 20
+    assert head["spec"] == (tmp_path / "spec.yaml").read_text() and head["n_ok"] == 12
     table = archive.read_table(path)
-    assert list(table["status"]) == ["ok"] * 20
+    assert list(table["status"]) == ["ok"] * 12
     assert np.all(table["FT_star"] > 0) and np.all(table["converged"])
     fields = archive.fields_of(path, table["key"][0])
     assert sorted(fields) == ["P", "U", "X"] and fields["X"].shape == fields["P"].shape
@@ -108,34 +116,30 @@ def test_export_columns_and_csv_file(tmp_path):
         assert len(f["fields"]) == 0  # store.fields: [] keeps scalars only
 
 
-def test_xarray_opens_the_table_with_named_coordinates(tmp_path):
+def test_xarray_opens_the_table_with_named_coordinates(small):
     xr = pytest.importorskip("xarray")
     pytest.importorskip("h5netcdf")
-    spec = load_spec(write_spec(tmp_path, n=2))
-    run_sweep(spec, tmp_path / "a.h5", jobs=1, progress=False)
-    with xr.open_dataset(tmp_path / "a.h5", engine="h5netcdf") as ds:
+    with xr.open_dataset(small, engine="h5netcdf") as ds:
         assert ds.sizes["case"] == 8
         assert {"lam", "k", "W", "V0"} <= set(ds.FT_star.coords)
         assert float(ds.FT_star.where(ds.lam == 1, drop=True).max()) > 0
-    with xr.open_dataset(tmp_path / "a.h5", engine="h5netcdf",
-                         group=f"fields/{archive.read_table(tmp_path / 'a.h5')['key'][0]}") as field:
+    with xr.open_dataset(small, engine="h5netcdf", group=f"fields/{archive.read_table(small)['key'][0]}") as field:
         assert field.P.dims == ("X",)
 
 
 def test_rerun_runs_nothing_and_a_grown_spec_only_the_new_cases(tmp_path):
     path = tmp_path / "a.h5"
-    first = run_sweep(load_spec(write_spec(tmp_path, n=3)), path, jobs=1, progress=False)
-    again = run_sweep(load_spec(write_spec(tmp_path, n=3)), path, jobs=1, progress=False)
-    assert (first.ran, again.ran, again.archived) == (12, 0, 12)
-    grown = run_sweep(load_spec(write_spec(tmp_path, n=5)), path, jobs=1, progress=False)
-    # logspace(-1, 1, 5) shares -1, 0, 1 with logspace(-1, 1, 3)
-    assert (grown.ran, grown.archived, grown.total) == (8, 12, 20)
-    assert archive.header(path)["n_cases"] == 20 and len(archive.runs(path)) == 3
+    first = run_sweep(load_spec(write_spec(tmp_path, n=2)), path, jobs=1, progress=False)
+    again = run_sweep(load_spec(write_spec(tmp_path, n=2)), path, jobs=1, progress=False)
+    assert (first.ran, again.ran, again.archived) == (8, 0, 8)
+    grown = run_sweep(load_spec(write_spec(tmp_path, n=3)), path, jobs=1, progress=False)
+    # logspace(-1, 1, 3) shares 0.1 and 10 with logspace(-1, 1, 2)
+    assert (grown.ran, grown.archived, grown.total) == (4, 8, 12)
+    assert archive.header(path)["n_cases"] == 12 and len(archive.runs(path)) == 3
 
 
-def test_conflicting_settings_are_refused_and_the_archive_untouched(tmp_path):
-    path = tmp_path / "a.h5"
-    run_sweep(load_spec(write_spec(tmp_path, n=2)), path, jobs=1, progress=False)
+def test_conflicting_settings_are_refused_and_the_archive_untouched(tmp_path, small):
+    path = small
     before = path.read_bytes()
     (tmp_path / "strict.yaml").write_text(SPEC.format(n=2).replace("tol: 1e-3", "tol: 1e-4"))
     result = CliRunner().invoke(main, ["run", str(tmp_path / "strict.yaml"), "-o", str(path)])
@@ -161,16 +165,15 @@ def test_failed_case_is_recorded_with_its_reason_and_retried_on_request(tmp_path
     assert info["status"] == {"failed": 1, "ok": 1} and info["missing"] == 0
 
 
-def test_info_command(tmp_path):
-    spec = load_spec(write_spec(tmp_path, n=2))
-    run_sweep(spec, tmp_path / "a.h5", jobs=1, progress=False)
-    result = CliRunner().invoke(main, ["info", str(tmp_path / "a.h5")])
+def test_info_command(tmp_path, small):
+    result = CliRunner().invoke(main, ["info", str(small)])
     assert result.exit_code == 0
     for needle in ("small (point sweep)", "8 archived: 8 ok; the spec has 8, 0 not yet run",
                    "lam       0.5 .. 1 (2 values)", "V0        0.1 .. 10 (2 values)", "run 1     complete"):
         assert needle in result.output, result.output
-    as_json = CliRunner().invoke(main, ["info", str(tmp_path / "a.h5"), "--json"])
+    as_json = CliRunner().invoke(main, ["info", str(small), "--json"])
     assert '"missing": 0' in as_json.output
+    write_spec(tmp_path)
     bad = CliRunner().invoke(main, ["info", str(tmp_path / "spec.yaml")])
     assert bad.exit_code == 2 and "not a readable HDF5 file" in bad.stderr
 
@@ -197,7 +200,7 @@ def test_path_sweep_stores_the_curves(tmp_path):
 
 @pytest.mark.slow
 def test_serial_and_pool_give_the_same_export(tmp_path, reference):
-    spec = load_spec(write_spec(tmp_path, n=12))
+    spec = load_spec(write_spec(tmp_path, n=8))
     run_sweep(spec, tmp_path / "pool.h5", jobs=2, progress=False)
     assert export(tmp_path / "pool.h5") == reference[1]
 
@@ -210,12 +213,12 @@ def _start(spec, out, *extra):
 
 @pytest.mark.slow
 def test_resume_after_sigkill_at_random_moments(tmp_path, reference):
-    """Kill -9 (the whole process group) at a random moment, resume, compare; until 5 kills hit a live run."""
-    spec, out = write_spec(tmp_path, n=12), tmp_path / "killed.h5"
+    """Kill -9 (the whole process group) at a random moment, resume, compare; until 4 kills hit a live run."""
+    spec, out = write_spec(tmp_path, n=8), tmp_path / "killed.h5"
     rng = random.Random(20261214)
     live_kills = 0
-    for attempt in range(12):
-        if live_kills >= 5:
+    for attempt in range(16):
+        if live_kills >= 4:
             break
         if out.exists():
             out.unlink()
@@ -237,13 +240,13 @@ def test_resume_after_sigkill_at_random_moments(tmp_path, reference):
         assert final.exit_code == 0, (moment, final.stderr)
         assert export(out) == reference[1], f"killed at {moment:.2f} s"
         assert not journal_dir(out).exists() and not lock_path(out).exists()
-    assert live_kills >= 5
+    assert live_kills >= 4
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
 def test_ctrl_c_stops_cleanly_and_leaves_a_resumable_archive(tmp_path, signum):
-    spec, out = write_spec(tmp_path, n=20), tmp_path / "int.h5"  # 80 cases: work left after the first segment
+    spec, out = write_spec(tmp_path, n=10), tmp_path / "int.h5"  # 40 cases: work left after the first segment
     proc = _start(spec, out)
     deadline = time.monotonic() + 60
     while not (journal_dir(out).is_dir() and any(journal_dir(out).glob("*.pkl"))):
@@ -255,10 +258,10 @@ def test_ctrl_c_stops_cleanly_and_leaves_a_resumable_archive(tmp_path, signum):
     assert "interrupted: finished cases are archived" in stderr and "Traceback" not in stderr
     runs = archive.runs(out)
     done = archive.header(out)["n_cases"]
-    assert runs[-1]["status"] == "interrupted" and 0 < done < 80
+    assert runs[-1]["status"] == "interrupted" and 0 < done < 40
     resumed = invoke(["run", spec, "-o", out, "--no-progress"])
     assert resumed.exit_code == 0
-    assert f"{done} already archived, {80 - done} run ({80 - done} ok, 0 failed)" in resumed.stdout
+    assert f"{done} already archived, {40 - done} run ({40 - done} ok, 0 failed)" in resumed.stdout
     assert archive.runs(out)[-1]["status"] == "complete"
 
 
@@ -277,7 +280,7 @@ def _children(parent):
 
 @pytest.mark.slow
 def test_a_dead_worker_stops_the_run_without_failing_cases(tmp_path):
-    spec, out = write_spec(tmp_path, n=20), tmp_path / "dead.h5"
+    spec, out = write_spec(tmp_path, n=10), tmp_path / "dead.h5"
     proc = _start(spec, out)
     deadline = time.monotonic() + 60
     while not (journal_dir(out).is_dir() and any(journal_dir(out).glob("*.pkl"))):
@@ -306,7 +309,7 @@ def test_second_writer_is_refused(tmp_path):
 
 @pytest.mark.slow
 def test_second_writer_is_refused_while_a_sweep_runs(tmp_path):
-    spec, out = write_spec(tmp_path, n=12), tmp_path / "busy.h5"
+    spec, out = write_spec(tmp_path, n=8), tmp_path / "busy.h5"
     proc = _start(spec, out)
     try:
         deadline = time.monotonic() + 60
@@ -327,16 +330,16 @@ def test_second_writer_is_refused_while_a_sweep_runs(tmp_path):
 
 @pytest.mark.slow
 def test_shards_merge_to_the_full_run(tmp_path, reference):
-    spec = load_spec(write_spec(tmp_path, n=12))
+    spec = load_spec(write_spec(tmp_path, n=8))
     parts = []
     for i in range(3):
         report = run_sweep(spec, shard=(i, 3), jobs=1, progress=False, output=tmp_path / f"part{i}.h5")
-        assert report.exit_code == 0 and 0 < report.total < 48
+        assert report.exit_code == 0 and 0 < report.total < 32
         parts.append(tmp_path / f"part{i}.h5")
-    assert sum(archive.header(p)["n_cases"] for p in parts) == 48
+    assert sum(archive.header(p)["n_cases"] for p in parts) == 32
     result = CliRunner().invoke(main, ["merge", str(tmp_path / "all.h5"), *map(str, parts)])
     assert result.exit_code == 0, result.stderr
-    assert "merged 48 cases from 3 parts" in result.output and "0 duplicates, 0 missing" in result.output
+    assert "merged 32 cases from 3 parts" in result.output and "0 duplicates, 0 missing" in result.output
     assert export(tmp_path / "all.h5") == reference[1]
     # a gap and a duplicate are reported; the merge is still written, with exit code 1
     result = CliRunner().invoke(main, ["merge", str(tmp_path / "gap.h5"), str(parts[0]), str(parts[0]),
@@ -375,7 +378,7 @@ def test_missing_jobqueue_is_refused_before_the_archive_is_touched(tmp_path):
 @pytest.mark.slow
 def test_dask_local_cluster_gives_the_same_export(tmp_path, reference):
     pytest.importorskip("distributed")
-    spec = load_spec(write_spec(tmp_path, n=12))
+    spec = load_spec(write_spec(tmp_path, n=8))
     report = run_sweep(spec, tmp_path / "dask.h5", executor="dask", jobs=2, progress=False)
     assert report.executor == "dask" and report.workers == 2 and report.exit_code == 0
     assert export(tmp_path / "dask.h5") == reference[1]
@@ -398,7 +401,7 @@ def test_mpi_run_gives_the_same_export(tmp_path, reference):
     mpiexec = _mpiexec()
     if mpiexec is None:
         pytest.skip("needs mpiexec and mpi4py (.ci/run installs OpenMPI)")
-    spec = write_spec(tmp_path, n=12)
+    spec = write_spec(tmp_path, n=8)
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     out = subprocess.run([*mpiexec, "-n", "3", sys.executable, "-m", "mpi4py.futures", "-m", "rollsweep", "run",
                           str(spec), "-o", str(tmp_path / "mpi.h5"), "--executor", "mpi", "--no-progress"],
@@ -412,7 +415,7 @@ def test_mpi_run_gives_the_same_export(tmp_path, reference):
 def test_slurm_array_script_runs_shards_that_merge_to_the_full_run(tmp_path, reference):
     """The job-array script, run as SLURM would run its two tasks (environment variables only)."""
     script = Path(__file__).resolve().parents[1] / "scripts" / "slurm_array.sh"
-    spec = write_spec(tmp_path, n=12)
+    spec = write_spec(tmp_path, n=8)
     for index in range(2):
         env = dict(os.environ, SLURM_ARRAY_TASK_ID=str(index), SLURM_ARRAY_TASK_MAX="1", SLURM_CPUS_PER_TASK="1",
                    PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")

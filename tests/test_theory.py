@@ -109,14 +109,14 @@ def test_fit_alpha_command_on_an_archive(tmp_path):
         F = float(theory.friction_star(V0, lam, W, k, 0.3 if W > 0 else 0.5))
         records.append(CaseRecord(case.key, "ok", "", {"FT_star": F, "converged": True, "W": W}))
     archive.commit(path, records)
-    result = CliRunner().invoke(main, ["fit-alpha", str(path), "--json"])
+    result = CliRunner().invoke(main, ["fit-alpha", str(path), "--json", "--no-exact"])
     assert result.exit_code == 0, result.stderr
     rows = json.loads(result.output)
     assert [(r["lam"], r["k"], r["W"]) for r in rows] == [(3.0, 0.001, -0.1), (3.0, 0.001, 0.1)]
     assert rows[0]["alpha_pb"] == pytest.approx(0.5, rel=1e-6) and rows[1]["alpha_pb"] == pytest.approx(0.3, rel=1e-6)
     stored = archive.read_analysis(path, "alpha")
     assert [r["alpha_pb"] for r in stored] == pytest.approx([0.5, 0.3], rel=1e-6)
-    table = CliRunner().invoke(main, ["fit-alpha", str(path), "--no-store"])
+    table = CliRunner().invoke(main, ["fit-alpha", str(path), "--no-store", "--no-exact"])
     assert "alpha_low" in table.output and "0.3" in table.output
 
 
