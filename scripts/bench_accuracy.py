@@ -1,88 +1,163 @@
-"""Accuracy against cost: error of F_T* versus wall time for each resolution setting and method.
+"""Accuracy against cost over V0 = 1e-5 ... 1e5, against references converged by independent paths.
 
-Cases: lam = 0.1, 1, 3; W = +-0.1; V0 = 0.01, 1, 100; k = 1e-3 (18 cases).
-Reference: rollsweep at tol = 1e-6 (Richardson extrapolation over graded
-meshes refined down to an estimated error of 1e-6 relative), whose own
-estimate is printed beside it.  Methods:
+Cases: lam = 0.1, 1, 3; W = +-0.1; k = 1e-3; V0 = 10^-5 ... 10^5 (66 cases).
+References (never the default path at a tighter tolerance):
 
-- ``auto tol=...``: rollsweep's resolution control (graded meshes, Richardson
-  with measured order), cold start, at tol = 1e-2, 1e-3, 1e-4;
-- ``uniform N=...``: the paper's uniform mesh on L = 16 (finest-mesh value,
-  no extrapolation), N = 250, 500, 1000, 2000.
+- V0 <= 1e-4: the low-speed limit, F_T* = c V0 with c from one relaxed solve
+  (``rollsweep.low_speed_limit`` at tol 1e-7), which never sees a speed;
+- V0 = 1e-3 ... 1e-1: the solution on meshes graded on V (the previous
+  release's path, forced by LOW_SPEED_RATIO = 0) converged at tol 1e-6, with
+  the friction from the dissipation functional on its fields (the pressure
+  slope -int P U' is not converged there: it has the h/V defect); its error
+  is taken as the larger of that solve's own estimate and the gap between
+  the two spline reconstructions;
+- V0 >= 1: uniform meshes of N = 800, 1600, 3200 elements on the default
+  solution's domain, Richardson-extrapolated with the measured order (the
+  paper's mesh family, THEORY.md section 5); its own estimate is reported.
 
-Prints a table (median and worst relative error, median and total time per
-method) plus one line per case, and saves the error-time plot.
+Methods: the default (tol = 1e-3) and tol = 1e-4, cold starts.  Prints, per
+decade of V0, the median and worst relative error and the median time, and
+one line per case; saves the error-time plot.
 
-    python scripts/bench_accuracy.py [--plot bench_accuracy.png] [--quick]
+    python scripts/bench_accuracy.py [--plot docs/bench_accuracy.png] [--jobs 2]
 """
 from __future__ import annotations
 
 import argparse
 import itertools
+import json
+import math
 import os
 import time
+from concurrent.futures import ProcessPoolExecutor
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from rollsweep import Problem, solve  # noqa: E402
-
-CASES = [dict(lam=lam, W=W, V0=V0, k=1e-3)
-         for lam, W, V0 in itertools.product((0.1, 1.0, 3.0), (0.1, -0.1), (0.01, 1.0, 100.0))]
-
-
-def methods(quick):
-    auto = [(f"auto tol={tol:g}", dict(tol=tol)) for tol in ((1e-2, 1e-3) if quick else (1e-2, 1e-3, 1e-4))]
-    sizes = (250, 500) if quick else (250, 500, 1000, 2000)
-    return auto + [(f"uniform N={n}", dict(N=n, L=16.0)) for n in sizes]
+LAMS = (0.1, 1.0, 3.0)
+LOADS = (0.1, -0.1)
+K = 1e-3
+SPEEDS = tuple(10.0 ** e for e in range(-5, 6))
+METHODS = (("default (tol 1e-3)", 1e-3), ("tol 1e-4", 1e-4))
+UNIFORM = 3200
 
 
-def timed(problem, **kwargs):
+def uniform_reference(lam, W, V0, length):
+    """Richardson over uniform meshes N/4, N/2, N on the given length: (value, its estimate, order)."""
+    from rollsweep import Problem, SolverSettings
+    from rollsweep.bem.materials import Material
+    from rollsweep.solvers.richardson import richardson
+    from rollsweep.solvers.rolling import CaseSolver
+
+    cs = CaseSolver(Problem(lam, K, W, V0), Material(K), SolverSettings(N=UNIFORM, L=length))
+    levels = cs.uniform_levels(0.5 * length, None)
+    value, err, order = richardson([lvl.friction[0] for lvl in levels], 2.0)
+    return value, err, order
+
+
+def graded_dissipation(lam, W, V0):
+    """Meshes graded on V (the previous release's path) at tol 1e-6, friction by the dissipation functional."""
+    from rollsweep import Material, Problem, solve
+    from rollsweep.solvers import rolling
+    from rollsweep.solvers.lowspeed import pressure_spectra
+
+    saved = rolling.LOW_SPEED_RATIO
+    rolling.LOW_SPEED_RATIO = 0.0
+    try:
+        res = solve(Problem(lam, K, W, V0), tol=1e-6, fields=True)
+    finally:
+        rolling.LOW_SPEED_RATIO = saved
+    f = res.fields
+    s, spectra = pressure_spectra(f.X, f.H, f.P, f.widths, lam)
+    factor = 0.5 * math.sqrt(math.pi) * lam / math.sqrt(abs(W)) * lam * 2 / math.pi * (s[1] - s[0])
+    weight = Material(K).loss_compliance(s * res.V)
+    from_gap, from_pressure = (factor * float(np.sum(weight * spectrum)) for spectrum in spectra)
+    error = max(res.error_estimate / abs(res.FT_star) * abs(from_gap), abs(from_gap - from_pressure))
+    return from_gap, error, res.order
+
+
+def reference(case):
+    lam, W, V0 = case
+    from rollsweep import Problem, low_speed_limit, solve
+
     t0 = time.perf_counter()
-    res = solve(problem, **kwargs)
-    return res, time.perf_counter() - t0
+    if V0 <= 1e-4:
+        limit = low_speed_limit(lam, K, W, tol=1e-7)
+        value, err, order, how = limit.FT_star_over_V0 * V0, limit.error_estimate * V0, limit.order, "limit c V0"
+    elif V0 <= 1e-1:
+        value, err, order = graded_dissipation(lam, W, V0)
+        how = "V-graded, dissipation"
+    else:
+        length = solve(Problem(lam, K, W, V0)).L
+        value, err, order = uniform_reference(lam, W, V0, length)
+        how = f"uniform {UNIFORM // 4}-{UNIFORM}"
+    return {"value": value, "error": err, "order": order, "how": how, "seconds": time.perf_counter() - t0}
+
+
+def measure(args):
+    (lam, W, V0), tol = args
+    from rollsweep import Problem, solve
+
+    t0 = time.perf_counter()
+    res = solve(Problem(lam, K, W, V0), tol=tol)
+    return {"FT_star": res.FT_star, "estimate": res.error_estimate, "converged": res.converged,
+            "accuracy_met": res.accuracy_met, "N": res.N, "seconds": time.perf_counter() - t0}
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--plot", default="docs/bench_accuracy.png")
-    parser.add_argument("--quick", action="store_true", help="fewer methods, for a smoke run")
-    parser.add_argument("--ref-tol", type=float, default=1e-6)
+    parser.add_argument("--jobs", type=int, default=os.cpu_count())
+    parser.add_argument("--json", default=None)
     args = parser.parse_args()
-    table = {name: [] for name, _ in methods(args.quick)}
-    print(f"{'lam':>4s} {'W':>5s} {'V0':>6s} {'reference F_T*':>16s} {'ref. est.':>9s} | "
-          + " ".join(f"{name:>16s}" for name in table))
-    for case in CASES:
-        problem = Problem(case["lam"], case["k"], case["W"], case["V0"])
-        ref, _ = timed(problem, tol=args.ref_tol)
-        row = []
-        for name, kwargs in methods(args.quick):
-            res, seconds = timed(problem, **kwargs)
-            err = abs(res.FT_star - ref.FT_star) / abs(ref.FT_star) if res.converged else np.nan
-            table[name].append((err, seconds, res.N))
-            row.append(f"{err:8.1e}/{seconds:6.2f}s")
-        rel_est = ref.error_estimate / abs(ref.FT_star)
-        print(f"{case['lam']:4g} {case['W']:5g} {case['V0']:6g} {ref.FT_star:16.9g} {rel_est:9.1e} | " + " ".join(row),
-              flush=True)
-    print(f"\n{'method':18s} {'median err':>10s} {'worst err':>10s} {'failed':>6s} {'median s':>9s} {'total s':>8s} "
-          f"{'median N':>8s}")
-    for name, rows in table.items():
-        err, sec, n = (np.array(v, dtype=float) for v in zip(*rows))
-        print(f"{name:18s} {np.nanmedian(err):10.1e} {np.nanmax(err):10.1e} {int(np.isnan(err).sum()):6d} "
-              f"{np.median(sec):9.3f} {sec.sum():8.1f} {np.median(n):8.0f}")
+    cases = list(itertools.product(LAMS, LOADS, SPEEDS))
+    with ProcessPoolExecutor(args.jobs) as pool:
+        refs = list(pool.map(reference, cases))
+        runs = {name: list(pool.map(measure, [(c, tol) for c in cases])) for name, tol in METHODS}
+    print(f"{'lam':>4} {'W':>5} {'V0':>7} {'reference F_T*':>16} {'ref. est.':>9} {'how':>22} | "
+          + " | ".join(f"{name:>24}" for name, _ in METHODS))
+    rows = []
+    for i, (lam, W, V0) in enumerate(cases):
+        ref = refs[i]
+        cells, row = [], {"lam": lam, "W": W, "V0": V0, "reference": ref}
+        for name, _ in METHODS:
+            r = runs[name][i]
+            err = abs(r["FT_star"] - ref["value"]) / abs(ref["value"]) if r["converged"] else math.nan
+            honest = r["converged"] and abs(r["FT_star"] - ref["value"]) <= 2 * r["estimate"] + ref["error"]
+            row[name] = dict(r, error=err, honest=bool(honest))
+            cells.append(f"{err:8.1e} est {r['estimate'] / abs(r['FT_star']):7.1e} {r['seconds']:5.2f}s"
+                         + ("" if honest else " !"))
+        rows.append(row)
+        print(f"{lam:4g} {W:5g} {V0:7.0e} {ref['value']:16.9g} {ref['error'] / abs(ref['value']):9.1e} "
+              f"{ref['how']:>22} | " + " | ".join(cells), flush=True)
+    print("\n(! = the real error exceeds twice the estimate plus the reference's own)")
+    print(f"\n{'V0':>7} | " + " | ".join(f"{name + ': median, worst err, median s':>44}" for name, _ in METHODS))
+    for V0 in SPEEDS:
+        cells = []
+        for name, _ in METHODS:
+            sel = [r[name] for r in rows if r["V0"] == V0]
+            err = np.array([s["error"] for s in sel])
+            sec = np.array([s["seconds"] for s in sel])
+            cells.append(f"{np.nanmedian(err):12.1e} {np.nanmax(err):10.1e} {np.median(sec):8.2f} s"
+                         f" ({sum(not s['honest'] for s in sel)} !)")
+        print(f"{V0:7.0e} | " + " | ".join(f"{c:>44}" for c in cells))
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(rows, fh, indent=1)
     try:
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
         fig, ax = plt.subplots(figsize=(7, 5))
-        for name, rows in table.items():
-            err, sec, _ = zip(*rows)
-            ax.loglog(sec, np.maximum(err, 1e-12), "o" if name.startswith("auto") else "s", label=name, alpha=0.7)
+        for (name, _), marker in zip(METHODS, "os"):
+            sec = [r[name]["seconds"] for r in rows]
+            err = [max(r[name]["error"], 1e-12) for r in rows]
+            ax.loglog(sec, err, marker, label=name, alpha=0.7)
         ax.set_xlabel("wall time per case [s]")
-        ax.set_ylabel("relative error of $F_T^*$")
-        ax.set_title("lam = 0.1, 1, 3; W = +-0.1; V0 = 0.01, 1, 100; k = 1e-3")
+        ax.set_ylabel(r"relative error of $F_T^*$")
+        ax.set_title(r"$\lambda$ = 0.1, 1, 3; W = $\pm$0.1; $V_0 = 10^{-5} \ldots 10^{5}$; k = $10^{-3}$")
         ax.legend(fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
         fig.tight_layout()

@@ -6,13 +6,23 @@ Measures, in one process and on one machine (ratios side by side):
 * archive overhead per case: the parent's time in the journal and in commits;
 * the gain of warm-start chains over independent cold solves (segments of
   one case), and how far apart the two answers are compared with their error
-  estimates.
+  estimates;
+* with ``--only-j2``, the textbook method (dense cold-start Newton on a
+  uniform mesh, N = 2000, L = 16) timed in the same run: its lower bound, ten
+  dense Newton iterations a case (``bench_speed.newton_iteration_seconds``;
+  every cold start needs more), for the whole sweep on 2 workers, and with
+  ``--textbook-sample M`` the full ``bench_speed.textbook_solve`` on every
+  (488/M)-th case (slow: its Delta stepping takes minutes a case at small lam).
 
-Usage: python scripts/bench_sweep.py [--out results/bench_sweep] [--n-speeds 61]
+Usage: python scripts/bench_sweep.py [--out results/bench_sweep] [--n-speeds 61] [--scalars-only]
+                                     [--only-j2] [--textbook-sample 24]
 """
 import argparse
 import json
+import os
+import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -46,16 +56,63 @@ def timed_run(spec, path, **kwargs):
             "accuracy_met": int(table["accuracy_met"].sum()), "size_MB": path.stat().st_size / 1e6}, table
 
 
+def _textbook(params):
+    sys.path.insert(0, str(Path(__file__).parent))
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    from bench_speed import textbook_solve
+
+    lam, k, W, V0 = params
+    t0 = time.perf_counter()
+    try:
+        ft, _ = textbook_solve(lam, k, W, V0, n=2000, length=16.0)
+    except Exception as exc:  # a case the textbook method cannot do still cost its time
+        ft = repr(exc)
+    return time.perf_counter() - t0, ft
+
+
+def textbook_estimate(spec, every):
+    """Seconds the textbook method would take for the whole sweep on 2 workers, from a sample of its cases."""
+    sample = [c.params for c in spec.cases[::every]]
+    with ProcessPoolExecutor(2) as pool:
+        times = [t for t, _ in pool.map(_textbook, sample)]
+    return {"sample": len(sample), "mean_case_s": float(np.mean(times)),
+            "sweep_j2_s": float(np.mean(times)) * len(spec.cases) / 2}
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="results/bench_sweep")
     parser.add_argument("--n-speeds", type=int, default=61)
+    parser.add_argument("--scalars-only", action="store_true", help="store no fields (store: {fields: []})")
+    parser.add_argument("--only-j2", action="store_true", help="only the -j 2 run (and the textbook sample)")
+    parser.add_argument("--textbook-sample", type=int, default=0, metavar="M",
+                        help="time the textbook method on M cases spread over the sweep")
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    spec = parse_spec(SPEC.format(n=args.n_speeds))
+    text = SPEC.format(n=args.n_speeds)
+    if args.scalars_only:
+        text = text.replace("store: {fields: [P, U]}", "store: {fields: []}")
+    spec = parse_spec(text)
     print(f"{len(spec.cases)} cases")
     results = {}
+    if args.only_j2:
+        results["j2"], _ = timed_run(spec, out / "j2.h5", jobs=2)
+        print("-j 2 ", results["j2"], flush=True)
+        sys.path.insert(0, str(Path(__file__).parent))
+        from bench_speed import newton_iteration_seconds
+
+        iteration = min(newton_iteration_seconds(2000) for _ in range(3))
+        bound = 10 * iteration * len(spec.cases) / 2
+        results["textbook_lower_bound"] = {"newton_iteration_s": iteration, "sweep_j2_s": bound,
+                                           "ratio": bound / results["j2"]["wall_s"]}
+        print("textbook lower bound", results["textbook_lower_bound"], flush=True)
+        if args.textbook_sample:
+            results["textbook"] = textbook_estimate(spec, max(1, len(spec.cases) // args.textbook_sample))
+            results["textbook"]["ratio"] = results["textbook"]["sweep_j2_s"] / results["j2"]["wall_s"]
+            print("textbook", results["textbook"], flush=True)
+        (out / "bench_sweep.json").write_text(json.dumps(results, indent=1))
+        return
     results["j1"], warm = timed_run(spec, out / "j1.h5", jobs=1)
     print("-j 1 ", results["j1"], flush=True)
     results["j2"], _ = timed_run(spec, out / "j2.h5", jobs=2)

@@ -66,9 +66,9 @@ def test_the_switch_to_the_dissipation_functional():
     assert not is_low_speed(fast, Material(1e-3), 0.1, settings)
     assert not is_low_speed(slow, Material(1.0), 0.1, settings)  # elastic: no friction to compute
     assert not is_low_speed(slow, Material(1e-3), 0.1, SolverSettings(N=500))  # the user's uniform mesh
-    # the threshold: V below twice the peak elements (PEAK_WIDTH/lam^2/20)
+    # the threshold: V below the peak elements (PEAK_WIDTH/lam^2/20)
     V = speed_from_V0(1e-3, 0.1)
-    assert V < 2 * 1.1 / 9 / 20 < speed_from_V0(1.0, 0.1)
+    assert V < 1.1 / 9 / 20 < speed_from_V0(1.0, 0.1)
 
 
 def test_low_speed_limit_command(tmp_path):
@@ -79,3 +79,12 @@ def test_low_speed_limit_command(tmp_path):
     assert data["FT_star_over_V0"] == pytest.approx(4.8357, rel=1e-4) and data["converged"] is True
     bad = invoke(["solve", "--lam", "1", "--k", "0.001", "--W", "0.1", "--V0", "1", "--low-speed-limit"])
     assert bad.exit_code == 2 and "--V0: not used with --low-speed-limit" in bad.stderr
+
+
+@pytest.mark.slow
+def test_a_failed_low_speed_path_falls_back_to_meshes_graded_on_v():
+    """At large lam under tension the unresolved-V mesh can leave Newton without a solution (stress.py found
+    three such cases); the case is then solved the previous way and says so."""
+    res = solve(Problem(8.644971146578504, 0.0013584636168018005, -0.09879223509127133, 0.001011687341376485))
+    assert res.converged and res.FT_star > 0
+    assert res.reason.startswith("low-speed path failed (Newton did not converge")

@@ -40,8 +40,9 @@ def with_fields(tmp_path_factory):
     return path
 
 
-@pytest.mark.parametrize("figure", [pytest.param("fig3", marks=pytest.mark.slow),
-                                    pytest.param("fig5", marks=pytest.mark.slow),
+# fig3 is drawn by test_fig3_draws_the_curves_with_lines_of_the_fitted_alpha (its eq. 21 lines solve the
+# low-speed limit of every curve, too slow for this archive of 14 groups)
+@pytest.mark.parametrize("figure", [pytest.param("fig5", marks=pytest.mark.slow),
                                     pytest.param("fig6", marks=pytest.mark.slow),
                                     pytest.param("fig7", marks=pytest.mark.slow), "fig8"])
 def test_figures_from_an_archive(figure, synthetic, tmp_path):

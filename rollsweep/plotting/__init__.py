@@ -1,0 +1,1 @@
+"""The paper's figures from sweep archives and theory (:mod:`.figures`); reads, never writes, an archive."""

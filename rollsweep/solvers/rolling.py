@@ -65,7 +65,7 @@ TRACE_TABOR = 1.0
 #: largest factor on lam per step of the cold start's continuation in lam.
 TABOR_STEP = 1.6
 #: low-speed mode below this ratio of V to the peak element size (:func:`is_low_speed`).
-LOW_SPEED_RATIO = 2.0
+LOW_SPEED_RATIO = 1.0
 #: in low-speed mode above this lam the Richardson levels start at the adapted mesh (multiplier 1): coarser
 #: levels are pre-asymptotic there (measured at lam = 10: the sequence turns at N ~ 350)
 LOW_SPEED_FINE_START_TABOR = 5.0
@@ -340,7 +340,7 @@ class CaseSolver:
 def is_low_speed(problem, material, speed_load, settings):
     """True when the friction is to come from the dissipation form on meshes that leave V unresolved.
 
-    That is when every retardation length V_m is below LOW_SPEED_RATIO of the
+    That is when every retardation length V_m is below LOW_SPEED_RATIO times the
     size of the elements at the tensile peaks (a twentieth of their width,
     estimated as PEAK_WIDTH/lam^2 and at most 1/20): resolving V there would
     refine the mesh beyond what the pressure needs, and the pressure-slope
@@ -408,7 +408,24 @@ def solve(problem, tol=None, atol=None, N=None, L=None, initial=None, fields=Fal
         A setting out of its domain (before any work).
     """
     settings = settings_from(settings, tol=tol, atol=atol, N=N, L=L)
-    cs = CaseSolver(problem, material or Material(problem.k), settings)
+    material = material or Material(problem.k)
+    res, low_speed = _solve_once(problem, settings, initial, fields, material, low_speed=None)
+    if low_speed and not res.converged:
+        # the dissipation path failed numerically (a mesh that leaves V unresolved was too coarse for
+        # Newton near a tensile fold at large lam): the pressure-slope path on meshes graded on V
+        retry, _ = _solve_once(problem, settings, initial, fields, material, low_speed=False)
+        retry.iterations += res.iterations
+        retry.seconds += res.seconds
+        if retry.converged:
+            retry.reason = "; ".join(filter(None, [f"low-speed path failed ({res.reason}): meshes graded on V",
+                                                   retry.reason]))
+        res = retry
+    return res
+
+
+def _solve_once(problem, settings, initial, fields, material, low_speed):
+    """(result, whether the low-speed path was taken); ``low_speed`` None: by :func:`is_low_speed`."""
+    cs = CaseSolver(problem, material, settings)
     numeric_load = None if problem.pulloff else problem.load
     res = SolveResult(lam=problem.tabor, k=problem.k, W=numeric_load, V0=problem.V0,
                       V=None if numeric_load is None else speed_from_V0(problem.V0, numeric_load),
@@ -419,13 +436,15 @@ def solve(problem, tol=None, atol=None, N=None, L=None, initial=None, fields=Fal
             cs.pulloff.estimate = load_guess
         half = 0.5 * settings.L if settings.L is not None else domain_half_length(problem.tabor, cs.speed_load,
                                                                                    settings.tol)
-        cs.low_speed = cs.require_order = is_low_speed(problem, cs.material, cs.speed_load, settings)
+        if low_speed is None:
+            low_speed = is_low_speed(problem, cs.material, cs.speed_load, settings)
+        cs.low_speed = cs.require_order = low_speed
         if cs.low_speed:
             cs.first_level = low_speed_first_level(problem.tabor)
         levels = cs.uniform_levels(half, guess) if settings.uniform else cs.graded_levels(half, guess)
         _fill(res, cs, levels, fields=fields)
     res.iterations = cs.iterations
-    return res
+    return res, bool(low_speed)
 
 
 def _guess_from(initial, problem):
