@@ -60,7 +60,7 @@ def graded_dissipation(lam, W, V0):
     """Meshes graded on V (the previous release's path) at tol 1e-6, friction by the dissipation functional."""
     from rollsweep import Material, Problem, solve
     from rollsweep.solvers import rolling
-    from rollsweep.solvers.lowspeed import pressure_spectra
+    from rollsweep.solvers.lowspeed import fields_friction
 
     saved = rolling.LOW_SPEED_RATIO
     rolling.LOW_SPEED_RATIO = 0.0
@@ -68,11 +68,7 @@ def graded_dissipation(lam, W, V0):
         res = solve(Problem(lam, K, W, V0), tol=1e-6, fields=True)
     finally:
         rolling.LOW_SPEED_RATIO = saved
-    f = res.fields
-    s, spectra = pressure_spectra(f.X, f.H, f.P, f.widths, lam)
-    factor = 0.5 * math.sqrt(math.pi) * lam / math.sqrt(abs(W)) * lam * 2 / math.pi * (s[1] - s[0])
-    weight = Material(K).loss_compliance(s * res.V)
-    from_gap, from_pressure = (factor * float(np.sum(weight * spectrum)) for spectrum in spectra)
+    from_gap, from_pressure = fields_friction(res.fields, lam, res.W, res.V, Material(K))
     error = max(res.error_estimate / abs(res.FT_star) * abs(from_gap), abs(from_gap - from_pressure))
     return from_gap, error, res.order
 

@@ -43,8 +43,9 @@ def group(args):
     """Every measurement of one (lam, W)."""
     lam, W = args
     from rollsweep import Problem, low_speed_limit, solve
+    from rollsweep.bem.materials import Material
     from rollsweep.solvers import rolling
-    from rollsweep.solvers.lowspeed import pressure_spectra
+    from rollsweep.solvers.lowspeed import fields_friction
 
     limit, t_limit = timed(low_speed_limit, lam, K, W, tol=1e-6)
     c = limit.FT_star_over_V0
@@ -66,11 +67,7 @@ def group(args):
         rolling.LOW_SPEED_RATIO = saved
     reference = None
     if old.converged:
-        f = old.fields
-        s, spectra = pressure_spectra(f.X, f.H, f.P, f.widths, lam)
-        weight = (1 - K) * s * old.V / (1 + (s * old.V) ** 2)
-        reference = 0.5 * np.sqrt(np.pi) * lam / np.sqrt(abs(W)) * lam * 2 / np.pi * float(
-            np.sum(weight * spectra[0]) * (s[1] - s[0]))
+        reference = fields_friction(old.fields, lam, old.W, old.V, Material(K))[0]
     out["V0_0.01"] = {"default": default.FT_star, "default_estimate": default.error_estimate,
                       "default_seconds": t_default, "old_pressure_slope": old.FT_star,
                       "old_estimate": old.error_estimate, "reference_dissipation": reference}

@@ -14,7 +14,7 @@ from conftest import invoke
 
 from rollsweep import Material, Problem, SolverSettings, low_speed_limit, solve
 from rollsweep.model import speed_from_V0
-from rollsweep.solvers.lowspeed import alpha_from_limit, pressure_spectra
+from rollsweep.solvers.lowspeed import alpha_from_limit, fields_friction
 from rollsweep.solvers.rolling import is_low_speed
 
 
@@ -43,12 +43,8 @@ def test_friction_over_speed_tends_to_the_limit(V0, limit_3):
 
 def test_the_dissipation_functional_equals_the_pressure_slope_friction_where_v_is_resolved():
     res = solve(Problem(3.0, 1e-3, 0.1, 1.0), tol=1e-4, fields=True)
-    f = res.fields
-    s, (from_gap, from_pressure) = pressure_spectra(f.X, f.H, f.P, f.widths, 3.0)
-    weight = Material(1e-3).loss_compliance(s * res.V)
-    dissipation = 0.5 * math.sqrt(math.pi) * 3.0 / math.sqrt(0.1) * 3.0 * 2 / math.pi * float(
-        (weight * from_gap).sum() * (s[1] - s[0]))
-    assert dissipation == pytest.approx(res.FT_star, rel=1e-3)
+    from_gap, from_pressure = fields_friction(res.fields, 3.0, res.W, res.V, Material(1e-3))
+    assert from_gap == pytest.approx(res.FT_star, rel=1e-3) and from_pressure == pytest.approx(from_gap, rel=1e-4)
 
 
 def test_the_limit_of_a_prony_material_scales_with_its_retardation_moment():

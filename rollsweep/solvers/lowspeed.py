@@ -70,14 +70,25 @@ def level_spectra(level):
     return pressure_spectra(system.mesh.nodes, H, system.pressure(level.s), system.mesh.widths, system.tabor)
 
 
+def dissipation_friction(s, spectra, tabor, load, speed, material):
+    """(F_T*, the same from the other reconstruction) from :func:`pressure_spectra` by the dissipation form."""
+    ds = s[1] - s[0]
+    weight = material.loss_compliance(s * speed)
+    factor = friction_star_factor(tabor, load) * tabor * 2.0 / math.pi
+    return tuple(factor * float(np.sum(weight * spectrum)) * ds for spectrum in spectra)
+
+
+def fields_friction(fields, tabor, load, speed, material):
+    """:func:`dissipation_friction` of a result's fields (``SolveResult.fields``)."""
+    s, spectra = pressure_spectra(fields.X, fields.H, fields.P, fields.widths, tabor)
+    return dissipation_friction(s, spectra, tabor, load, speed, material)
+
+
 def spectral_friction(level, material):
     """(F_T*, the same from the other reconstruction) of a level by the dissipation form (module docstring)."""
     system = level.system
     s, spectra = level_spectra(level)
-    ds = s[1] - s[0]
-    weight = material.loss_compliance(s * system.speed)
-    factor = friction_star_factor(system.tabor, level.load) * system.tabor * 2.0 / math.pi
-    return tuple(factor * float(np.sum(weight * spectrum)) * ds for spectrum in spectra)
+    return dissipation_friction(s, spectra, system.tabor, level.load, system.speed, material)
 
 
 def low_speed_slope(material):
