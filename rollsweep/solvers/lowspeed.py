@@ -168,7 +168,7 @@ def low_speed_limit(tabor, k, load, material=None, tol=None, atol=None, settings
     from ..model import Problem, check_k
     from .base import guarded, settings_from
     from .richardson import estimate_with_check, extrapolate
-    from .rolling import LEVEL_RATIO, CaseSolver, low_speed_first_level
+    from .rolling import LEVEL_RATIO, CaseSolver
 
     settings = settings_from(settings, tol=tol, atol=atol)
     if settings.uniform:
@@ -182,9 +182,7 @@ def low_speed_limit(tabor, k, load, material=None, tol=None, atol=None, settings
         pairs = [level.observed(limit_coefficients, material) for level in levels]
         return estimate_with_check([p[0] for p in pairs], [p[1] for p in pairs], LEVEL_RATIO)
 
-    cs = CaseSolver(relaxed, Material(1.0), settings, observable=coefficient)
-    cs.require_order = True
-    cs.first_level = low_speed_first_level(relaxed.tabor)
+    cs = CaseSolver(relaxed, Material(1.0), settings, observable=coefficient, require_order=True)
     res = LowSpeedLimit(lam=relaxed.tabor, k=float(material.k), pulloff=relaxed.pulloff,
                         W=None if relaxed.pulloff else relaxed.load)
     with guarded(res):

@@ -111,6 +111,14 @@ class CaseSolver:
     settings : SolverSettings
     observable : callable(levels) -> Estimate, optional
         What the Richardson levels converge (default: F_T*, :meth:`estimate`).
+    low_speed : bool, optional
+        Take the friction from the dissipation form on meshes that leave V
+        unresolved (default: :func:`is_low_speed`).
+    require_order : bool, optional
+        Stop refining only on a measured order over a monotone sequence, with
+        the levels starting at :func:`low_speed_first_level` (default: ``low_speed``).
+    pulloff_estimate : float, optional
+        The first estimate of the pull-off load (default: JKR's).
 
     Attributes
     ----------
@@ -124,20 +132,21 @@ class CaseSolver:
         Caveats for the result's reason (e.g. refinement stopped early).
     """
 
-    def __init__(self, problem, material, settings, observable=None):
+    def __init__(self, problem, material, settings, observable=None, low_speed=None, require_order=None,
+                 pulloff_estimate=None):
         self.problem = problem
         self.settings = settings
         self.stage = Stage(problem.tabor, PULLOFF_TARGET if problem.pulloff else problem.load)
         self.material = material
         #: no retarded compliance: speed-independent and mirror-symmetric
         self.elastic = not self.material.terms(1.0)
-        self.pulloff = PulloffSearch(self, JKR_PULLOFF_LOAD)
-        self.low_speed = False
+        self.pulloff = PulloffSearch(self, JKR_PULLOFF_LOAD if pulloff_estimate is None else pulloff_estimate)
+        self.low_speed = is_low_speed(problem, material, self.speed_load, settings) if low_speed is None else low_speed
         #: refine until the observable shows a measured order on a monotone sequence (the low-speed
         #: functionals, whose coarse levels can be pre-asymptotic at large lam, :meth:`accepts`)
-        self.require_order = False
+        self.require_order = self.low_speed if require_order is None else require_order
         #: the coarsest Richardson multiplier (the low-speed functionals start at the adapted mesh)
-        self.first_level = FIRST_LEVEL
+        self.first_level = low_speed_first_level(problem.tabor) if self.require_order else FIRST_LEVEL
         #: levels -> Estimate of what the refinement converges: F_T* (:meth:`estimate`) unless told otherwise
         self.observable = observable or self.estimate
         self.iterations = 0
@@ -425,26 +434,20 @@ def solve(problem, tol=None, atol=None, N=None, L=None, initial=None, fields=Fal
 
 def _solve_once(problem, settings, initial, fields, material, low_speed):
     """(result, whether the low-speed path was taken); ``low_speed`` None: by :func:`is_low_speed`."""
-    cs = CaseSolver(problem, material, settings)
+    guess, load_guess = _guess_from(initial, problem)
+    cs = CaseSolver(problem, material, settings, low_speed=low_speed,
+                    pulloff_estimate=load_guess if problem.pulloff else None)
     numeric_load = None if problem.pulloff else problem.load
     res = SolveResult(lam=problem.tabor, k=problem.k, W=numeric_load, V0=problem.V0,
                       V=None if numeric_load is None else speed_from_V0(problem.V0, numeric_load),
                       pulloff=problem.pulloff)
     with guarded(res):
-        guess, load_guess = _guess_from(initial, problem)
-        if problem.pulloff and load_guess is not None:
-            cs.pulloff.estimate = load_guess
         half = 0.5 * settings.L if settings.L is not None else domain_half_length(problem.tabor, cs.speed_load,
                                                                                    settings.tol)
-        if low_speed is None:
-            low_speed = is_low_speed(problem, cs.material, cs.speed_load, settings)
-        cs.low_speed = cs.require_order = low_speed
-        if cs.low_speed:
-            cs.first_level = low_speed_first_level(problem.tabor)
         levels = cs.uniform_levels(half, guess) if settings.uniform else cs.graded_levels(half, guess)
         _fill(res, cs, levels, fields=fields)
     res.iterations = cs.iterations
-    return res, bool(low_speed)
+    return res, cs.low_speed
 
 
 def _guess_from(initial, problem):
