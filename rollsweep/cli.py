@@ -122,10 +122,7 @@ def solve_command(lam, k, load, V0, tol, atol, n_elements, length, as_json, fiel
         system, (lam, k, load, V0) = _si_case(lam, k, load, V0, R, E0, Einf, nu, tau, dgamma, sigma0, w, v)
     elif any(x is not None for x in (R, E0, Einf, nu, tau, dgamma, sigma0, w, v)):
         raise click.UsageError("the SI options (--R, --E0, ..., --w, --v) need --si")
-    for value, name in ((lam, "--lam"), (k, "--k"), (load, "--W"), (V0, "--V0")):
-        if value is None:
-            raise click.MissingParameter(param_hint=f"'{name}'", param_type="option")
-
+    _require(((lam, "--lam"), (k, "--k"), (load, "--W"), (V0, "--V0")))
     checked = validate_problem(lam, k, load, V0, names=("--lam", "--k", "--W", "--V0"))
     values = dict(zip(("lam", "k", "W", "V0"), checked))
     result = get_method("rolling").solve(values, settings, fields=fields_path is not None)
@@ -150,10 +147,8 @@ def _si_case(lam, k, load, V0, R, E0, Einf, nu, tau, dgamma, sigma0, w, v):
     """(system, (lam, k, W, V0)) from the SI options of ``solve --si``."""
     from .science.physical import PhysicalSystem, dimensionless_case
 
-    for value, name in ((lam, "--lam"), (k, "--k"), (load, "--W"), (V0, "--V0")):
-        if value is not None:
-            raise click.BadParameter("give the case either in SI units (--si) or dimensionless, not both",
-                                     param_hint=name)
+    _refuse(((lam, "--lam"), (k, "--k"), (load, "--W"), (V0, "--V0")),
+            "give the case either in SI units (--si) or dimensionless, not both")
     values = {"--R": R, "--E0": E0, "--Einf": Einf, "--nu": nu, "--tau": tau, "--dgamma": dgamma,
               "--sigma0": sigma0, "--w": w, "--v": v}
     missing = [name for name, value in values.items() if value is None]
@@ -362,6 +357,20 @@ def plot(figure, archive_path, output):
     return 0
 
 
+def _refuse(options, why):
+    """BadParameter for the first of the (value, option) pairs that was given."""
+    for value, name in options:
+        if value is not None:
+            raise click.BadParameter(why, param_hint=name)
+
+
+def _require(options):
+    """MissingParameter for the first of the (value, option) pairs that was not given."""
+    for value, name in options:
+        if value is None:
+            raise click.MissingParameter(param_hint=f"'{name}'", param_type="option")
+
+
 def _write_atomically(path, data):
     """Write a file so that a crash never leaves it half-written."""
     tmp = f"{path}.tmp-{os.getpid()}"
@@ -374,11 +383,8 @@ def _solve_adhesionless(lam, k, load, V0, tol, atol, n_elements, length, as_json
     """``solve --adhesion none``: mu R/a0 depends on V0 and k alone (THEORY.md section 5)."""
     from .solvers import SolverSettings, get_method
 
-    for value, name in ((lam, "--lam"), (load, "--W"), (n_elements, "--N"), (length, "--L"),
-                        (fields_path, "--fields")):
-        if value is not None:
-            raise click.BadParameter("not used with --adhesion none (mu R/a0 depends on V0 and k alone)",
-                                     param_hint=name)
+    _refuse(((lam, "--lam"), (load, "--W"), (n_elements, "--N"), (length, "--L"), (fields_path, "--fields")),
+            "not used with --adhesion none (mu R/a0 depends on V0 and k alone)")
     settings = SolverSettings(tol=tol, atol=atol, names=SETTING_OPTIONS)
     values = {"k": check_k(k, "--k"), "V0": check_V0(V0, "--V0")}
     result = get_method("adhesionless").solve(values, settings)
@@ -400,14 +406,9 @@ def _low_speed_limit(lam, k, load, V0, tol, atol, n_elements, length, as_json, f
     """``solve --low-speed-limit``: c = lim F_T*/V0 from one relaxed solve (rollsweep/solvers/lowspeed.py)."""
     from .solvers import SolverSettings, get_method
 
-    for value, name in ((V0, "--V0"), (n_elements, "--N"), (length, "--L"), (fields_path, "--fields"),
-                        (si or None, "--si")):
-        if value is not None:
-            raise click.BadParameter("not used with --low-speed-limit (the limit V0 -> 0 of the dimensionless case)",
-                                     param_hint=name)
-    for value, name in ((lam, "--lam"), (k, "--k"), (load, "--W")):
-        if value is None:
-            raise click.MissingParameter(param_hint=f"'{name}'", param_type="option")
+    _refuse(((V0, "--V0"), (n_elements, "--N"), (length, "--L"), (fields_path, "--fields"), (si or None, "--si")),
+            "not used with --low-speed-limit (the limit V0 -> 0 of the dimensionless case)")
+    _require(((lam, "--lam"), (k, "--k"), (load, "--W")))
     settings = SolverSettings(tol=tol, atol=atol, names=SETTING_OPTIONS)
     tabor, k, load, _ = validate_problem(lam, k, load, 1.0, names=("--lam", "--k", "--W", "--V0"))
     result = get_method("low_speed_limit").solve({"lam": tabor, "k": k, "W": load}, settings)
