@@ -47,14 +47,14 @@ def textbook_solve(tabor, k, load, V0, n, length, d_step=0.5):
     s = np.log1p(ZETA * tabor * (system.rigid_gap - delta))
     total, previous = 0, None
     while True:
-        out = system.newton(s, delta, Constraint.displacement_control(delta), max_iter=100)
+        out = system.newton(s, delta, Constraint.displacement_control(delta), max_iter=100, chord=False)
         total += out.iterations
         s = out.s
         if previous is not None and previous < load <= out.load:
             break
         previous = out.load
         delta += d_step
-    out = system.newton(s, delta, Constraint.load_control(load), max_iter=100)
+    out = system.newton(s, delta, Constraint.load_control(load), max_iter=100, chord=False)
     total += out.iterations
     P = system.pressure(out.s)
     slope = system.coupling * (system.D @ P)
@@ -67,7 +67,7 @@ def newton_iteration_seconds(n, length=16.0):
                        speed_from_V0(CASE["V0"], CASE["load"]))
     s = np.log1p(ZETA * CASE["tabor"] * system.rigid_gap + 1.0)
     t0 = time.perf_counter()
-    system.newton(s, 0.0, Constraint.load_control(CASE["load"]), max_iter=3)
+    system.newton(s, 0.0, Constraint.load_control(CASE["load"]), max_iter=3, chord=False)
     return (time.perf_counter() - t0) / 3
 
 

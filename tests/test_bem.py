@@ -49,6 +49,25 @@ def test_newton_converges_quadratically_near_a_solution(system, loaded):
     assert np.max(np.abs(near.s - loaded.s)) < 1e-9
 
 
+def test_chord_steps_reach_plain_newtons_solution_with_fewer_factorisations(system, loaded, monkeypatch):
+    """The frozen-Jacobian tail ends at the same solution and det sign, to the step tolerance."""
+    from rollsweep.bem import equations
+
+    calls = []
+    factorise = equations.linalg.lu_factor
+    monkeypatch.setattr(equations.linalg, "lu_factor", lambda *a, **k: calls.append(1) or factorise(*a, **k))
+    start = loaded.s + 1e-2 * np.random.default_rng(2).standard_normal(loaded.s.size)
+    outcomes = {}
+    for chord in (False, True):
+        calls.clear()
+        outcomes[chord] = (system.newton(start, loaded.approach, Constraint.load_control(0.5), chord=chord),
+                           len(calls))
+    (plain, plain_lu), (frozen, frozen_lu) = outcomes[False], outcomes[True]
+    assert plain.converged and frozen.converged
+    assert np.max(np.abs(frozen.s - plain.s)) < 1e-9 and frozen.det_sign == plain.det_sign > 0
+    assert frozen_lu < plain_lu
+
+
 def test_load_and_displacement_control_agree_and_the_physical_branch_has_det_b_positive(system, loaded):
     assert loaded.det_sign > 0
     fixed = system.newton(loaded.s, loaded.approach, Constraint.displacement_control(loaded.approach))

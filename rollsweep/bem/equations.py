@@ -13,7 +13,8 @@ are closed by one scalar constraint
 which is load control (a, b) = (1, 0), displacement control (0, 1), or the
 pseudo-arclength condition of a continuation step.  The bordered Jacobian is
 dense and small (graded meshes keep N in the hundreds), so it is factorised
-with LAPACK each iteration.
+with LAPACK; once Newton's updates are small the factorisation is kept for
+the last iterations (chord steps), which then cost one residual each.
 """
 from __future__ import annotations
 
@@ -31,6 +32,10 @@ from .materials import Material
 STEP_TOL = 1e-10
 #: Largest allowed update of s in one iteration (a factor e^1.5 on the gap).
 MAX_LOG_STEP = 1.5
+#: Once an update is below this, the next ones reuse its factorised Jacobian (chord steps) ...
+CHORD_STEP = 1e-3
+#: ... for as long as each shrinks the update by at least this factor.
+CHORD_CONTRACTION = 0.1
 
 
 @dataclass
@@ -134,7 +139,7 @@ class BemSystem:
         A[n, n] = constraint.b
         return A
 
-    def newton(self, s0, approach0, constraint, max_iter=40, tol=STEP_TOL):
+    def newton(self, s0, approach0, constraint, max_iter=40, tol=STEP_TOL, chord=True):
         """Solve F = 0 with the given constraint from (s0, Delta0).
 
         Globalisation: the update of s is scaled so that no |ds| exceeds
@@ -143,7 +148,11 @@ class BemSystem:
         it steered Newton to other (unstable) discrete solutions than the
         plain capped step, and the continuation already keeps Newton close.
         The iteration fails with a reason when it does not converge within
-        max_iter or produces non-finite values.
+        max_iter or produces non-finite values.  Once an update is below
+        CHORD_STEP the Jacobian is frozen (chord steps, linear convergence with
+        a rate of the order of that update) for as long as each update shrinks
+        by CHORD_CONTRACTION; the tolerance on the final update is unchanged
+        (``chord=False``: plain Newton, a fresh factorisation every iteration).
 
         The outcome carries the sign of det B of the bordered matrix.  Under
         load control det B = det J dW/dDelta; unlike dW/dDelta or det J alone
@@ -157,28 +166,37 @@ class BemSystem:
         approach = float(approach0)
         n = self.size
         step = math.inf
+        factors = None
         for it in range(1, max_iter + 1):
             F, P, dP, dH = self.residual(s, approach)
             W = float(self.weights @ P)
             g = constraint.a * (W - constraint.load) + constraint.b * (approach - constraint.approach)
-            A = self.bordered_matrix(dP, dH, constraint)
             rhs = -np.append(F, g)
+            frozen = chord and factors is not None and step < CHORD_STEP
             try:
-                lu, piv = linalg.lu_factor(A, check_finite=False)
-                delta = linalg.lu_solve((lu, piv), rhs, check_finite=False)
+                if not frozen:
+                    factors = linalg.lu_factor(self.bordered_matrix(dP, dH, constraint), check_finite=False)
+                delta = linalg.lu_solve(factors, rhs, check_finite=False)
             except (linalg.LinAlgError, ValueError):
                 return NewtonOutcome(s, approach, W, False, it, step, "singular Jacobian")
             if not np.all(np.isfinite(delta)):
                 return NewtonOutcome(s, approach, W, False, it, step, "non-finite Newton step")
             ds, dD = delta[:n], delta[n]
-            step = float(np.max(np.abs(ds)))
+            previous, step = step, float(np.max(np.abs(ds)))
+            if frozen and step > CHORD_CONTRACTION * previous:
+                factors = None  # the frozen Jacobian has stopped contracting: refactorise next time
             if step < tol and abs(dD) < tol * (1.0 + abs(approach)):
                 s, approach = s + ds, approach + dD
-                return NewtonOutcome(s, approach, self.load(s), True, it, step, det_sign=_det_sign(lu, piv))
+                return NewtonOutcome(s, approach, self.load(s), True, it, step, det_sign=_det_sign(*factors)
+                                     if factors is not None else self._det_sign_at(s, approach, constraint))
             alpha = min(1.0, MAX_LOG_STEP / step) if step > 0 else 1.0
             s, approach = s + alpha * ds, approach + alpha * dD
         return NewtonOutcome(s, approach, self.load(s), False, max_iter, step,
                              f"Newton did not converge in {max_iter} iterations (last |ds| = {step:.2e})")
+
+    def _det_sign_at(self, s, approach, constraint):
+        _, _, dP, dH = self.residual(s, approach)
+        return _det_sign(*linalg.lu_factor(self.bordered_matrix(dP, dH, constraint), check_finite=False))
 
     def tangent(self, s, approach, direction=None):
         """Unit tangent (dDelta, dW) of the W(Delta) curve and ds along it.

@@ -30,7 +30,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import linalg, special
+from numpy.polynomial import Polynomial, chebyshev
+from scipy import interpolate, linalg, special
 
 EULER_GAMMA = float(np.euler_gamma)
 
@@ -43,11 +44,13 @@ _ASYMPTOTIC_TERMS = 22
 _series_coeff = np.array([(-1.0) ** n / (n * math.factorial(n)) for n in range(1, _SERIES_TERMS + 1)])
 _asym_coeff = np.array([(-1.0) ** n * math.factorial(n) for n in range(_ASYMPTOTIC_TERMS)])
 
-#: Between the two series, e^z E1(z) comes from Chebyshev interpolants in ln|z| built
-#: once from scipy.special (which costs 100-400 ns a value there and dominates the
-#: assembly of the influence matrices otherwise).
-_CHEB_BREAKS = np.log([_SERIES_LIMIT, 1.0, 2.0, 4.0, 8.0, 16.0, _ASYMPTOTIC_LIMIT])
-_CHEB_DEGREE = 28
+#: Between the two series, e^z E1(z) comes from piecewise polynomials in ln|z|
+#: (scipy.interpolate.PPoly, degree _PIECE_DEGREE on pieces _PIECE_WIDTH wide), each
+#: the Chebyshev interpolant of scipy.special's value on its piece, built once:
+#: scipy.special costs 100-400 ns a value there and would dominate the assembly of
+#: the influence matrices.  Measured |error| < 3e-15 (``tests/test_kernel.py``).
+_PIECE_WIDTH = 0.125
+_PIECE_DEGREE = 10
 
 
 def _scipy_scaled_exp1(z):
@@ -55,27 +58,41 @@ def _scipy_scaled_exp1(z):
     return np.where(z > 0, np.exp(z) * special.exp1(np.abs(z)), -np.exp(z) * special.expi(np.abs(z)))
 
 
-def _chebyshev_pieces(sign):
-    pieces = []
-    for a, b in zip(_CHEB_BREAKS[:-1], _CHEB_BREAKS[1:]):
-        def f(t, a=a, b=b):
-            return _scipy_scaled_exp1(sign * np.exp(0.5 * (a + b) + 0.5 * (b - a) * t))
-        pieces.append((a, b, np.polynomial.chebyshev.chebinterpolate(f, _CHEB_DEGREE)))
-    return pieces
+def _piecewise_scaled_exp1(sign):
+    """PPoly in u = ln|z| of e^z E1(z) for z = sign e^u, 0.5 <= |z| <= 40.
+
+    On each piece [lo, hi]: interpolate at the Chebyshev points of t = 2 (u - lo)/(hi - lo) - 1,
+    then re-expand in powers of u - lo (all pieces at once: the pieces are equal, so
+    the change of basis is one matrix).
+    """
+    a, b = math.log(_SERIES_LIMIT), math.log(_ASYMPTOTIC_LIMIT)
+    breaks = np.linspace(a, b, math.ceil((b - a) / _PIECE_WIDTH) + 1)
+    n = _PIECE_DEGREE + 1
+    t = np.cos(math.pi * (np.arange(n) + 0.5) / n)
+    lo, hi = breaks[:-1, None], breaks[1:, None]
+    values = _scipy_scaled_exp1(sign * np.exp(0.5 * (lo + hi) + 0.5 * (hi - lo) * t))   # (pieces, n)
+    in_chebyshev = linalg.solve(chebyshev.chebvander(t, _PIECE_DEGREE), values.T)       # (n, pieces)
+    to_power_t = np.array([_padded(chebyshev.cheb2poly(np.eye(n)[j]), n) for j in range(n)])
+    scale = 2.0 / (breaks[1] - breaks[0])
+    to_power_u = np.array([_padded((Polynomial([-1.0, scale]) ** j).coef, n) for j in range(n)])
+    in_u = (to_power_t @ to_power_u).T @ in_chebyshev                                     # (n, pieces)
+    return interpolate.PPoly(in_u[::-1], breaks)
 
 
-_CHEB = {1: _chebyshev_pieces(1.0), -1: _chebyshev_pieces(-1.0)}
+def _padded(coefficients, n):
+    return np.pad(coefficients, (0, n - coefficients.size))
+
+
+_PIECES = {1: _piecewise_scaled_exp1(1.0), -1: _piecewise_scaled_exp1(-1.0)}
 
 
 def _scaled_exp1_mid(z, log_a):
-    """e^z E1(z) for 0.5 <= |z| <= 40 from the Chebyshev interpolants (|error| < 1e-15)."""
+    """e^z E1(z) for 0.5 <= |z| <= 40 from the piecewise polynomials in ln|z|."""
     out = np.empty_like(z)
     positive = z > 0
-    for sign, side in ((1, positive), (-1, ~positive)):
-        for a, b, coef in _CHEB[sign]:
-            m = side & (log_a >= a) & (log_a <= b)
-            if m.any():
-                out[m] = np.polynomial.chebyshev.chebval((2.0 * log_a[m] - (a + b)) / (b - a), coef)
+    out[positive] = _PIECES[1](log_a[positive])
+    negative = ~positive
+    out[negative] = _PIECES[-1](log_a[negative])
     return out
 
 

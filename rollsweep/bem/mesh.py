@@ -10,6 +10,7 @@ as C m^-p and Richardson extrapolation in m is meaningful.
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -89,13 +90,25 @@ def graded_mesh(features, half_length, multiplier, centre=0.0):
     multiplier : float
         Resolution m: the number of elements is about m * int rho dX.
     """
+    total, inverse = _equidistribution(tuple(features), float(half_length), float(centre))
+    n = max(8, int(np.ceil(multiplier * total)))
+    boundaries = inverse(np.linspace(0.0, 1.0, n + 1))
+    boundaries[0], boundaries[-1] = centre - half_length, centre + half_length
+    return Mesh(boundaries)
+
+
+@functools.lru_cache(maxsize=16)
+def _equidistribution(features, half_length, centre):
+    """(int rho dX, the inverse of its normalised cumulative) on the domain.
+
+    Shared by every multiplier of one family (the Richardson levels), hence cached.
+    """
     a, b = centre - half_length, centre + half_length
 
     def cumulative(x):
         return sum(f.cumulative(x) for f in features)
 
     total = cumulative(np.array([b]))[0] - cumulative(np.array([a]))[0]
-    n = max(8, int(np.ceil(multiplier * total)))
     # invert the monotone cumulative on a grid fine near every feature
     pts = [np.linspace(a, b, 2001)]
     for f in features:
@@ -105,7 +118,4 @@ def graded_mesh(features, half_length, multiplier, centre=0.0):
     S = cumulative(x)
     S = (S - S[0]) / (S[-1] - S[0])
     keep = np.r_[True, np.diff(S) > 0]  # rounding can flatten S where rho is tiny
-    inverse = interpolate.PchipInterpolator(S[keep], x[keep])
-    boundaries = inverse(np.linspace(0.0, 1.0, n + 1))
-    boundaries[0], boundaries[-1] = a, b
-    return Mesh(boundaries)
+    return total, interpolate.PchipInterpolator(S[keep], x[keep])
