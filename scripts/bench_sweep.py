@@ -11,8 +11,8 @@ Measures, in one process and on one machine (ratios side by side):
   uniform mesh, N = 2000, L = 16) timed in the same run: its lower bound, ten
   dense Newton iterations a case (``bench_speed.newton_iteration_seconds``;
   every cold start needs more), for the whole sweep on 2 workers, and with
-  ``--textbook-sample M`` the full ``bench_speed.textbook_solve`` on every
-  (488/M)-th case (slow: its Delta stepping takes minutes a case at small lam).
+  ``--textbook-sample M`` the full ``bench_speed.textbook_solve`` on M cases
+  spread over the sweep (slow: its Delta stepping takes minutes a case at small lam).
 
 Usage: python scripts/bench_sweep.py [--out results/bench_sweep] [--n-speeds 61] [--scalars-only]
                                      [--only-j2] [--textbook-sample 24]
@@ -70,13 +70,21 @@ def _textbook(params):
     return time.perf_counter() - t0, ft
 
 
-def textbook_estimate(spec, every):
-    """Seconds the textbook method would take for the whole sweep on 2 workers, from a sample of its cases."""
-    sample = [c.params for c in spec.cases[::every]]
+def textbook_estimate(spec, size):
+    """Seconds the textbook method would take for the whole sweep on 2 workers, from ``size`` of its cases.
+
+    The sample is spread evenly over the case list (lam, then W, then V0), so it
+    visits every chain at a different speed.
+    """
+    cases = list(spec.cases)
+    picks = np.unique(np.linspace(0, len(cases) - 1, size).round().astype(int))
+    sample = [cases[i].params for i in picks]
     with ProcessPoolExecutor(2) as pool:
-        times = [t for t, _ in pool.map(_textbook, sample)]
-    return {"sample": len(sample), "mean_case_s": float(np.mean(times)),
-            "sweep_j2_s": float(np.mean(times)) * len(spec.cases) / 2}
+        outcomes = list(pool.map(_textbook, sample))
+    times = [t for t, _ in outcomes]
+    return {"sample": len(sample), "cases": [dict(zip(("lam", "k", "W", "V0"), p), seconds=t, FT_star=ft)
+                                             for p, (t, ft) in zip(sample, outcomes)],
+            "mean_case_s": float(np.mean(times)), "sweep_j2_s": float(np.mean(times)) * len(cases) / 2}
 
 
 def main():
@@ -102,13 +110,13 @@ def main():
         sys.path.insert(0, str(Path(__file__).parent))
         from bench_speed import newton_iteration_seconds
 
-        iteration = min(newton_iteration_seconds(2000) for _ in range(3))
+        iteration = min(newton_iteration_seconds(2000) for _ in range(5))
         bound = 10 * iteration * len(spec.cases) / 2
         results["textbook_lower_bound"] = {"newton_iteration_s": iteration, "sweep_j2_s": bound,
                                            "ratio": bound / results["j2"]["wall_s"]}
         print("textbook lower bound", results["textbook_lower_bound"], flush=True)
         if args.textbook_sample:
-            results["textbook"] = textbook_estimate(spec, max(1, len(spec.cases) // args.textbook_sample))
+            results["textbook"] = textbook_estimate(spec, args.textbook_sample)
             results["textbook"]["ratio"] = results["textbook"]["sweep_j2_s"] / results["j2"]["wall_s"]
             print("textbook", results["textbook"], flush=True)
         (out / "bench_sweep.json").write_text(json.dumps(results, indent=1))
