@@ -246,14 +246,22 @@ def export(archive_path, csv_path):
 @main.command()
 @click.argument("output", type=click.Path(dir_okay=False))
 @click.argument("parts", nargs=-1, required=True, type=click.Path(dir_okay=False))
-def merge(output, parts):
+@click.option("--overwrite", is_flag=True, help="Replace OUTPUT if it exists (once the new merge is complete).")
+def merge(output, parts, overwrite):
     """Combine the shard archives PARTS of one spec into the new archive OUTPUT.
 
-    Exit code 1 if cases of the spec are in no part (the merged archive is written all the same).
+    Exit code 1 if cases of the spec are in no part or a part file does not
+    exist (the merged archive is written all the same, from the parts there are).
     """
     from .sweeps.merge import merge_archives
 
-    report = merge_archives(output, parts)
+    report = merge_archives(output, parts, overwrite=overwrite)
+    for part in report.absent_parts:
+        click.echo(f"missing part: {part} does not exist (its task did not write it: resubmit that shard)",
+                   err=True)
+    for part, status in report.unfinished_parts:
+        click.echo(f"unfinished part: {part} (its last run is {status}: resubmit that shard to resume it)",
+                   err=True)
     click.echo(f"merged {report.cases} cases from {report.parts} parts into {report.output}; "
                f"{len(report.duplicates)} duplicates, {len(report.missing)} missing")
     for key, first, second in report.duplicates[:5]:
@@ -262,7 +270,7 @@ def merge(output, parts):
         click.echo(f"missing: {key}", err=True)
     if len(report.missing) > 5:
         click.echo(f"missing: ... and {len(report.missing) - 5} more", err=True)
-    return 1 if report.missing else 0
+    return 1 if report.missing or report.absent_parts else 0
 
 
 @main.command("fit-alpha")

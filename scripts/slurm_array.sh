@@ -1,25 +1,48 @@
 #!/bin/bash
-# One shard of a sweep per task of a SLURM job array; each writes its own archive.
+# One shard of a sweep per task of a SLURM job array; each task writes its own archive.
 #
-#   sbatch --array=0-15 scripts/slurm_array.sh configs/fig3.yaml
+#   sbatch --array=0-15 scripts/slurm_array.sh configs/fig3.yaml results/fig3 16
 #
-# or let scripts/slurm_sweep.sh submit the array and the merge after it.  A task
-# killed at its wall time (SLURM sends SIGTERM first) commits what it finished;
-# resubmitting the same array resumes every shard where it stopped.
+# or let scripts/slurm_sweep.sh submit the array and the merge after it.  Give
+# resources on the sbatch command line (--cpus-per-task, --time, --partition,
+# --account, --mem): nothing is fixed here, so the defaults (one CPU a task, the
+# partition's time limit) run on any partition.  The task runs `rollsweep run`
+# with -j set to its CPUs.
+#
+# Stopping: 60 s before the time limit SLURM signals this shell (--signal=B:TERM@60),
+# which passes SIGTERM on to rollsweep; rollsweep stops after the case it is
+# solving (or kills its workers at -j > 1) and commits every finished case.  The
+# same happens at the limit itself and on `scancel` (SIGTERM, then SIGKILL after
+# the cluster's KillWait).  Submitting the same task again resumes its shard.
 #SBATCH --job-name=rollsweep
-#SBATCH --cpus-per-task=4
-#SBATCH --time=04:00:00
-#SBATCH --signal=TERM@60
+#SBATCH --signal=B:TERM@60
 #SBATCH --output=rollsweep-%A_%a.out
-set -euo pipefail
-SPEC=${1:?usage: sbatch --array=0-(N-1) slurm_array.sh SPEC [OUTPUT_PREFIX]}
+set -uo pipefail
+SPEC=${1:?usage: sbatch --array=0-(N-1) slurm_array.sh SPEC [OUTPUT_PREFIX [N]]}
 PREFIX=${2:-}
 INDEX=${SLURM_ARRAY_TASK_ID:?run as a job array: sbatch --array=0-(N-1) ...}
-# tasks are numbered from 0: the count is the highest index + 1
-COUNT=${SLURM_ARRAY_TASK_COUNT:-$(( ${SLURM_ARRAY_TASK_MAX:?} + 1 ))}
+# the shard count: given (needed when only some tasks are resubmitted), else the array's size
+COUNT=${3:-${SLURM_ARRAY_TASK_COUNT:-$(( ${SLURM_ARRAY_TASK_MAX:?} + 1 ))}}
 ARGS=(--shard "$INDEX/$COUNT" -j "${SLURM_CPUS_PER_TASK:-1}" --no-progress)
 if [ -n "$PREFIX" ]; then
     ARGS+=(-o "$PREFIX.shard-$INDEX-of-$COUNT.h5")
 fi
+# the rollsweep to run: $ROLLSWEEP (slurm_sweep.sh sets it to the one it was started with), else PATH's
+ROLLSWEEP=${ROLLSWEEP:-$(command -v rollsweep || true)}
+if [ -z "$ROLLSWEEP" ] || [ ! -x "$ROLLSWEEP" ]; then
+    echo "slurm_array.sh: no rollsweep in the job's PATH: activate its environment before sbatch," \
+         "or set ROLLSWEEP=/path/to/rollsweep" >&2
+    exit 2
+fi
+"$ROLLSWEEP" run "$SPEC" "${ARGS[@]}" &
+child=$!
+trap 'kill -TERM "$child" 2>/dev/null' TERM INT
+wait "$child"
+status=$?
+while kill -0 "$child" 2>/dev/null; do  # the trap interrupted `wait`: wait for the commit to finish
+    wait "$child"
+    status=$?
+done
 # exit code 1 (some case failed) is recorded in the archive; do not fail the task for it
-rollsweep run "$SPEC" "${ARGS[@]}" || [ $? -eq 1 ]
+if [ "$status" -eq 1 ]; then exit 0; fi
+exit "$status"

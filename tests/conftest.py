@@ -20,3 +20,15 @@ def in_tmp(tmp_path, monkeypatch):
     """Run the test in its own empty working directory."""
     monkeypatch.chdir(tmp_path)
     return tmp_path
+
+
+def pytest_terminal_summary(terminalreporter):
+    """One line saying whether the real-SLURM tests ran (for the CI log)."""
+    outcomes = {}
+    for outcome in ("passed", "failed", "skipped"):
+        for report in terminalreporter.stats.get(outcome, []):
+            if "test_slurm.py" in getattr(report, "nodeid", "") and report.when in ("call", "setup"):
+                outcomes.setdefault(outcome, set()).add(report.nodeid)
+    if outcomes:
+        counts = ", ".join(f"{len(ids)} {outcome}" for outcome, ids in sorted(outcomes.items()))
+        terminalreporter.write_line(f"real-SLURM tests (tests/test_slurm.py): {counts}")

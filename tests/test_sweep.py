@@ -265,6 +265,28 @@ def test_ctrl_c_stops_cleanly_and_leaves_a_resumable_archive(tmp_path, signum):
     assert archive.runs(out)[-1]["status"] == "complete"
 
 
+def test_a_stop_at_j1_keeps_the_cases_finished_in_the_running_segment(tmp_path, monkeypatch):
+    """SIGTERM in the middle of a segment at -j 1: the run stops after the current case and keeps it."""
+    from rollsweep.sweeps import tasks
+
+    spec = load_spec(write_spec(tmp_path, n=10))  # 40 cases in segments of 3 or 2
+    solved = []
+    solve_case = tasks._solve_case
+
+    def solve_and_signal(case, settings, previous):
+        out = solve_case(case, settings, previous)
+        solved.append(case.key)
+        if len(solved) == 5:  # inside the second segment
+            os.kill(os.getpid(), signal.SIGTERM)
+        return out
+
+    monkeypatch.setattr(tasks, "_solve_case", solve_and_signal)
+    report = run_sweep(spec, tmp_path / "stop.h5", jobs=1, progress=False)
+    assert report.interrupted and len(solved) == 5
+    assert sorted(archive.case_status(tmp_path / "stop.h5")) == sorted(solved)
+    assert archive.runs(tmp_path / "stop.h5")[-1]["status"] == "interrupted"
+
+
 def _children(parent):
     """PIDs whose parent is ``parent`` (from /proc: Linux)."""
     out = []
@@ -362,12 +384,8 @@ def test_shard_default_output_and_shard_mismatch(tmp_path, monkeypatch):
     assert result.exit_code == 2 and "holds shard 1/2, the run asks for shard none" in result.stderr
 
 
-def test_missing_jobqueue_is_refused_before_the_archive_is_touched(tmp_path):
-    try:
-        import dask_jobqueue  # noqa: F401
-        pytest.skip("dask_jobqueue is installed")
-    except ImportError:
-        pass
+def test_missing_jobqueue_is_refused_before_the_archive_is_touched(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "dask_jobqueue", None)  # as if it were not installed: import fails
     path = write_spec(tmp_path, n=2, extra="dask: {jobqueue: {cluster: SLURMCluster, jobs: 2, cores: 1}}\n")
     result = CliRunner().invoke(main, ["run", str(path), "--executor", "dask", "-o", str(tmp_path / "jq.h5")])
     assert result.exit_code == 2 and "dask.jobqueue: dask needs dask_jobqueue (pip install dask-jobqueue)" in \

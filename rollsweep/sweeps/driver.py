@@ -192,7 +192,10 @@ def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retr
                **archive.provenance()}
         root = {"spec": spec.text, "spec_source": spec.source, "spec_sha256": spec.fingerprint,
                 "started": started, "ended": ""}
-        archive.commit(path, runs=[(run_name, run)], root=root)
+        # a run still marked running while we hold the lock was killed (kill -9, node failure)
+        killed = [(f"{int(r['index']):04d}", dict(r, status="killed")) for r in archive.runs(path)
+                  if r.get("status") == "running" and r.get("index")]
+        archive.commit(path, runs=killed + [(run_name, run)], root=root)
         if todo:
             _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, scheduler, progress, stop)
         run.update(ended=archive.now_iso(), status="interrupted" if report.interrupted else "complete",
@@ -219,18 +222,25 @@ def _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, 
         report.executor, report.workers = pool.name, pool.workers
         ahead = 1 if pool.workers == 1 else pool.workers + 2
 
-        def fill():
-            while queue and len(pending) < ahead:
-                seg, skip = queue.popleft()
-                pending[pool.submit(run_segment, seg, spec.settings, skip)] = (seg, skip)
+        # a task in this process stops between cases when asked; its finished cases are kept
+        extra = (stop.is_set,) if pool.in_process else ()
+        started = time.time()
 
-        fill()
-        while pending and not stop.is_set():
-            done, _ = cf.wait(pending, timeout=0.2, return_when=cf.FIRST_COMPLETED)
+        def show_progress():
+            journal.write_progress(run=run_name, started=started, total=bar.total, done=report.ran,
+                                   failed=report.failed, workers=pool.workers,
+                                   running=sum(len(seg.cases) - len(skip) for seg, skip in pending.values()))
+
+        def fill():
+            while queue and len(pending) < ahead and not stop.is_set():
+                seg, skip = queue.popleft()
+                pending[pool.submit(run_segment, seg, spec.settings, skip, *extra)] = (seg, skip)
+
+        def harvest(done):
             for future in done:
                 seg, skip = pending.pop(future)
                 records = _records_of(future, seg, skip, stop)
-                if records is None:  # in flight when the run was stopped: not done, not failed
+                if not records:  # in flight when the run was stopped: not done, not failed
                     continue
                 tick = time.perf_counter()
                 journal.write(records)
@@ -238,6 +248,13 @@ def _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, 
                 _tally(report, records)
                 bar.update(len(records))
                 bar.set_postfix(failed=report.failed, refresh=False)
+                show_progress()
+
+        fill()
+        show_progress()
+        while pending and not stop.is_set():
+            done, _ = cf.wait(pending, timeout=0.2, return_when=cf.FIRST_COMPLETED)
+            harvest(done)
             if time.monotonic() - last_commit >= interval:
                 took = _commit_journal(path, journal, run=(run_name, dict(run, cases_run=report.ran)), report=report)
                 last_commit = time.monotonic()
@@ -246,6 +263,7 @@ def _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, 
                 fill()
         if stop.is_set():
             report.interrupted = True
+            harvest([f for f in pending if f.done() and not f.cancelled()])
             pool.abort()
         else:
             pool.close()

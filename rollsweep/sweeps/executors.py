@@ -49,6 +49,8 @@ class SerialPool:
 
     name = "process"
     workers = 1
+    #: tasks run in the parent, so they can be asked to stop between cases
+    in_process = True
 
     def submit(self, fn, *args):
         future = cf.Future()
@@ -69,6 +71,7 @@ class ProcessPool:
     """Local worker processes (spawned, so each starts with a clean BLAS)."""
 
     name = "process"
+    in_process = False
 
     def __init__(self, jobs):
         self.workers = jobs
@@ -93,6 +96,7 @@ class DaskPool:
     """A ``distributed`` client; the futures come from ``Client.get_executor``."""
 
     name = "dask"
+    in_process = False
 
     def __init__(self, jobs, scheduler=None, jobqueue=None):
         from distributed import Client, LocalCluster
@@ -140,6 +144,7 @@ class MpiPool:
     """``mpi4py.futures``: the other ranks of ``mpiexec -n N python -m mpi4py.futures``, or spawned ones."""
 
     name = "mpi"
+    in_process = False
 
     def __init__(self, jobs):
         from mpi4py import MPI

@@ -14,6 +14,7 @@ resumed run.
 from __future__ import annotations
 
 import fcntl
+import json
 import os
 import pickle
 import platform
@@ -84,12 +85,22 @@ class ArchiveLock:
         self.release()
 
 
+PROGRESS = "progress.json"
+
+
 class Journal:
-    """Finished cases not yet committed to the archive."""
+    """Finished cases not yet committed to the archive, and the progress of the run writing it."""
 
     def __init__(self, archive):
         self.path = journal_dir(archive)
         self._count = 0
+
+    def write_progress(self, **progress):
+        """Replace the run's progress record (``rollsweep info`` reads it from another shell)."""
+        self.path.mkdir(parents=True, exist_ok=True)
+        tmp = self.path / (PROGRESS + ".tmp")
+        tmp.write_text(json.dumps(dict(progress, pid=os.getpid(), host=platform.node(), updated=time.time())))
+        os.replace(tmp, self.path / PROGRESS)
 
     def write(self, records):
         """Stage a list of CaseRecords durably; returns the file written."""
@@ -120,11 +131,49 @@ class Journal:
             name.unlink(missing_ok=True)
 
     def remove(self):
-        """Remove the (empty) journal directory."""
+        """Remove the (empty) journal directory and the progress record."""
         if self.path.is_dir():
+            (self.path / PROGRESS).unlink(missing_ok=True)
             for tmp in self.path.glob("*.tmp"):
                 tmp.unlink()
             try:
                 self.path.rmdir()
             except OSError:
                 pass
+
+
+def live_progress(archive):
+    """What the run writing ``archive`` has done so far, or None if no run has left a progress record.
+
+    Returns the record written by :meth:`Journal.write_progress` with ``pending``
+    (finished cases staged in the journal, not yet committed) and ``alive``
+    (True or False when the writer's pid can be checked on this host, None
+    when it ran on another host).
+    """
+    directory = journal_dir(archive)
+    try:
+        progress = json.loads((directory / PROGRESS).read_text())
+    except (OSError, ValueError):
+        return None
+    pending = 0
+    for name in sorted(directory.glob("*.pkl")):
+        try:
+            with open(name, "rb") as fh:
+                pending += len(pickle.load(fh))
+        except (OSError, EOFError, pickle.UnpicklingError):
+            continue  # committed and removed meanwhile
+    progress["pending"] = pending
+    progress["alive"] = _alive(progress.get("pid"), progress.get("host"))
+    return progress
+
+
+def _alive(pid, host):
+    if host != platform.node() or not isinstance(pid, int):
+        return None
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True

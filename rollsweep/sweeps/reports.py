@@ -97,7 +97,47 @@ def summarize(path):
     }
     if "accuracy_met" in KINDS[kind].result_keys:
         out["accuracy_met"] = int(np.sum(table["accuracy_met"] & (table["status"] == "ok")))
+    from .journal import live_progress
+
+    out["live"] = _live(live_progress(path))
     return out
+
+
+def _live(progress):
+    """The progress record of the run writing the archive, with its rate and ETA (None if there is none)."""
+    if progress is None:
+        return None
+    import time
+
+    elapsed = max(progress["updated"] - progress["started"], 1e-9)
+    rate = progress["done"] / elapsed
+    left = max(progress["total"] - progress["done"], 0)
+    return dict(progress, rate=rate, eta_seconds=left / rate if rate > 0 else None,
+                age_seconds=time.time() - progress["updated"])
+
+
+def _format_live(live):
+    workers = f"{live['workers']} worker{'s' * (live['workers'] > 1)}"
+    who = f"run {live['run']} (pid {live['pid']} on {live['host']}, {workers})"
+    if live["alive"] is False:
+        return [f"stale     {who} ended without finishing (killed?) after {live['done']} of {live['total']} "
+                f"cases; {live['pending']} finished cases wait in its journal: run the same command to resume"]
+    eta = "?" if live["eta_seconds"] is None else _duration(live["eta_seconds"])
+    lines = [f"live      {who}: {live['done']} of {live['total']} cases done ({live['failed']} failed), "
+             f"{live['running']} running; {live['rate']:.3g} cases/s, ETA {eta}; "
+             f"updated {_duration(live['age_seconds'])} ago"]
+    if live["alive"] is None:
+        lines.append(f"{'':10}(ran on another host: whether it is still alive cannot be checked from here)")
+    if live["pending"]:
+        lines.append(f"{'':10}{live['pending']} finished cases in the journal, not yet in the archive's table")
+    return lines
+
+
+def _duration(seconds):
+    seconds = int(round(seconds))
+    h, rest = divmod(seconds, 3600)
+    m, s = divmod(rest, 60)
+    return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}" if m else f"{s} s"
 
 
 def _ranges(table, kind):
@@ -163,4 +203,6 @@ def format_summary(info):
                      f"on {run.get('host')}")
     for reason, n in info["failure_reasons"].items():
         lines.append(f"failed    {n} x {reason}")
+    if info.get("live"):
+        lines += _format_live(info["live"])
     return "\n".join(lines)

@@ -21,6 +21,9 @@ import numpy as np
 
 #: largest number of cases in one segment of a warm-start chain.
 SEGMENT_CASES = 8
+#: a sweep is cut into at least this many segments where its cases allow (shorter segments in a small
+#: sweep), so that up to this many workers or shards get balanced shares of it.
+MIN_SEGMENTS = 16
 
 
 @dataclass
@@ -75,9 +78,16 @@ def case_cost(case):
 
 
 def segments(cases, max_cases=SEGMENT_CASES):
-    """Cut the warm-start chains of ``cases`` into segments of near-equal length (deterministic)."""
+    """Cut the warm-start chains of ``cases`` into segments of near-equal length (deterministic).
+
+    Segments hold at most ``max_cases`` cases, and fewer in a sweep of fewer
+    than MIN_SEGMENTS x ``max_cases`` cases, so that it still has about
+    MIN_SEGMENTS segments to share out.  The cut depends on the case list alone.
+    """
+    cases = sorted(cases)
+    max_cases = max(1, min(max_cases, math.ceil(len(cases) / MIN_SEGMENTS)))
     chains = {}
-    for case in sorted(cases):
+    for case in cases:
         chains.setdefault(case.chain, []).append(case)
     out = []
     for chain in chains.values():
@@ -104,7 +114,7 @@ def shard(segs, index, count):
     return mine
 
 
-def run_segment(segment, settings, skip=frozenset()):
+def run_segment(segment, settings, skip=frozenset(), should_stop=None):
     """Solve a segment's cases in order, each warm-started from the previous one.
 
     Parameters
@@ -113,6 +123,10 @@ def run_segment(segment, settings, skip=frozenset()):
     settings : rollsweep.sweeps.cases.Settings
     skip : set of str
         Keys of cases already archived: solved (as warm starts) but not returned.
+    should_stop : callable() -> bool, optional
+        Asked before each case (by a run in this process, ``-j 1``): when it
+        says True the cases finished so far are returned and the rest are left
+        to a later run, which solves the segment again from its start.
 
     Returns
     -------
@@ -124,6 +138,8 @@ def run_segment(segment, settings, skip=frozenset()):
     with threadpool_limits(limits=1):
         previous = None
         for case in segment.cases:
+            if should_stop is not None and should_stop():
+                break
             try:
                 record, previous = _solve_case(case, settings, previous)
             except Exception as exc:  # a bug must not take the other cases of the segment down
