@@ -135,12 +135,14 @@ def main():
     if args.direct:
         for n in args.sizes:
             fresh(path, spec)
+            start = n - 3 * args.batch  # built in one commit, then three timed batch commits reach n
             t0 = time.perf_counter()
-            archive.commit(path, [synthetic_record(c, rng, args.points) for c in cases[:n]], runs=[run])
+            archive.commit(path, [synthetic_record(c, rng, args.points) for c in cases[:start]], runs=[run])
             build = time.perf_counter() - t0
-            extra = [[synthetic_record(c, rng, args.points) for c in cases[n + i * args.batch:n + (i + 1) * args.batch]]
+            extra = [[synthetic_record(c, rng, args.points) for c in cases[start + i * args.batch:
+                                                                          start + (i + 1) * args.batch]]
                      for i in range(3)]
-            times = commit_batches(path, [b for b in extra if b], run)
+            times = commit_batches(path, extra, run)
             row = {"cases": n, "build_s": build, "commit_median_s": float(np.median(times)),
                    "commit_max_s": float(max(times)), **time_readers(path)}
             results.append(row)
@@ -160,6 +162,12 @@ def main():
                    "commit_max_all_s": float(max(recent)), **time_readers(path)}
             results.append(row)
             print(json.dumps(row), flush=True)
+        if hasattr(archive, "compact"):  # the end of a run: the parts folded into one file
+            t0 = time.perf_counter()
+            archive.compact(path)
+            results[-1]["compact_s"] = time.perf_counter() - t0
+            results[-1]["after_compact"] = time_readers(path)
+            print("compacted:", json.dumps({k: results[-1][k] for k in ("compact_s", "after_compact")}), flush=True)
     print(f"\n{'cases':>7} {'commit median':>14} {'commit max':>11} {'info':>8} {'export':>8} {'xarray':>8} "
           f"{'size MB':>9}")
     for r in results:

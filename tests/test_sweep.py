@@ -240,6 +240,7 @@ def test_resume_after_sigkill_at_random_moments(tmp_path, reference):
         assert final.exit_code == 0, (moment, final.stderr)
         assert export(out) == reference[1], f"killed at {moment:.2f} s"
         assert not journal_dir(out).exists() and not lock_path(out).exists()
+        assert not archive.parts_dir(out).exists()  # folded into the archive file at the end of the run
     assert live_kills >= 4
 
 

@@ -16,11 +16,25 @@ The table is sorted by case (lam, k, load, speed).  Booleans are stored as
 uint8 with CF ``flag_values``; a missing value (a failed case has no F_T*) is
 NaN in a float column, 0 in an integer one.
 
-Crash safety: the archive is never modified in place.  A commit copies it,
-writes the copy, flushes it to disk and renames it over the original
-(:func:`os.replace` is atomic), so a process killed at any moment leaves
-either the old or the new archive, complete.  Results not yet committed wait
-in the journal (:mod:`rollsweep.sweeps.journal`).
+Commits and crash safety: no file is ever modified in place.  A commit
+writes its new cases (table rows, fields, run attributes) to a new *part
+file* ``<archive>.parts/p-<seq>-L0.h5``, flushed to disk and renamed into
+place (:func:`os.replace` is atomic), so it costs O(new data) whatever the
+size of the archive, and a process killed at any moment leaves every part
+whole or absent.  A part stores the fields of its cases end to end, one
+dataset per field name (:class:`_Arrays`), not a group per case.  The readers of this module see the archive file and its
+parts as one archive (a later part wins for a case present twice).  Sixteen
+parts of one level are merged into one part of the next level (levels 0 and
+1; a merge is published before its inputs are removed, and reading a merge
+and its inputs together gives the same archive), which bounds the number of
+part files without making any one commit cost more than 256 commits' data.
+At the end of a run the parts are folded into the archive file
+(:func:`compact`: a copy written and renamed over the original, as before),
+so a finished archive is one self-contained HDF5 file that xarray or h5py
+open directly; while a run writes it, or after a kill -9, the newest cases
+are in the part files, which ``rollsweep info``/``export``/``merge`` include
+and the next run folds in.  Results not yet committed wait in the journal
+(:mod:`rollsweep.sweeps.journal`).
 """
 from __future__ import annotations
 
@@ -91,16 +105,23 @@ def open_archive(path):
 
 
 def header(path):
-    """The root attributes of an archive as a dict (settings decoded from JSON)."""
-    with open_archive(path) as f:
-        attrs = {key: _attr(value) for key, value in f.attrs.items()}
+    """The root attributes of an archive as a dict (settings decoded from JSON), its part files included."""
+    with _layers(path) as layers:
+        attrs = _merged_root(layers)
+        if len(layers) > 1:
+            statuses = list(_merged_table(layers, ("status",), ordered=False)["status"])
+            attrs.update(n_cases=len(statuses), n_ok=statuses.count("ok"), n_failed=statuses.count("failed"))
     attrs["settings"] = json.loads(attrs["settings"])
     return attrs
 
 
 def create(path, spec, shard=None):
-    """Write an empty archive for ``spec`` (atomically; an existing file is left alone)."""
+    """Write an empty archive for ``spec`` (atomically; an existing file is left alone).
+
+    Part files left beside a removed archive of the same name are discarded.
+    """
     path = Path(path)
+    discard_parts(path)
     tmp = _temporary(path)
     with h5py.File(tmp, "w", fs_strategy="fsm", fs_persist=True) as f:
         f.attrs.update({
@@ -118,7 +139,7 @@ def create(path, spec, shard=None):
 
 
 def commit(path, records=(), runs=(), root=None):
-    """Add ``records`` (replacing cases of the same key), update run and root attributes, atomically.
+    """Add ``records`` (replacing cases of the same key), update run and root attributes: one new part file.
 
     Parameters
     ----------
@@ -129,32 +150,59 @@ def commit(path, records=(), runs=(), root=None):
         a run's ``index`` attribute is written to the ``run`` column of its records.
     root : dict, optional
         Root attributes to set.
+
+    The cost is that of writing the new data (see the module docstring); the
+    caller holds the archive's lock.
     """
-    with _rewritten(path) as f:
+    path = Path(path)
+    with open_archive(path) as f:
         kind = _attr(f.attrs["kind"])
-        rows = {row["key"]: row for row in _read_rows(f, kind)}
-        arrays_group = f[_arrays_group(kind)]
-        runs = list(runs)
-        run_index = int(runs[-1][1].get("index", 0)) if runs else 0
-        for record in records:
-            rows[record.key] = _row(record, kind, run_index)
-            _write_arrays(arrays_group, record, kind)
-        ordered = sorted(rows.values(), key=lambda r: case_from_key(r["key"]))
-        _write_table(f, kind, ordered)
-        for name, attrs in runs:
-            group = f["runs"].require_group(name)
-            group.attrs.update({k: v for k, v in attrs.items() if v is not None})
-        statuses = [r["status"] for r in ordered]
-        f.attrs.update({"updated": now_iso(), "n_cases": len(ordered), "n_ok": statuses.count("ok"),
-                        "n_failed": statuses.count("failed"), **(root or {})})
+    runs = list(runs)
+    run_index = int(runs[-1][1].get("index", 0)) if runs else 0
+    records = list({record.key: record for record in records}.values())  # the last record of a key wins
+    parts = _parts(path)
+    seq = max((p.seq for p in parts), default=0) + 1
+    directory = parts_dir(path)
+    directory.mkdir(exist_ok=True)
+    target = directory / _part_name(seq, 0)
+    tmp = _temporary(target)
+    try:
+        with h5py.File(tmp, "w") as f:
+            _start_part(f, kind, dict(root or {}, updated=now_iso()))
+            _write_table(f, kind, [_row(record, kind, run_index) for record in records])
+            _write_ragged(f, [(record.key, record.arrays) for record in records if record.arrays])
+            _write_runs(f, runs)
+        _publish(tmp, target)
+    finally:
+        tmp.unlink(missing_ok=True)
+    _merge_levels(path, kind)
+
+
+def compact(path):
+    """Fold the part files into the archive file (one copy of the whole archive), then remove them.
+
+    Afterwards the archive is a single HDF5 file again.  Killed at any moment,
+    it leaves either the old archive file with its parts or the new one (with
+    some parts not yet removed, which read the same on top of it).  The
+    caller holds the archive's lock.
+    """
+    path = Path(path)
+    parts = _parts(path)
+    if not parts:
+        return
+    with _layers(path) as layers, _rewritten(path) as f:
+        kind = _attr(f.attrs["kind"])
+        _fold(layers, f, kind)
+    _remove_parts([p.file for p in parts])
 
 
 def store_analysis(path, name, rows, attrs=None):
     """Replace the table ``/analysis/<name>`` (a column per key of ``rows``, dimension ``row``), atomically.
 
     Values may be numbers, None (stored as NaN), booleans or text; the caller
-    holds the archive's lock.
+    holds the archive's lock.  The archive is compacted first (:func:`compact`).
     """
+    compact(path)
     with _rewritten(path) as f:
         group = f.require_group("analysis")
         if name in group:
@@ -201,8 +249,9 @@ def read_analysis(path, name):
 
 def case_status(path):
     """{case key: status} of every case in the archive."""
-    with open_archive(path) as f:
-        return dict(zip(_strings(f["key"]), _strings(f["status"])))
+    with _layers(path) as layers:
+        table = _merged_table(layers, ("key", "status"), ordered=False)
+    return dict(zip(table["key"], table["status"]))
 
 
 def read_table(path, kind=None, purpose=""):
@@ -211,46 +260,334 @@ def read_table(path, kind=None, purpose=""):
     With ``kind`` (a sweep kind's name) an archive of another kind is refused
     with an :class:`ArchiveError` saying it is needed for ``purpose``.
     """
-    with open_archive(path) as f:
-        found = _attr(f.attrs["kind"])
+    with _layers(path) as layers:
+        found = _attr(layers[0].attrs["kind"])
         if kind is not None and found != kind:
             raise ArchiveError(f"{path} holds a {KINDS[found].description}; "
                                f"{purpose} needs a {KINDS[kind].description}")
-        return {name: _column(f, name) for name in table_columns(found)}
+        return _merged_table(layers, table_columns(found))
 
 
 def read_records(path):
     """Every case as a :class:`CaseRecord`, arrays included (for merging archives)."""
-    with open_archive(path) as f:
-        kind = _attr(f.attrs["kind"])
-        group = f[_arrays_group(kind)]
+    with _layers(path) as layers:
+        kind = _attr(layers[0].attrs["kind"])
+        table = _merged_table(layers, table_columns(kind) + (_LAYER,))
+        arrays = [_Arrays(f, kind) for f in layers]
         out = []
-        for row in _read_rows(f, kind):
-            arrays = {name: ds[()] for name, ds in group[row["key"]].items()} if row["key"] in group else {}
+        for row in _rows(table, kind):
+            stored = arrays[row.pop(_LAYER)]
             scalars = {k: v for k, v in row.items() if k not in ("status", *META_COLUMNS)}
-            out.append(CaseRecord(row["key"], row["status"], row["reason"], scalars, arrays, row["host"],
-                                  row["finished"]))
+            out.append(CaseRecord(row["key"], row["status"], row["reason"], scalars, stored.get(row["key"]),
+                                  row["host"], row["finished"]))
         return out
 
 
 def runs(path):
     """The attributes of every run, oldest first."""
-    with open_archive(path) as f:
-        return [{k: _attr(v) for k, v in f["runs"][name].attrs.items()} for name in sorted(f["runs"])]
+    with _layers(path) as layers:
+        merged = _merged_runs(layers)
+    return [merged[name] for name in sorted(merged)]
 
 
 def next_run_name(path):
-    with open_archive(path) as f:
-        return f"{len(f['runs']) + 1:04d}"
+    with _layers(path) as layers:
+        return f"{len(_merged_runs(layers)) + 1:04d}"
 
 
 def fields_of(path, key):
     """The stored fields (or path arrays) of one case, {name: array}."""
-    with open_archive(path) as f:
-        group = f[_arrays_group(_attr(f.attrs["kind"]))]
-        if key not in group:
+    with _layers(path) as layers:
+        kind = _attr(layers[0].attrs["kind"])
+        table = _merged_table(layers, ("key", _LAYER), ordered=False)
+        where = {k: layer for k, layer in zip(table["key"], table[_LAYER])}
+        arrays = _Arrays(layers[where[key]], kind, bulk=False).get(key) if key in where else {}
+        if not arrays:
             raise ArchiveError(f"{path}: no stored arrays for case {key}")
-        return {name: ds[()] for name, ds in group[key].items()}
+        return arrays
+
+
+def disk_size(path):
+    """Bytes on disk of the archive file and its part files."""
+    path = Path(path)
+    return path.stat().st_size + sum(p.file.stat().st_size for p in _parts(path) if p.file.exists())
+
+
+# --- part files ----------------------------------------------------------------------------------
+
+#: a part file's levels: MERGE_FANOUT parts of one level become one of the next, up to MAX_LEVEL.
+MERGE_FANOUT = 16
+MAX_LEVEL = 2
+#: pseudo-column of a merged table: which layer (0 the archive file, then the parts) holds the row.
+_LAYER = "_layer"
+
+
+class _Part:
+    __slots__ = ("seq", "level", "file")
+
+    def __init__(self, seq, level, file):
+        self.seq, self.level, self.file = seq, level, file
+
+
+def parts_dir(path):
+    path = Path(path)
+    return path.with_name(path.name + ".parts")
+
+
+def _part_name(seq, level):
+    return f"p-{seq:010d}-L{level}.h5"
+
+
+def _parts(path):
+    """The part files of an archive in reading order: by sequence number, a merge after its inputs."""
+    directory = parts_dir(path)
+    if not directory.is_dir():
+        return []
+    out = []
+    for file in directory.glob("p-*-L*.h5"):
+        try:
+            seq, level = file.stem[2:].split("-L")
+            out.append(_Part(int(seq), int(level), file))
+        except ValueError:
+            continue
+    return sorted(out, key=lambda p: (p.seq, p.level))
+
+
+@contextmanager
+def _layers(path, attempts=5):
+    """The archive file and its parts, open read-only, oldest first.
+
+    A part can vanish between listing and opening (the writer merged it);
+    the listing is then taken again.
+    """
+    path = Path(path)
+    for attempt in range(attempts):
+        with open_archive(path) as base:
+            files = []
+            try:
+                for part in _parts(path):
+                    files.append(h5py.File(part.file, "r"))
+            except (FileNotFoundError, OSError):
+                for f in files:
+                    f.close()
+                if attempt == attempts - 1:
+                    raise ArchiveError(f"{path}: its part files kept changing while being read") from None
+                continue
+            try:
+                yield [base] + files
+            finally:
+                for f in files:
+                    f.close()
+            return
+
+
+def _start_part(f, kind, root):
+    f.attrs.update({"format": FORMAT + "-part", "format_version": FORMAT_VERSION, "kind": kind,
+                    "root": json.dumps(root, sort_keys=True, default=str)})
+
+
+def _merged_table(layers, columns, ordered=True):
+    """Columns of the archive seen through its layers: the last row of every key, sorted by case
+    (``ordered`` False: in no particular order, for counts)."""
+    kind = _attr(layers[0].attrs["kind"])
+    sort_columns = _sort_columns(kind) if ordered and len(layers) > 1 else ()
+    wanted = list(dict.fromkeys([c for c in columns if c != _LAYER] + ["key", *sort_columns]))
+    pieces = []
+    for index, f in enumerate(layers):
+        n = len(f["case"]) if "case" in f else 0
+        if n == 0 and index > 0:
+            continue
+        piece = {name: _column(f, name) for name in wanted}
+        piece[_LAYER] = np.full(n, index, dtype=np.int64)
+        pieces.append(piece)
+    table = {name: np.concatenate([p[name] for p in pieces]) for name in wanted + [_LAYER]}
+    if len(pieces) > 1:
+        last = np.array(sorted({key: i for i, key in enumerate(table["key"])}.values()), dtype=np.int64)
+        table = {name: values[last] for name, values in table.items()}
+        if ordered:
+            order = _case_order(table, kind)
+            table = {name: values[order] for name, values in table.items()}
+    for name in set(table) - set(columns):
+        del table[name]
+    return table
+
+
+def _sort_columns(kind):
+    params = KINDS[kind].parameters
+    return params + ("pulloff",) if "W" in params else params
+
+
+def _case_order(table, kind):
+    """The order of :class:`~rollsweep.sweeps.cases.Case` (lam, k, loads before pull-off, W, speed)."""
+    params = KINDS[kind].parameters
+    if "W" in params:
+        pulloff = table["pulloff"].astype(bool)
+        keys = [table["lam"], table["k"], pulloff.astype(float), np.where(pulloff, 0.0, table["W"]), table["V0"]]
+    else:
+        keys = [table[name] for name in params]
+    return np.lexsort([np.asarray(k, dtype=float) for k in keys[::-1]])
+
+
+def _merged_runs(layers):
+    merged = {}
+    for f in layers:
+        if "runs" not in f:
+            continue
+        for name in f["runs"]:
+            merged.setdefault(name, {}).update({k: _attr(v) for k, v in f["runs"][name].attrs.items()})
+    return merged
+
+
+def _merged_root(layers):
+    attrs = {key: _attr(value) for key, value in layers[0].attrs.items()}
+    for f in layers[1:]:
+        attrs.update(json.loads(_attr(f.attrs["root"])))
+    return attrs
+
+
+def _write_runs(f, runs):
+    for name, attrs in runs:
+        group = f.require_group("runs").require_group(name)
+        group.attrs.update({k: v for k, v in attrs.items() if v is not None})
+
+
+def _fold(layers, f, kind):
+    """Write into ``f`` (an open copy of the archive file, ``layers[0]``) what the parts add to it."""
+    table = _merged_table(layers, table_columns(kind) + (_LAYER,))
+    group = f.require_group(_arrays_group(kind))
+    arrays = [None] + [_Arrays(part, kind) for part in layers[1:]]
+    for key, layer in zip(table["key"], table[_LAYER]):
+        if layer == 0:  # the archive file's own row: its arrays are in the copy already
+            continue
+        _write_arrays(group, CaseRecord(key, "", "", {}, arrays[layer].get(key)), kind)
+    del table[_LAYER]
+    _write_columns(f, kind, table)
+    _write_runs(f, sorted(_merged_runs(layers).items()))
+    statuses = list(table["status"])
+    f.attrs.update(_merged_root(layers))
+    f.attrs.update({"n_cases": len(statuses), "n_ok": statuses.count("ok"), "n_failed": statuses.count("failed")})
+
+
+def _merge_levels(path, kind):
+    """Merge MERGE_FANOUT parts of a level into one of the next (see the module docstring)."""
+    for level in range(MAX_LEVEL):
+        same = [p for p in _parts(path) if p.level == level]
+        if len(same) < MERGE_FANOUT:
+            continue
+        target = parts_dir(path) / _part_name(max(p.seq for p in same), level + 1)
+        tmp = _temporary(target)
+        try:
+            files = [h5py.File(p.file, "r") for p in same]
+            try:
+                with h5py.File(tmp, "w") as f:
+                    root = {}
+                    for part in files:
+                        root.update(json.loads(_attr(part.attrs["root"])))
+                    _start_part(f, kind, root)
+                    _fold_parts(files, f, kind)
+            finally:
+                for part in files:
+                    part.close()
+            _publish(tmp, target)
+        finally:
+            tmp.unlink(missing_ok=True)
+        _remove_parts([p.file for p in same])
+
+
+def _fold_parts(files, f, kind):
+    """Write the union of some part files into the new part file ``f`` (the last row of a key wins)."""
+    columns = table_columns(kind)
+    pieces = {name: [] for name in columns}
+    winners = {}
+    offset = 0
+    for index, part in enumerate(files):
+        for name in columns:
+            pieces[name].append(_column(part, name))
+        for i, key in enumerate(_strings(part["key"])):
+            winners[key] = (offset + i, index)
+        offset += len(part["case"])
+    table = {name: np.concatenate(values) for name, values in pieces.items()}
+    rows = sorted(i for i, _ in winners.values())
+    _write_columns(f, kind, {name: values[rows] for name, values in table.items()})
+    arrays = [_Arrays(part, kind) for part in files]
+    _write_ragged(f, [(key, arrays[index].get(key)) for key, (_, index) in winners.items()
+                      if key in arrays[index]])
+    _write_runs(f, sorted(_merged_runs(files).items()))
+
+
+class _Arrays:
+    """The stored arrays of one layer by case key: a group per case (the archive file) or ragged (a part).
+
+    A part keeps, for each array name, the values of all its cases end to end
+    (``ragged/<name>/values``) with their ``keys`` and ``offsets`` (CF's
+    contiguous ragged arrays, in effect): a commit then writes a few datasets
+    however many cases it holds, where a group per case costs milliseconds of
+    HDF5 object creation each.  ``bulk`` reads a name's values once (for
+    folding many cases); otherwise each case reads its own slice.
+    """
+
+    def __init__(self, f, kind, bulk=True):
+        self.f, self.kind, self.bulk = f, kind, bulk
+        self._values = {}
+        self.index = None
+        if "ragged" in f:
+            self.index = {}
+            for name in f["ragged"]:
+                group = f["ragged"][name]
+                offsets = group["offsets"][()]
+                for i, key in enumerate(_strings(group["keys"])):
+                    self.index.setdefault(key, []).append((name, int(offsets[i]), int(offsets[i + 1])))
+        else:
+            self.group = f[_arrays_group(kind)] if _arrays_group(kind) in f else {}
+
+    def __contains__(self, key):
+        return key in (self.index if self.index is not None else self.group)
+
+    def get(self, key):
+        """{name: array} of ``key`` ({} if it has none here)."""
+        if key not in self:
+            return {}
+        if self.index is None:
+            return {name: ds[()] for name, ds in self.group[key].items()}
+        out = {}
+        for name, start, stop in self.index[key]:
+            if name not in self._values:
+                values = self.f["ragged"][name]["values"]
+                self._values[name] = values[()] if self.bulk else values
+            out[name] = self._values[name][start:stop]
+        return out
+
+
+def _write_ragged(f, items):
+    """``ragged/<name>/{keys,offsets,values}`` of the (key, {name: array}) items (see :class:`_Arrays`)."""
+    by_name = {}
+    for key, arrays in items:
+        for name, values in arrays.items():
+            values = np.asarray(values)
+            by_name.setdefault(name, []).append((key, values.astype(np.uint8) if values.dtype == bool else values))
+    ragged = f.create_group("ragged")
+    for name, entries in by_name.items():
+        group = ragged.create_group(name)
+        group.create_dataset("keys", data=np.array([k for k, _ in entries], dtype=h5py.string_dtype()))
+        group.create_dataset("offsets", data=np.cumsum([0] + [v.size for _, v in entries]).astype(np.int64))
+        # uncompressed: a part lives until the end of its run, and gzip would cost more than the
+        # commit's own writing (it is applied once, when the parts are folded into the archive file)
+        group.create_dataset("values", data=np.concatenate([v.ravel() for _, v in entries]))
+
+
+def discard_parts(path):
+    """Remove the part files of ``path`` (before an archive of that name is created or replaced)."""
+    _remove_parts([p.file for p in _parts(path)])
+
+
+def _remove_parts(files):
+    for file in files:
+        file.unlink(missing_ok=True)
+    if files:
+        try:
+            files[0].parent.rmdir()
+        except OSError:
+            pass
 
 
 # --- writing -------------------------------------------------------------------------------------
@@ -306,16 +643,22 @@ def _row(record, kind, run_index):
 
 
 def _write_table(f, kind, rows):
-    columns = table_columns(kind)
+    """The scalar table from row dicts (:func:`_row`)."""
+    _write_columns(f, kind, {name: [r.get(name) for r in rows] for name in table_columns(kind)}, len(rows))
+
+
+def _write_columns(f, kind, columns, n=None):
+    """The scalar table from {column: values} (decoded values as :func:`_column` gives them, or row values)."""
     coords = KINDS[kind].parameters
-    for name in columns + ("case",):
+    n = len(columns["key"]) if n is None else n
+    for name in table_columns(kind) + ("case",):
         if name in f:
             del f[name]
-    scale = f.create_dataset("case", data=np.arange(len(rows), dtype=np.int64))
+    scale = f.create_dataset("case", data=np.arange(n, dtype=np.int64))
     scale.make_scale("case")
     scale.attrs["long_name"] = "case index (sorted by lam, k, load, speed)"
-    for name in columns:
-        ds = f.create_dataset(name, data=_encode([r.get(name) for r in rows], name))
+    for name in table_columns(kind):
+        ds = f.create_dataset(name, data=_encode(list(columns[name]), name))
         ds.dims[0].attach_scale(scale)
         if name in BOOL_COLUMNS:
             ds.attrs.update({"flag_values": np.array([0, 1], dtype=np.uint8), "flag_meanings": "false true"})
@@ -380,17 +723,17 @@ def _column(f, name):
     return data.astype(bool) if name in BOOL_COLUMNS else data
 
 
-def _read_rows(f, kind):
-    columns = {name: _column(f, name) for name in table_columns(kind)}
-    n = len(f["case"])
+def _rows(table, kind):
+    """Row dicts from table columns (NaN read back as None)."""
+    names = [n for n in table if n in table_columns(kind) or n == _LAYER]
     rows = []
-    for i in range(n):
+    for i in range(len(table["key"])):
         row = {}
-        for name, values in columns.items():
-            v = values[i]
+        for name in names:
+            v = table[name][i]
             if name in BOOL_COLUMNS:
                 v = bool(v)
-            elif name in INT_COLUMNS:
+            elif name in INT_COLUMNS or name == _LAYER:
                 v = int(v)
             elif name not in STR_COLUMNS:
                 v = float(v)
@@ -398,4 +741,3 @@ def _read_rows(f, kind):
             row[name] = v
         rows.append(row)
     return rows
-

@@ -37,7 +37,7 @@ from .tasks import SEGMENT_CASES, balanced_order, failed_record, run_segment, se
 from .tasks import shard as shard_segments
 
 #: shortest time between two commits of the journal, in seconds.
-MIN_COMMIT_INTERVAL = 0.5
+MIN_COMMIT_INTERVAL = 2.0
 #: a commit may take at most this fraction of the time between commits.
 COMMIT_SHARE = 0.05
 
@@ -201,6 +201,9 @@ def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retr
         run.update(ended=archive.now_iso(), status="interrupted" if report.interrupted else "complete",
                    workers=report.workers, cases_run=report.ran, ok=report.ok, failed=report.failed)
         _commit_journal(path, journal, run=(run_name, run), root={"ended": run["ended"]}, report=report)
+        tick = time.perf_counter()
+        archive.compact(path)  # one self-contained file again (the parts folded in)
+        report.archive_seconds += time.perf_counter() - tick
         journal.remove()
         status = archive.case_status(path)
         report.not_ok = sum(1 for c in cases if status.get(c.key) != "ok")

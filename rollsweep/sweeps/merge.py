@@ -80,6 +80,8 @@ def merge_archives(output, parts, overwrite=False):
             archive.commit(building, merged.values(), runs=runs,
                            root={"merged_from": [str(p) for p in parts],
                                  "started": min(h["started"] for h in heads), "ended": max(h["ended"] for h in heads)})
+            archive.compact(building)
+            archive.discard_parts(output)
             os.replace(building, output)
         finally:
             building.unlink(missing_ok=True)

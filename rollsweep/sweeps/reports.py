@@ -4,7 +4,6 @@ from __future__ import annotations
 import csv
 import math
 from collections import Counter
-from pathlib import Path
 
 import numpy as np
 
@@ -82,7 +81,7 @@ def summarize(path):
                  for c in seg.cases]
     seconds = np.asarray(table["seconds"], dtype=float)
     out = {
-        "archive": str(path), "size_bytes": Path(path).stat().st_size, "name": head["name"], "kind": kind,
+        "archive": str(path), "size_bytes": archive.disk_size(path), "name": head["name"], "kind": kind,
         "spec_source": head.get("spec_source", ""), "spec_sha256": head["spec_sha256"], "shard": head["shard"],
         "created": head["created"], "updated": head["updated"], "started": head["started"], "ended": head["ended"],
         "rollsweep_version": head["rollsweep_version"], "settings": head["settings"],
