@@ -22,8 +22,9 @@ file* ``<archive>.parts/p-<seq>-L0.h5``, flushed to disk and renamed into
 place (:func:`os.replace` is atomic), so it costs O(new data) whatever the
 size of the archive, and a process killed at any moment leaves every part
 whole or absent.  A part stores the fields of its cases end to end, one
-dataset per field name (:class:`_Arrays`), not a group per case.  The readers of this module see the archive file and its
-parts as one archive (a later part wins for a case present twice).  Sixteen
+dataset per field name (:class:`_Arrays`), not a group per case.  The
+readers of this module see the archive file and its parts as one archive
+(a later part wins for a case present twice).  Sixteen
 parts of one level are merged into one part of the next level (levels 0 and
 1; a merge is published before its inputs are removed, and reading a merge
 and its inputs together gives the same archive), which bounds the number of
