@@ -262,7 +262,7 @@ def merge(output, parts, overwrite):
     for part, status in report.unfinished_parts:
         click.echo(f"unfinished part: {part} (its last run is {status}: resubmit that shard to resume it)",
                    err=True)
-    click.echo(f"merged {report.cases} cases from {report.parts} parts into {report.output}; "
+    click.echo(f"merged {report.cases} cases from {report.parts} part{'s' * (report.parts != 1)} into {report.output}; "
                f"{len(report.duplicates)} duplicates, {len(report.missing)} missing")
     for key, first, second in report.duplicates[:5]:
         click.echo(f"duplicate: {key} in {first} and {second}", err=True)

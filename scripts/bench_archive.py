@@ -135,12 +135,12 @@ def main():
     if args.direct:
         for n in args.sizes:
             fresh(path, spec)
-            start = n - 3 * args.batch  # built in one commit, then three timed batch commits reach n
+            batch = min(args.batch, n // 6)
+            start = n - 3 * batch  # built in one commit, then three timed batch commits reach n
             t0 = time.perf_counter()
             archive.commit(path, [synthetic_record(c, rng, args.points) for c in cases[:start]], runs=[run])
             build = time.perf_counter() - t0
-            extra = [[synthetic_record(c, rng, args.points) for c in cases[start + i * args.batch:
-                                                                          start + (i + 1) * args.batch]]
+            extra = [[synthetic_record(c, rng, args.points) for c in cases[start + i * batch:start + (i + 1) * batch]]
                      for i in range(3)]
             times = commit_batches(path, extra, run)
             row = {"cases": n, "build_s": build, "commit_median_s": float(np.median(times)),

@@ -8,6 +8,21 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
+def export(path):
+    """The rows of ``rollsweep export`` of an archive without the wall-time column (equal across runs)."""
+    import csv
+    import io
+
+    from rollsweep.sweeps.reports import write_csv
+
+    buffer = io.StringIO()
+    write_csv(path, buffer)
+    rows = list(csv.DictReader(io.StringIO(buffer.getvalue())))
+    for row in rows:
+        del row["seconds"]
+    return rows
+
+
 def invoke(args):
     """Run the CLI in this process (click's CliRunner): exit code, stdout and stderr apart."""
     from rollsweep.cli import main

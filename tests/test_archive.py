@@ -123,3 +123,14 @@ def test_a_new_archive_discards_parts_left_by_a_removed_one(tmp_path):
     path.unlink()
     archive.create(path, SPEC)
     assert archive.header(path)["n_cases"] == 0 and not archive.parts_dir(path).exists()
+
+
+def test_compaction_removes_the_temporaries_of_a_killed_writer(tmp_path):
+    path = tmp_path / "t.h5"
+    archive.create(path, SPEC)
+    archive.commit(path, [record(next(iter(SPEC.cases)), 1.0)], runs=[RUN])
+    (archive.parts_dir(path) / ".p-0000000002-L0.h5.tmp-999999").write_bytes(b"half a part")  # kill -9 mid-write
+    (tmp_path / ".t.h5.tmp-999999").write_bytes(b"half a copy")
+    archive.compact(path)
+    assert not archive.parts_dir(path).exists() and not list(tmp_path.glob(".t.h5.tmp-*"))
+    assert archive.header(path)["n_cases"] == 1

@@ -5,8 +5,6 @@ node).  ``.ci/run`` starts a one-node SLURM on the CI machine before the tests.
 Every comparison is with a local run of the same spec: the exports must be
 equal (wall times left out), since warm-start chains are cut by the spec alone.
 """
-import csv
-import io
 import os
 import shutil
 import subprocess
@@ -15,11 +13,11 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import export
 
 from rollsweep.sweeps import archive
 from rollsweep.sweeps.driver import run_sweep
 from rollsweep.sweeps.journal import journal_dir
-from rollsweep.sweeps.reports import write_csv
 from rollsweep.sweeps.spec import load_spec
 
 SCRIPTS = Path(__file__).resolve().parents[1] / "scripts"
@@ -94,21 +92,12 @@ def _wait(job, timeout=600):
     return [w.split("=", 1)[1] for w in shown.split() if w.startswith("JobState=")]
 
 
-def _export(path):
-    buffer = io.StringIO()
-    write_csv(path, buffer)
-    rows = list(csv.DictReader(io.StringIO(buffer.getvalue())))
-    for row in rows:
-        del row["seconds"]
-    return rows
-
-
 def _local(tmp_path, text, name):
     spec_path = tmp_path / f"{name}.yaml"
     spec_path.write_text(text)
     out = tmp_path / f"{name}-local.h5"
     run_sweep(load_spec(spec_path), out, jobs=2, progress=False)
-    return spec_path, _export(out)
+    return spec_path, export(out)
 
 
 def test_array_of_three_shards_and_the_merge_equal_a_local_run(tmp_path):
@@ -120,7 +109,7 @@ def test_array_of_three_shards_and_the_merge_equal_a_local_run(tmp_path):
     assert _wait(merge) == ["COMPLETED"]
     sizes = [archive.header(tmp_path / "out" / f"x.shard-{i}-of-3.h5")["n_cases"] for i in range(3)]
     assert sizes == [4, 4, 4]
-    assert _export(tmp_path / "out" / "x.h5") == local
+    assert export(tmp_path / "out" / "x.h5") == local
 
 
 def test_tasks_stopped_by_scancel_and_by_their_time_limit_resume_and_merge_equal(tmp_path):
@@ -153,7 +142,7 @@ def test_tasks_stopped_by_scancel_and_by_their_time_limit_resume_and_merge_equal
                   SCRIPTS / "slurm_array.sh", spec_path, prefix, 2], cwd=tmp_path).stdout.strip()
     assert set(_wait(int(again))) == {"COMPLETED"}
     _run([BIN / "rollsweep", "merge", "--overwrite", f"{prefix}.h5", *parts], cwd=tmp_path)
-    assert _export(f"{prefix}.h5") == local
+    assert export(f"{prefix}.h5") == local
 
 
 def test_a_dask_jobqueue_sweep_starts_its_workers_as_slurm_jobs_and_equals_a_process_pool_run(tmp_path):
@@ -168,4 +157,4 @@ def test_a_dask_jobqueue_sweep_starts_its_workers_as_slurm_jobs_and_equals_a_pro
     assert "dask worker" in out.stdout
     workers = sorted(logs.glob("dask-worker-*.err"))  # one log per SLURM job that ran a worker
     assert workers and "Start worker" in workers[0].read_text()
-    assert _export(tmp_path / "dask.h5") == local
+    assert export(tmp_path / "dask.h5") == local

@@ -6,8 +6,6 @@ the wall-time column ``seconds``.  Warm-start chains are cut by the spec
 alone, so results must agree to the last digit whatever the executor, the
 number of workers, the shard or the interruptions.
 """
-import csv
-import io
 import os
 import random
 import shutil
@@ -21,7 +19,7 @@ import h5py
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from conftest import invoke
+from conftest import export, invoke
 
 from rollsweep.cli import main
 from rollsweep.errors import ArchiveBusy, ArchiveError
@@ -30,7 +28,7 @@ from rollsweep.sweeps import archive
 from rollsweep.sweeps.driver import run_sweep
 from rollsweep.sweeps.journal import ArchiveLock, journal_dir, lock_path
 from rollsweep.sweeps.merge import merge_archives
-from rollsweep.sweeps.reports import export_columns, summarize, write_csv
+from rollsweep.sweeps.reports import export_columns, summarize
 from rollsweep.sweeps.spec import load_spec, parse_spec
 
 SPEC = """
@@ -48,16 +46,6 @@ def write_spec(directory, n=5, extra="", name="spec.yaml"):
     path = directory / name
     path.write_text(SPEC.format(n=n) + extra)
     return path
-
-
-def export(path):
-    """The rows of ``rollsweep export`` without the wall-time column."""
-    buffer = io.StringIO()
-    write_csv(path, buffer)
-    rows = list(csv.DictReader(io.StringIO(buffer.getvalue())))
-    for row in rows:
-        del row["seconds"]
-    return rows
 
 
 @pytest.fixture(scope="module")

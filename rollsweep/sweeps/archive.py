@@ -188,8 +188,10 @@ def compact(path):
     caller holds the archive's lock.
     """
     path = Path(path)
+    _remove_stale_temporaries(path)
     parts = _parts(path)
     if not parts:
+        _remove_parts([], path)
         return
     with _layers(path) as layers, _rewritten(path) as f:
         kind = _attr(f.attrs["kind"])
@@ -578,17 +580,29 @@ def _write_ragged(f, items):
 
 def discard_parts(path):
     """Remove the part files of ``path`` (before an archive of that name is created or replaced)."""
-    _remove_parts([p.file for p in _parts(path)])
+    _remove_stale_temporaries(path)
+    _remove_parts([p.file for p in _parts(path)], path)
 
 
-def _remove_parts(files):
+def _remove_parts(files, path=None):
     for file in files:
         file.unlink(missing_ok=True)
-    if files:
+    directory = files[0].parent if files else (parts_dir(path) if path is not None else None)
+    if directory is not None:
         try:
-            files[0].parent.rmdir()
+            directory.rmdir()
         except OSError:
             pass
+
+
+def _remove_stale_temporaries(path):
+    """Temporaries a killed writer left (``.<name>.tmp-<pid>``) beside the archive and among its parts.
+
+    Only the lock holder writes, so every temporary found by the holder is stale.
+    """
+    path = Path(path)
+    for tmp in [*path.parent.glob(f".{path.name}.tmp-*"), *parts_dir(path).glob(".*.tmp-*")]:
+        tmp.unlink(missing_ok=True)
 
 
 # --- writing -------------------------------------------------------------------------------------
