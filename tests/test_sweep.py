@@ -193,8 +193,8 @@ def test_serial_and_pool_give_the_same_export(tmp_path, reference):
     assert export(tmp_path / "pool.h5") == reference[1]
 
 
-def _start(spec, out, *extra):
-    return subprocess.Popen([sys.executable, "-m", "rollsweep", "run", str(spec), "-o", str(out), "-j", "2",
+def _start(spec, out, *extra, jobs=2):
+    return subprocess.Popen([sys.executable, "-m", "rollsweep", "run", str(spec), "-o", str(out), "-j", str(jobs),
                              "--no-progress", *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             start_new_session=True, text=True)
 
@@ -233,21 +233,23 @@ def test_resume_after_sigkill_at_random_moments(tmp_path, reference):
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("jobs", [1, 2], ids=["j1", "j2"])
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["ctrl-c", "sigterm"])
-def test_ctrl_c_stops_cleanly_and_leaves_a_resumable_archive(tmp_path, signum):
+def test_ctrl_c_stops_cleanly_and_leaves_a_resumable_archive(tmp_path, signum, jobs):
     spec, out = write_spec(tmp_path, n=10), tmp_path / "int.h5"  # 40 cases: work left after the first segment
-    proc = _start(spec, out)
+    proc = _start(spec, out, jobs=jobs)
     deadline = time.monotonic() + 60
     while not (journal_dir(out).is_dir() and any(journal_dir(out).glob("*.pkl"))):
         assert time.monotonic() < deadline and proc.poll() is None
         time.sleep(0.02)
     os.killpg(proc.pid, signum)  # what a terminal's Ctrl-C (or a batch system's wall time) does
-    _, stderr = proc.communicate(timeout=60)
+    stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr
     assert "interrupted: finished cases are archived" in stderr and "Traceback" not in stderr
     runs = archive.runs(out)
     done = archive.header(out)["n_cases"]
     assert runs[-1]["status"] == "interrupted" and 0 < done < 40
+    assert f"0 already archived, {done} run (" in stdout  # every case the run finished is in the archive
     resumed = invoke(["run", spec, "-o", out, "--no-progress"])
     assert resumed.exit_code == 0
     assert f"{done} already archived, {40 - done} run ({40 - done} ok, 0 failed)" in resumed.stdout
