@@ -192,6 +192,9 @@ def run(spec_file, output, jobs, executor, scheduler, shard, retry_failed, progr
     report = run_sweep(spec, output, executor, jobs, shard_, retry_failed, progress, scheduler,
                        command=" ".join(sys.argv))
     click.echo(_format_report(report))
+    if report.missed:
+        click.echo(f"accuracy: {len(report.missed)} of the {report.ok} ok cases missed the tolerance "
+                   f"(rollsweep info {report.output} lists them)", err=True)
     for key, reason in report.failures[:5]:
         click.echo(f"failed: {key}: {reason}", err=True)
     if len(report.failures) > 5:

@@ -435,3 +435,15 @@ def test_slurm_array_script_runs_shards_that_merge_to_the_full_run(tmp_path, ref
     parts = [tmp_path / f"s.shard-{i}-of-2.h5" for i in range(2)]
     assert merge_archives(tmp_path / "s.h5", parts).missing == []
     assert export(tmp_path / "s.h5") == reference[1]
+
+
+def test_run_counts_and_info_lists_the_cases_that_missed_the_tolerance(tmp_path):
+    spec = tmp_path / "miss.yaml"
+    spec.write_text("name: miss\ngrid: {lam: [1], k: 0.001, W: [0.1], V0: [0.5, 1]}\n"
+                    "solver: {tol: 1e-3, N: 64, L: 16}\n")  # a coarse hand-set mesh: estimates above tol
+    out = tmp_path / "miss.h5"
+    ran = invoke(["run", spec, "-o", out, "-j", "1", "--no-progress"])
+    assert ran.exit_code == 0 and "accuracy: 2 of the 2 ok cases missed the tolerance" in ran.stderr
+    info = invoke(["info", out])
+    assert "accuracy  0 of 2 ok cases met the tolerance" in info.stdout
+    assert info.stdout.count("missed    lam=1;k=0.001;W=0.1;V0=") == 2 and "F_T* = " in info.stdout

@@ -58,6 +58,8 @@ class SweepReport:
         Stopped by Ctrl-C or SIGTERM; the archive is resumable.
     failures : list of (key, reason)
         The failed cases of this run.
+    missed : list of (key, reason)
+        The cases of this run that converged but missed the requested accuracy.
     not_ok : int
         Cases of the spec (of this shard) not archived as ok after the run.
     archive_seconds : float
@@ -79,6 +81,7 @@ class SweepReport:
     executor: str = ""
     workers: int = 0
     failures: list = field(default_factory=list)
+    missed: list = field(default_factory=list)
     not_ok: int = 0
     archive_seconds: float = 0.0
     commits: int = 0
@@ -309,6 +312,8 @@ def _tally(report, records):
         report.ran += 1
         if r.status == "ok":
             report.ok += 1
+            if r.scalars.get("accuracy_met") is False:
+                report.missed.append((r.key, r.reason))
         else:
             report.failed += 1
             report.failures.append((r.key, r.reason))

@@ -17,6 +17,8 @@ def export_columns(kind):
     return tuple(c for c in archive.table_columns(kind) if c not in archive.META_COLUMNS)
 
 
+#: cases that missed the tolerance listed by ``rollsweep info`` (``--json`` lists all).
+MISSED_SHOWN = 20
 #: the columns a sweep in physical units adds to its export.
 SI_COLUMNS = ("w_N_per_m", "v_m_per_s", "f_T_N_per_m", "mu", "contact_width_m")
 
@@ -95,11 +97,22 @@ def summarize(path):
                                         if s != "ok").most_common(5)),
     }
     if "accuracy_met" in KINDS[kind].result_keys:
-        out["accuracy_met"] = int(np.sum(table["accuracy_met"] & (table["status"] == "ok")))
+        ok = table["status"] == "ok"
+        out["accuracy_met"] = int(np.sum(table["accuracy_met"] & ok))
+        missed = np.flatnonzero(ok & ~table["accuracy_met"])
+        out["missed_tolerance"] = [
+            {"key": str(table["key"][i]), "FT_star": _finite(table["FT_star"][i]),
+             "error_estimate": _finite(table["error_estimate"][i]), "reason": str(table["reason"][i])}
+            for i in missed]
     from .journal import live_progress
 
     out["live"] = _live(live_progress(path))
     return out
+
+
+def _finite(value):
+    value = float(value)
+    return value if math.isfinite(value) else None
 
 
 def _live(progress):
@@ -185,6 +198,14 @@ def format_summary(info):
                  f"{info['missing']} not yet run")
     if "accuracy_met" in info:
         lines.append(f"accuracy  {info['accuracy_met']} of {info['status'].get('ok', 0)} ok cases met the tolerance")
+        shown = info["missed_tolerance"][:MISSED_SHOWN]
+        for miss in shown:
+            value = "?" if miss["FT_star"] is None else f"{miss['FT_star']:.6g}"
+            error = "?" if miss["error_estimate"] is None else f"{miss['error_estimate']:.2g}"
+            lines.append(f"{'missed':<10}{miss['key']}: F_T* = {value} +- {error}"
+                         + (f" ({miss['reason']})" if miss["reason"] else ""))
+        if len(info["missed_tolerance"]) > len(shown):
+            lines.append(f"{'missed':<10}... and {len(info['missed_tolerance']) - len(shown)} more (--json lists all)")
     for name, r in info["ranges"].items():
         if name == "pulloff_cases":
             if r:
