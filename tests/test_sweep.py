@@ -447,3 +447,11 @@ def test_run_counts_and_info_lists_the_cases_that_missed_the_tolerance(tmp_path)
     info = invoke(["info", out])
     assert "accuracy  0 of 2 ok cases met the tolerance" in info.stdout
     assert info.stdout.count("missed    lam=1;k=0.001;W=0.1;V0=") == 2 and "F_T* = " in info.stdout
+
+
+def test_the_table_variables_carry_long_names_and_units_for_xarray(small):
+    xr = pytest.importorskip("xarray")
+    pytest.importorskip("h5netcdf")
+    with xr.open_dataset(small, engine="h5netcdf") as ds:
+        assert ds.FT_star.attrs["units"] == "1" and "friction" in ds.FT_star.attrs["long_name"]
+        assert ds.lam.attrs["long_name"].startswith("Maugis-Tabor") and ds.seconds.attrs["units"] == "s"

@@ -67,6 +67,32 @@ META_COLUMNS = ("key", "host", "finished", "run")
 COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
 
 
+#: CF ``long_name`` of the table columns (all quantities are dimensionless, units "1", but for the
+#: times); :class:`rollsweep.solvers.result.SolveResult` defines them.
+LONG_NAMES = {
+    "lam": "Maugis-Tabor parameter lambda", "k": "modulus ratio k = E0/E_inf",
+    "W": "dimensionless load per unit length W (the pull-off load for pull-off cases)",
+    "V0": "dimensionless rolling speed V0", "V": "dimensionless speed V = v tau / beta",
+    "FT_star": "dimensionless friction force F_T* (eq. 14, Richardson-extrapolated)",
+    "FT_star_moment": "F_T* from the moment of the pressure (check formula)",
+    "Delta": "dimensionless approach Delta", "H0": "dimensionless gap at X = 0",
+    "x_trailing": "position of the trailing tensile-pressure peak", "x_leading": "position of the leading one",
+    "x_trailing_gap": "trailing edge of the compressive contact (H = 0)",
+    "x_leading_gap": "leading edge of the compressive contact (H = 0)",
+    "P_max": "largest dimensionless pressure", "P_min": "smallest (most tensile) dimensionless pressure",
+    "converged": "every Newton solve converged on the physical branch",
+    "accuracy_met": "error_estimate within the requested tolerance", "iterations": "Newton iterations in all",
+    "residual": "largest gap-equation residual at the solution", "N": "elements of the finest mesh",
+    "L": "length of the finest mesh's domain", "error_estimate": "estimated absolute error of FT_star",
+    "order": "observed convergence order of FT_star", "pulloff": "the load is the pull-off load",
+    "W_error_estimate": "estimated absolute error of W (pull-off cases)", "seconds": "wall time of the solve",
+    "status": "ok or failed", "reason": "why a case failed, or its caveats", "key": "case identity",
+    "host": "host that solved the case", "finished": "time the case was solved", "run": "index of the run",
+}
+UNITS = {"seconds": "s", "finished": "seconds since 1970-01-01T00:00:00Z", "iterations": "1", "N": "1",
+         "run": "1"}
+
+
 def table_columns(kind):
     """Columns of the scalar table of a sweep kind (by name): parameters, status, results (JSON names), bookkeeping."""
     sweep_kind = KINDS[kind]
@@ -675,6 +701,10 @@ def _write_columns(f, kind, columns, n=None):
     for name in table_columns(kind):
         ds = f.create_dataset(name, data=_encode(list(columns[name]), name))
         ds.dims[0].attach_scale(scale)
+        if name in LONG_NAMES:
+            ds.attrs["long_name"] = LONG_NAMES[name]
+        if name not in STR_COLUMNS and name not in BOOL_COLUMNS:
+            ds.attrs["units"] = UNITS.get(name, "1")
         if name in BOOL_COLUMNS:
             ds.attrs.update({"flag_values": np.array([0, 1], dtype=np.uint8), "flag_meanings": "false true"})
         if name not in coords:
