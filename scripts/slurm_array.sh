@@ -34,9 +34,11 @@ if [ -z "$ROLLSWEEP" ] || [ ! -x "$ROLLSWEEP" ]; then
          "or set ROLLSWEEP=/path/to/rollsweep" >&2
     exit 2
 fi
+# a stop request before rollsweep has started ends the task at once (a resubmission does the work)
+child=""
+trap 'if [ -n "$child" ]; then kill -TERM "$child" 2>/dev/null; else exit 143; fi' TERM INT
 "$ROLLSWEEP" run "$SPEC" "${ARGS[@]}" &
 child=$!
-trap 'kill -TERM "$child" 2>/dev/null' TERM INT
 wait "$child"
 status=$?
 while kill -0 "$child" 2>/dev/null; do  # the trap interrupted `wait`: wait for the commit to finish

@@ -118,26 +118,31 @@ def test_tasks_stopped_by_scancel_and_by_their_time_limit_resume_and_merge_equal
     prefix = tmp_path / "out" / "y"
     prefix.parent.mkdir()
     parts = [Path(f"{prefix}.shard-{i}-of-2.h5") for i in range(2)]
-    # --time=1: one minute; the script asks for SIGTERM 60 s before the limit, i.e. as soon as slurmctld looks
-    first = _run(["sbatch", "--parsable", "--array=0-1", "--time=1", f"--output={prefix.parent}/first-%A_%a.out",
-                  SCRIPTS / "slurm_array.sh", spec_path, prefix, 2], cwd=tmp_path).stdout.strip()
+    # --time=1: one minute, with SIGTERM asked for 45 s before the limit (the script's own 60 s would come
+    # at once); slurmctld sends it at its next look, 15-30 s in
+    def submit(*options):
+        return _run(["sbatch", "--parsable", *options, f"--output={prefix.parent}/first-%A_%a.out",
+                     SCRIPTS / "slurm_array.sh", spec_path, prefix, 2], cwd=tmp_path).stdout.strip()
+
+    cancelled = submit("--array=0")
+    limited = submit("--array=1", "--time=1", "--signal=B:TERM@45")
     deadline = time.monotonic() + 300
     while not (journal_dir(parts[0]).is_dir() and any(journal_dir(parts[0]).glob("*.pkl"))):
         assert time.monotonic() < deadline, "shard 0 never finished a segment"
-        if not _run(["squeue", "-h", "-j", f"{first}_0"], cwd=tmp_path, check=False).stdout.strip():
-            break  # already stopped by its time-limit signal
         time.sleep(0.2)
-    _run(["scancel", f"{first}_0"], cwd=tmp_path, check=False)  # (its time-limit signal may have come first)
-    _wait(int(first))
-    done = [archive.header(part)["n_cases"] for part in parts]
-    for part in parts:  # each stopped part-way with its finished cases committed, and says so
+    _run(["scancel", cancelled], cwd=tmp_path)
+    assert _wait(int(cancelled)) == ["CANCELLED"]
+    assert _wait(int(limited)) in (["TIMEOUT"], ["FAILED"], ["CANCELLED"])  # stopped, whichever signal came first
+    # each stopped part-way with its finished cases committed (a task stopped before rollsweep had
+    # created its archive has none: the resubmission does it all)
+    done = [archive.header(part)["n_cases"] if part.exists() else 0 for part in parts]
+    for part in filter(Path.exists, parts):
         assert archive.runs(part)[-1]["status"] == "interrupted"
         assert not journal_dir(part).exists()
-    assert max(done) < 120 and sum(done) > 0, done
-    logs = "".join(p.read_text() for p in sorted(prefix.parent.glob("first-*.out")))
-    assert logs.count("rollsweep: stopping: committing the finished cases") == 2, logs
+    assert 0 < done[0] < 120 and done[1] < 120, done
     merged = _run([BIN / "rollsweep", "merge", f"{prefix}.h5", *parts], cwd=tmp_path, check=False)
-    assert merged.returncode == 1 and merged.stderr.count("unfinished part:") == 2, merged.stderr
+    assert merged.returncode == 1, merged.stderr
+    assert merged.stderr.count("unfinished part:") + merged.stderr.count("missing part:") == 2, merged.stderr
     again = _run(["sbatch", "--parsable", "--array=0-1", f"--output={prefix.parent}/again-%A_%a.out",
                   SCRIPTS / "slurm_array.sh", spec_path, prefix, 2], cwd=tmp_path).stdout.strip()
     assert set(_wait(int(again))) == {"COMPLETED"}
