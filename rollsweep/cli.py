@@ -40,7 +40,51 @@ class OneLineErrors(click.Group):
         except RollsweepError as exc:  # bad input, or an archive that cannot be used as asked
             click.echo(f"rollsweep: error: {exc}", err=True)
             sys.exit(2)
+        except OSError as exc:  # the file system refused (read-only, full, vanished): not a bug
+            where = f"{exc.filename}: " if exc.filename else ""
+            click.echo(f"rollsweep: error: {where}{exc.strerror or exc}", err=True)
+            sys.exit(2)
         sys.exit(rv if isinstance(rv, int) else 0)
+
+
+class OutputPath(click.Path):
+    """A file this command will write, checked before any work starts.
+
+    It must not be a directory, and the directory it goes in must be one and
+    be writable; with ``make_parents`` a missing directory is allowed if it can
+    be created there (it is created when the file is written).
+    """
+
+    def __init__(self, make_parents=False, allow_dash=False):
+        super().__init__(dir_okay=False, allow_dash=allow_dash)
+        self.make_parents = make_parents
+
+    def convert(self, value, param, ctx):
+        value = super().convert(value, param, ctx)
+        if value == "-" and self.allow_dash:
+            return value
+        path = os.path.abspath(os.fspath(value))
+        if os.path.isdir(path):
+            self.fail(f"{value} is a directory", param, ctx)
+        parent = os.path.dirname(path)
+        existing = parent
+        while not os.path.exists(existing):
+            existing = os.path.dirname(existing)
+        if existing != parent and not self.make_parents:
+            self.fail(f"{value}: no directory {os.path.dirname(os.fspath(value)) or '.'}", param, ctx)
+        if not os.path.isdir(existing):
+            self.fail(f"{value}: {existing} is not a directory", param, ctx)
+        if not os.access(existing, os.W_OK) or _read_only(existing):
+            self.fail(f"{value}: cannot write in {existing}", param, ctx)
+        return value
+
+
+def _read_only(directory):
+    """True on a read-only file system (where os.access still says yes to root)."""
+    try:
+        return bool(os.statvfs(directory).f_flag & os.ST_RDONLY)
+    except OSError:
+        return False
 
 
 def _one_line(exc):
@@ -48,6 +92,13 @@ def _one_line(exc):
     if isinstance(exc, click.UsageError) and exc.ctx is not None and "--help" not in message:
         message = f"{message} (see '{exc.ctx.command_path} --help')"
     return " ".join(message.split())
+
+
+def _all_finite(values, name):
+    for value in values:
+        if not math.isfinite(value):
+            raise click.BadParameter(f"must be finite, got {value}", param_hint=name)
+    return values
 
 
 def _finite(name):
@@ -80,7 +131,7 @@ def main():
               help="Uniform mesh of N elements instead of automatic resolution (32 to 10000).")
 @click.option("--L", "length", type=float, default=None, help="Domain length (default: chosen from lam, W and tol).")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
-@click.option("--fields", "fields_path", type=click.Path(dir_okay=False, writable=True), default=None,
+@click.option("--fields", "fields_path", type=OutputPath(), default=None,
               help="Save X, P, U, H and element widths of the finest mesh to this .npz file.")
 @click.option("--adhesion", type=click.Choice(["lj", "none"]), default="lj", show_default=True,
               help="'none': hard contact without adhesion (Hunter's problem; needs only --k and --V0).")
@@ -163,7 +214,7 @@ def _si_case(lam, k, load, V0, R, E0, Einf, nu, tau, dgamma, sigma0, w, v):
 
 @main.command()
 @click.argument("spec_file", metavar="SPEC", type=click.Path(dir_okay=False))
-@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
+@click.option("-o", "--output", type=OutputPath(make_parents=True), default=None,
               help="Archive to write (default: the spec's output, else results/<name>.h5).")
 @click.option("-j", "--jobs", type=click.IntRange(min=1), default=None,
               help="Worker processes (default: all cores).")
@@ -231,7 +282,7 @@ def info(archive_path, as_json, show_spec):
 
 @main.command()
 @click.argument("archive_path", metavar="ARCHIVE", type=click.Path(dir_okay=False))
-@click.option("--csv", "csv_path", required=True, type=click.Path(dir_okay=False, allow_dash=True),
+@click.option("--csv", "csv_path", required=True, type=OutputPath(allow_dash=True),
               help="CSV file to write, - for standard output.")
 def export(archive_path, csv_path):
     """One row per case: lam, k, W, V0, status, then every scalar result by its JSON name."""
@@ -247,7 +298,7 @@ def export(archive_path, csv_path):
 
 
 @main.command()
-@click.argument("output", type=click.Path(dir_okay=False))
+@click.argument("output", type=OutputPath(make_parents=True))
 @click.argument("parts", nargs=-1, required=True, type=click.Path(dir_okay=False))
 @click.option("--overwrite", is_flag=True, help="Replace OUTPUT if it exists (once the new merge is complete).")
 def merge(output, parts, overwrite):
@@ -300,12 +351,13 @@ def theory():
 @theory.command("pb")
 @click.option("--k", "k", type=click.FloatRange(min=0, max=1, min_open=True), required=True,
               help="E0/E_inf in (0, 1].")
-@click.option("--u", "u", type=click.FloatRange(min=0), multiple=True,
-              help="v/v0 (repeat for several speeds).")
+@click.option("--u", "u", type=click.FloatRange(min=0, max=math.inf), multiple=True,
+              callback=lambda ctx, param, value: _all_finite(value, "--u"), help="v/v0 (repeat for several speeds).")
 @click.option("--u-logspace", nargs=3, type=float, default=None, metavar="E0 E1 N",
               help="N speeds u = 10^E0 ... 10^E1.")
-@click.option("--s", "s", type=float, default=None,
-              help="Power-law spectrum S(tau) ~ tau^-s on [tau1, tau2] instead of the standard linear solid.")
+@click.option("--s", "s", type=click.FloatRange(min=0, max=1, max_open=True), default=None,
+              help="Power-law spectrum S(tau) ~ tau^-s on [tau1, tau2], 0 <= s < 1, instead of the "
+                   "standard linear solid.")
 @click.option("--tau1", type=click.FloatRange(min=0, min_open=True), default=1e-6, show_default=True,
               help="Shortest relaxation time of the power law (s).")
 @click.option("--tau2", type=click.FloatRange(min=0, min_open=True), default=1.0, show_default=True,
@@ -323,7 +375,7 @@ def theory_pb(k, u, u_logspace, s, tau1, tau2, as_json):
 
     speeds = list(u)
     if u_logspace is not None:
-        e0, e1, n = u_logspace
+        e0, e1, n = _all_finite(u_logspace, "--u-logspace")
         if n < 1 or n != int(n):
             raise click.BadParameter(f"N must be an integer >= 1, got {n:g}", param_hint="--u-logspace")
         speeds += list(np.logspace(e0, e1, int(n)))
@@ -346,7 +398,7 @@ def theory_pb(k, u, u_logspace, s, tau1, tau2, as_json):
 @main.command()
 @click.argument("figure", type=click.Choice(["fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9"]))
 @click.argument("archive_path", metavar="[ARCHIVE]", required=False, type=click.Path(dir_okay=False))
-@click.option("-o", "--output", required=True, type=click.Path(dir_okay=False),
+@click.option("-o", "--output", required=True, type=OutputPath(make_parents=True),
               help="Image file; the format follows the extension (.png, .pdf, .svg).")
 def plot(figure, archive_path, output):
     """Draw a figure of the paper from a sweep archive (fig4 and fig9 are theory and need none).

@@ -140,11 +140,19 @@ def parse_load(value, where="W"):
     return require_finite(where, value)
 
 
+#: largest lam the BEM accepts: beyond it the cohesive zones (width ~ 1/lam^2) are narrower than the
+#: meshes resolve within the element cap.
+TABOR_MAX = 100.0
+
+
 def check_tabor(value, where="lam"):
-    """lam as a float; :class:`InputError` unless finite and > 0."""
+    """lam as a float; :class:`InputError` unless finite, > 0 and at most TABOR_MAX."""
     tabor = require_finite(where, value)
     if tabor <= 0:
         raise InputError(where, f"lam must be > 0, got {tabor:g}")
+    if tabor > TABOR_MAX:
+        raise InputError(where, f"lam must be <= {TABOR_MAX:g} (the BEM's range: the cohesive zones narrow as "
+                                f"1/lam^2), got {tabor:g}")
     return tabor
 
 

@@ -72,7 +72,7 @@ def power_law_spectrum(k, s, tau1, tau2, points_per_decade=POINTS_PER_DECADE):
     with ``points_per_decade`` nodes per decade.
     """
     k = check_k(k)
-    check_power_law(tau1, tau2)
+    check_power_law(tau1, tau2, s=s)
     decades = math.log10(tau2 / tau1)
     n = max(8, int(math.ceil(points_per_decade * decades)))
     x, w = np.polynomial.legendre.leggauss(n)
@@ -112,7 +112,12 @@ def check_prony(weights, times, where="prony"):
         raise InputError(f"{where}.times", "times must be > 0")
 
 
-def check_power_law(tau1, tau2, where="power_law"):
-    """:class:`InputError` unless 0 < tau1 < tau2 (the span of a power-law spectrum)."""
+def check_power_law(tau1, tau2, where="power_law", s=None):
+    """:class:`InputError` unless 0 < tau1 < tau2 (the span of a power-law spectrum) and 0 <= s < 1.
+
+    The exponent's range is PB's (paper section 4.1): E(omega) rises as omega^(1-s).
+    """
     if not 0 < tau1 < tau2:
         raise InputError(f"{where}.tau1", f"need 0 < tau1 < tau2, got {tau1:g} and {tau2:g}")
+    if s is not None and not 0 <= s < 1:
+        raise InputError(f"{where}.s", f"must be in [0, 1) (E(omega) rises as omega^(1-s)), got {s:g}")

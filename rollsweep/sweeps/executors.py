@@ -179,12 +179,15 @@ def check_available(executor, dask_options=None):
     needs = list(REQUIREMENTS.get(executor, []))
     if executor == "dask" and (dask_options or {}).get("jobqueue"):
         needs.append(("dask_jobqueue", "pip install dask-jobqueue"))
-    for module, how in needs:
+    for module, how in needs + ([("mpi4py.MPI", "")] if executor == "mpi" else []):
         try:
             importlib.import_module(module)
         except ImportError as exc:
             where = "dask.jobqueue" if module == "dask_jobqueue" else "--executor"
             raise InputError(where, f"{executor} needs {module.split('.')[0]} ({how}): {exc}") from None
+        except (RuntimeError, OSError) as exc:  # mpi4py is there but cannot load an MPI library
+            raise InputError("--executor", f"mpi needs an MPI library that mpi4py can load (install OpenMPI or "
+                                           f"MPICH): {' '.join(str(exc).split())}") from None
 
 
 def open_pool(executor, jobs, scheduler=None, dask_options=None):

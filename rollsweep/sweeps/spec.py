@@ -272,7 +272,7 @@ def _material_settings(value):
     out = {key: _number(options[key], f"{where}.{key}") for key in ("s", "tau1", "tau2")}
     out["points_per_decade"] = _number(options.get("points_per_decade", 2), f"{where}.points_per_decade",
                                        integer=True)
-    check_power_law(out["tau1"], out["tau2"], where)
+    check_power_law(out["tau1"], out["tau2"], where, s=out["s"])
     if not 1 <= out["points_per_decade"] <= 24:
         raise InputError(f"{where}.points_per_decade", f"must be in [1, 24], got {out['points_per_decade']}")
     return {"power_law": out}
