@@ -185,7 +185,7 @@ def solve_command(lam, k, load, V0, tol, atol, n_elements, length, as_json, fiel
             data["si"] = results_in_si(system, result)
         click.echo(json.dumps(data))
     else:
-        click.echo(format_summary(result))
+        click.echo(result.summary())
         if system is not None and result.converged:
             si = results_in_si(system, result)
             click.echo(f"SI: w = {si['w']:.6g} N/m, v = {si['v']:.6g} m/s, f_T = {si['f_T']:.6g} N/m, "
@@ -499,28 +499,6 @@ def _write_npz(path, result):
         key: value for key, value in result.to_json_dict().items()
         if isinstance(value, (int, float)) and not isinstance(value, bool)})
     _write_atomically(path, buffer.getvalue())
-
-
-def format_summary(r):
-    """A short readable summary of a SolveResult."""
-    load = "pull-off" if r.W is None else f"{r.W:.6g}" + (" (pull-off)" if r.pulloff else "")
-    speed = "" if r.V is None else f" (V = {r.V:.4g})"
-    head = f"lam = {r.lam:g}, k = {r.k:g}, W = {load}, V0 = {r.V0:g}{speed}"
-    if not r.converged:
-        return f"{head}\nnot converged: {r.reason}"
-    lines = [
-        head,
-        f"F_T*        = {r.FT_star:.6g} +- {r.error_estimate:.2g}"
-        + (f" (order {r.order:.2f})" if r.order is not None else ""),
-        f"F_T* moment = {r.FT_star_moment:.6g}",
-        f"Delta = {r.Delta:.6g}, H(0) = {r.H0:.6g}",
-        f"tensile peaks at X = {r.x_trailing:.5g} (trailing), {r.x_leading:.5g} (leading)",
-    ]
-    if r.x_trailing_gap is not None and r.x_leading_gap is not None:
-        lines.append(f"compressive contact (H < 0) from X = {r.x_trailing_gap:.5g} to {r.x_leading_gap:.5g}")
-    lines.append(f"N = {r.N}, L = {r.L:.4g}, {r.iterations} Newton iterations, {r.seconds:.3f} s"
-                 + ("" if r.accuracy_met else f"; {r.reason}"))
-    return "\n".join(lines)
 
 
 if __name__ == "__main__":  # pragma: no cover

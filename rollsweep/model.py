@@ -101,31 +101,46 @@ class Problem:
 
     Parameters
     ----------
-    tabor : float
-        Maugis-Tabor parameter lam = sigma0 (R/(dgamma E*^2))^(1/3) (corrected eq. 2), > 0.
+    lam : float
+        Maugis-Tabor parameter lam = sigma0 (R/(dgamma E*^2))^(1/3) (corrected eq. 2), in (0, 100].
     k : float
         Modulus ratio E0/E_inf in (0, 1]; k = 1 is the elastic solid.
-    load : float or "pulloff"
+    W : float or "pulloff"
         Dimensionless load W = lam int P dX (> 0 rolling on, < 0 rolling under),
         or ``"pulloff"`` for the minimum load of the stable branch.
     V0 : float
         Dimensionless speed v tau / a0 (eq. 16), a0 from |W|, > 0.
+
+    Raises
+    ------
+    InputError
+        A parameter out of its domain, named as the CLI names it.
     """
 
-    tabor: float
+    lam: float
     k: float
-    load: Load
+    W: Load
     V0: float
 
     def __post_init__(self):
-        values = validate_problem(self.tabor, self.k, self.load, self.V0)
-        for name, value in zip(("tabor", "k", "load", "V0"), values):
+        values = validate_problem(self.lam, self.k, self.W, self.V0)
+        for name, value in zip(("lam", "k", "W", "V0"), values):
             object.__setattr__(self, name, value)
+
+    @property
+    def tabor(self) -> float:
+        """lam, by the name the solver modules use."""
+        return self.lam
+
+    @property
+    def load(self) -> Load:
+        """W, by the name the solver modules use."""
+        return self.W
 
     @property
     def pulloff(self) -> bool:
         """True when the load is the pull-off load, to be found."""
-        return isinstance(self.load, str)
+        return isinstance(self.W, str)
 
 
 def is_pulloff(value):

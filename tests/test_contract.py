@@ -98,3 +98,15 @@ def test_numerical_failure_is_an_answer_and_a_bug_is_raised():
 def test_a_load_below_pull_off_is_a_non_converged_result_with_its_reason():
     res = solve(Problem(1.0, 1.0, -5.0, 1.0))
     assert not res.converged and "load below pull-off" in res.reason and res.iterations > 0
+
+
+def test_problem_takes_the_papers_names_and_results_print_short():
+    from rollsweep import Problem, solve
+
+    problem = Problem(lam=1.0, k=0.01, W=0.5, V0=1.0)
+    assert repr(problem) == "Problem(lam=1.0, k=0.01, W=0.5, V0=1.0)"
+    result = solve(problem)
+    assert repr(result).startswith("SolveResult(lam=1, k=0.01, W=0.5, V0=1: FT_star=") and "\n" not in repr(result)
+    assert result.summary().splitlines()[1].startswith("F_T*        = ")
+    failed = solve(Problem(lam=1.0, k=0.01, W=-50.0, V0=1.0))
+    assert "not converged: load below pull-off" in repr(failed) and "not converged" in failed.summary()

@@ -64,6 +64,33 @@ class SolveResult(SolverResult):
         For pull-off cases, the estimated error of W (Richardson, as for F_T*).
     """
 
+    def __repr__(self):
+        head = f"lam={self.lam:g}, k={self.k:g}, W={_load_text(self)}, V0={self.V0:g}"
+        if not self.converged:
+            return f"SolveResult({head}: not converged: {self.reason})"
+        met = "" if self.accuracy_met else ", accuracy not met"
+        return f"SolveResult({head}: FT_star={self.FT_star:.6g} +- {self.error_estimate:.2g}, N={self.N}{met})"
+
+    def summary(self):
+        """The text ``rollsweep solve`` prints: parameters, F_T* and its estimate, the contact, the cost."""
+        speed = "" if self.V is None else f" (V = {self.V:.4g})"
+        head = f"lam = {self.lam:g}, k = {self.k:g}, W = {_load_text(self)}, V0 = {self.V0:g}{speed}"
+        if not self.converged:
+            return f"{head}\nnot converged: {self.reason}"
+        lines = [
+            head,
+            f"F_T*        = {self.FT_star:.6g} +- {self.error_estimate:.2g}"
+            + (f" (order {self.order:.2f})" if self.order is not None else ""),
+            f"F_T* moment = {self.FT_star_moment:.6g}",
+            f"Delta = {self.Delta:.6g}, H(0) = {self.H0:.6g}",
+            f"tensile peaks at X = {self.x_trailing:.5g} (trailing), {self.x_leading:.5g} (leading)",
+        ]
+        if self.x_trailing_gap is not None and self.x_leading_gap is not None:
+            lines.append(f"compressive contact (H < 0) from X = {self.x_trailing_gap:.5g} to {self.x_leading_gap:.5g}")
+        lines.append(f"N = {self.N}, L = {self.L:.4g}, {self.iterations} Newton iterations, {self.seconds:.3f} s"
+                     + ("" if self.accuracy_met else f"; {self.reason}"))
+        return "\n".join(lines)
+
     #: the scalar keys of ``rollsweep solve --json``, in order.
     JSON_KEYS: ClassVar[tuple] = (
         "lam", "k", "W", "V0", "V", "FT_star", "FT_star_moment", "Delta", "H0",
@@ -95,3 +122,10 @@ class SolveResult(SolverResult):
     pulloff: bool = False
     W_error_estimate: Optional[float] = None
     fields: Optional[Fields] = field(default=None, repr=False)
+
+
+def _load_text(result):
+    """W as printed: the number (marked when it is the pull-off load), or "pull-off" when not found."""
+    if result.W is None:
+        return "pull-off"
+    return f"{result.W:.6g}" + (" (pull-off)" if result.pulloff else "")
