@@ -136,7 +136,7 @@ def test_load_below_pulloff_fails_with_a_reason_and_no_nan():
     assert not res.converged and "pull-off" in res.reason
     assert all(v is None or isinstance(v, (bool, str)) or math.isfinite(v)
                for v in res.to_json_dict().values() if not isinstance(v, str))
-    assert res.FT_star is None
+    assert math.isnan(res.FT_star) and res.to_json_dict()["FT_star"] is None  # NaN, null in JSON
 
 
 def test_result_scalars_are_json_ready(reference_case):

@@ -1,6 +1,7 @@
 """The result of one adhesive rolling solve: scalars, diagnostics and (optionally) the fields."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import ClassVar, Optional
 
@@ -42,6 +43,9 @@ class SolveResult(SolverResult):
         Positions of the tensile-pressure peaks behind (X < 0) and ahead of the contact.
     x_trailing_gap, x_leading_gap : float or None
         Outermost points where H crosses 0 (P changes sign); None without contact.
+
+    The float results of a case that did not converge are NaN (``order`` is
+    None when no order was measured), as in the archive's table.
     P_max, P_min : float
     converged : bool
         Every Newton solve converged on the physical branch.
@@ -104,23 +108,23 @@ class SolveResult(SolverResult):
     W: Optional[float]
     V0: float
     V: Optional[float]
-    FT_star: Optional[float] = None
-    FT_star_moment: Optional[float] = None
-    Delta: Optional[float] = None
-    H0: Optional[float] = None
-    x_trailing: Optional[float] = None
-    x_leading: Optional[float] = None
-    x_trailing_gap: Optional[float] = None
-    x_leading_gap: Optional[float] = None
-    P_max: Optional[float] = None
-    P_min: Optional[float] = None
-    residual: Optional[float] = None
+    FT_star: Optional[float] = math.nan
+    FT_star_moment: Optional[float] = math.nan
+    Delta: Optional[float] = math.nan
+    H0: Optional[float] = math.nan
+    x_trailing: Optional[float] = math.nan
+    x_leading: Optional[float] = math.nan
+    x_trailing_gap: Optional[float] = math.nan
+    x_leading_gap: Optional[float] = math.nan
+    P_max: Optional[float] = math.nan
+    P_min: Optional[float] = math.nan
+    residual: Optional[float] = math.nan
     N: int = 0
     L: float = 0.0
-    error_estimate: Optional[float] = None
+    error_estimate: Optional[float] = math.nan
     order: Optional[float] = None
     pulloff: bool = False
-    W_error_estimate: Optional[float] = None
+    W_error_estimate: Optional[float] = math.nan
     fields: Optional[Fields] = field(default=None, repr=False)
 
 
