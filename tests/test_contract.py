@@ -110,3 +110,11 @@ def test_problem_takes_the_papers_names_and_results_print_short():
     assert result.summary().splitlines()[1].startswith("F_T*        = ")
     failed = solve(Problem(lam=1.0, k=0.01, W=-50.0, V0=1.0))
     assert "not converged: load below pull-off" in repr(failed) and "not converged" in failed.summary()
+
+
+def test_a_hand_set_mesh_whose_estimate_misses_the_tolerance_says_so_in_its_reason():
+    from rollsweep import Problem, solve
+
+    coarse = solve(Problem(lam=1.0, k=1e-3, W=0.1, V0=1.0), N=64, L=16.0)
+    assert coarse.converged and not coarse.accuracy_met
+    assert coarse.reason.startswith("hand-set mesh N = 64: ")

@@ -484,6 +484,10 @@ def _fill(res, cs, levels, fields):
     res.converged = True
     res.accuracy_met = cs.accepts(est)
     notes = list(cs.notes)
+    if explicit and not cs.settings.met(est.value, est.error):
+        notes.append(f"hand-set mesh N = {system.mesh.size}: " + (
+            f"no convergence order between N/4, N/2 and N, so the estimate {est.error:.2e} is not reliable"
+            if est.order is None else f"the estimate {est.error:.2e} (from N/4, N/2, N) is above the tolerance"))
     if not explicit and not cs.settings.met(est.value, est.error):
         notes.append(f"error estimate {est.error:.2e} above tolerance at N = {system.mesh.size}")
     elif not explicit and not res.accuracy_met:
