@@ -194,9 +194,20 @@ def test_serial_and_pool_give_the_same_export(tmp_path, reference):
 
 
 def _start(spec, out, *extra, jobs=2):
+    # faulthandler: a run that hangs can be made to print its threads' stacks (SIGABRT, see _finish)
     return subprocess.Popen([sys.executable, "-m", "rollsweep", "run", str(spec), "-o", str(out), "-j", str(jobs),
                              "--no-progress", *extra], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            start_new_session=True, text=True)
+                            start_new_session=True, text=True, env=dict(os.environ, PYTHONFAULTHANDLER="1"))
+
+
+def _finish(proc, timeout=60):
+    """(stdout, stderr) of a run; one that does not end in time fails with its threads' stacks."""
+    try:
+        return proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGABRT)
+        _, stderr = proc.communicate(timeout=30)
+        raise AssertionError(f"the run did not end within {timeout} s; its stacks:\n{stderr[-8000:]}") from None
 
 
 @pytest.mark.slow
@@ -243,7 +254,7 @@ def test_ctrl_c_stops_cleanly_and_leaves_a_resumable_archive(tmp_path, signum, j
         assert time.monotonic() < deadline and proc.poll() is None
         time.sleep(0.02)
     os.killpg(proc.pid, signum)  # what a terminal's Ctrl-C (or a batch system's wall time) does
-    stdout, stderr = proc.communicate(timeout=60)
+    stdout, stderr = _finish(proc)
     assert proc.returncode == 130, stderr
     assert "interrupted: finished cases are archived" in stderr and "Traceback" not in stderr
     runs = archive.runs(out)
@@ -301,7 +312,7 @@ def test_a_dead_worker_stops_the_run_without_failing_cases(tmp_path):
         time.sleep(0.02)
     for pid in _children(proc.pid):  # the workers (and multiprocessing's resource tracker), as an OOM killer would
         os.kill(pid, signal.SIGKILL)
-    _, stderr = proc.communicate(timeout=60)
+    _, stderr = _finish(proc)
     assert proc.returncode == 1 and "a worker process died" in stderr, stderr
     assert "failed" not in set(archive.case_status(out).values())
     assert invoke(["run", spec, "-o", out, "--no-progress"]).exit_code == 0

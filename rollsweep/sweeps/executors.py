@@ -82,10 +82,16 @@ class ProcessPool:
         return self._executor.submit(fn, *args)
 
     def abort(self):
-        """Stop now: drop queued tasks and kill the workers (their cases are in flight, not lost)."""
-        workers = multiprocessing.active_children()
+        """Stop now: drop queued tasks and kill the workers (their cases are in flight, not lost).
+
+        The workers are killed before and after the shutdown: one spawned in
+        between (the pool starts them on demand) would otherwise run a queued
+        task to its end before the interpreter can exit.
+        """
+        for child in multiprocessing.active_children():
+            child.kill()
         self._executor.shutdown(wait=False, cancel_futures=True)
-        for child in workers:
+        for child in multiprocessing.active_children():
             child.kill()
 
     def close(self):
