@@ -99,6 +99,18 @@ def test_fit_reports_missing_regimes():
     assert fit.alpha_low is None and fit.alpha_mid is None and "no low-speed regime" in fit.note
 
 
+def test_fit_flags_an_unbracketed_peak_and_a_poor_fit():
+    V0 = np.logspace(-3, 0, 10)
+    rising = fits.fit_group(V0, 5.0 * V0 ** 2, np.full_like(V0, 0.1), 1.0, 1e-3)
+    assert "the friction peak is not bracketed" in rising.note and "last speed" in rising.note
+    V0, F = synthetic(0.5)
+    noisy = F * np.exp(np.random.default_rng(3).normal(0.0, 0.8, V0.size))  # a misfit of about 80 %
+    poor = fits.fit_group(V0, noisy, np.full_like(V0, 0.1), 3.0, 1e-3)
+    assert "poor Persson-Brener fit" in poor.note
+    clean = fits.fit_group(V0, F, np.full_like(V0, 0.1), 3.0, 1e-3)
+    assert "poor" not in clean.note
+
+
 def test_fit_alpha_command_on_an_archive(tmp_path):
     spec = parse_spec("grid: {lam: 3, k: 0.001, W: [0.1, -0.1], V0: {logspace: [-6, 1, 36]}}\nstore: {fields: []}\n")
     path = tmp_path / "synthetic.h5"

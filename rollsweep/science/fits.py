@@ -72,6 +72,10 @@ class AlphaFit:
         return asdict(self)
 
 
+#: rms residual of ln F_T* above which the full Persson-Brener fit is flagged as poor (a 20 % misfit).
+POOR_FIT_RMS = 0.2
+
+
 def local_slopes(V0, F):
     """d ln F / d ln V0 by (non-uniform) central differences."""
     return np.gradient(np.log(F), np.log(V0))
@@ -139,6 +143,12 @@ def fit_group(V0, FT, W, tabor, k, load_label=None):
         notes.append("no intermediate regime of slope 1/2 below the peak")
     fit.alpha_pb, fit.residual_pb = _fit_full_curve(V0[rising], FT[rising], W[rising], tabor, k)
     fit.pb_V0_min, fit.pb_V0_max = float(V0[0]), float(V0[peak])
+    if peak in (0, V0.size - 1):
+        edge = "first" if peak == 0 else "last"
+        notes.append(f"the friction peak is not bracketed: the largest F_T* is at the {edge} speed of the grid "
+                     f"(V0 = {V0[peak]:.3g}); extend V0 to find it")
+    if fit.residual_pb is not None and fit.residual_pb > POOR_FIT_RMS:
+        notes.append(f"poor Persson-Brener fit: rms of ln F_T* = {fit.residual_pb:.2f} > {POOR_FIT_RMS}")
     fit.note = "; ".join(notes)
     return fit
 

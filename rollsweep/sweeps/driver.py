@@ -353,8 +353,10 @@ def _stop_requests():
         if stop.is_set() and signum == signal.SIGINT:
             raise KeyboardInterrupt
         stop.set()
-        print("rollsweep: stopping: committing the finished cases (Ctrl-C again to stop at once)",
-              file=sys.stderr, flush=True)
+        from tqdm import tqdm  # tqdm.write: on its own line, above a progress bar if one is drawn
+
+        tqdm.write("rollsweep: stopping: committing the finished cases (Ctrl-C again to stop at once)",
+                   file=sys.stderr)
 
     previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
