@@ -243,6 +243,10 @@ def run(spec_file, output, jobs, executor, scheduler, shard, retry_failed, progr
     report = run_sweep(spec, output, executor, jobs, shard_, retry_failed, progress, scheduler,
                        command=" ".join(sys.argv))
     click.echo(_format_report(report))
+    if not report.ran and report.not_ok and not report.interrupted:
+        n = report.not_ok
+        click.echo(f"nothing to run: {n} case{'s' * (n != 1)} of the spec {'are' if n != 1 else 'is'} archived "
+                   f"as failed (--retry-failed runs {'them' if n != 1 else 'it'} again)", err=True)
     if report.missed:
         click.echo(f"accuracy: {len(report.missed)} of the {report.ok} ok cases missed the tolerance "
                    f"(rollsweep info {report.output} lists them)", err=True)

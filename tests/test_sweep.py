@@ -123,7 +123,7 @@ def test_rerun_runs_nothing_and_a_grown_spec_only_the_new_cases(tmp_path):
     grown = run_sweep(load_spec(write_spec(tmp_path, n=3)), path, jobs=1, progress=False)
     # logspace(-1, 1, 3) shares 0.1 and 10 with logspace(-1, 1, 2)
     assert (grown.ran, grown.archived, grown.total) == (4, 8, 12)
-    assert archive.header(path)["n_cases"] == 12 and len(archive.runs(path)) == 3
+    assert archive.header(path)["n_cases"] == 12 and len(archive.runs(path)) == 2  # the no-op run left none
 
 
 def test_conflicting_settings_are_refused_and_the_archive_untouched(tmp_path, small):
@@ -147,6 +147,11 @@ def test_failed_case_is_recorded_with_its_reason_and_retried_on_request(tmp_path
     assert failed.sum() == 1 and "pull-off" in table["reason"][failed][0]
     assert np.isnan(table["FT_star"][failed][0]) and not table["converged"][failed][0]
     assert run_sweep(spec, path, jobs=1, progress=False).ran == 0
+    spec_file = tmp_path / "f.yaml"
+    spec_file.write_text(spec.text)
+    noop = invoke(["run", spec_file, "-o", path, "--no-progress"])
+    assert noop.exit_code == 1 and "nothing to run: 1 case of the spec is archived as failed" in noop.stderr
+    assert len(archive.runs(path)) == 1  # no-op runs leave no run entry
     retry = run_sweep(spec, path, jobs=1, progress=False, retry_failed=True)
     assert retry.ran == 1 and retry.exit_code == 1
     info = summarize(path)

@@ -198,12 +198,14 @@ def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retr
         # a run still marked running while we hold the lock was killed (kill -9, node failure)
         killed = [(f"{int(r['index']):04d}", dict(r, status="killed")) for r in archive.runs(path)
                   if r.get("status") == "running" and r.get("index")]
-        archive.commit(path, runs=killed + [(run_name, run)], root=root)
-        if todo:
+        if todo:  # a run with nothing to do leaves no run entry
+            archive.commit(path, runs=killed + [(run_name, run)], root=root)
             _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, scheduler, progress, stop)
-        run.update(ended=archive.now_iso(), status="interrupted" if report.interrupted else "complete",
-                   workers=report.workers, cases_run=report.ran, ok=report.ok, failed=report.failed)
-        _commit_journal(path, journal, run=(run_name, run), root={"ended": run["ended"]}, report=report)
+            run.update(ended=archive.now_iso(), status="interrupted" if report.interrupted else "complete",
+                       workers=report.workers, cases_run=report.ran, ok=report.ok, failed=report.failed)
+            _commit_journal(path, journal, run=(run_name, run), root={"ended": run["ended"]}, report=report)
+        elif killed:
+            archive.commit(path, runs=killed)
         tick = time.perf_counter()
         archive.compact(path)  # one self-contained file again (the parts folded in)
         report.archive_seconds += time.perf_counter() - tick
