@@ -138,7 +138,7 @@ def test_conflicting_settings_are_refused_and_the_archive_untouched(tmp_path, sm
 
 
 def test_failed_case_is_recorded_with_its_reason_and_retried_on_request(tmp_path):
-    spec = parse_spec("grid: {lam: 1, k: 1, W: [-5, 0.5], V0: 1}\nstore: {fields: []}\n")
+    spec = parse_spec("name: f\ngrid: {lam: 1, k: 1, W: [-5, 0.5], V0: 1}\nstore: {fields: []}\n")
     path = tmp_path / "f.h5"
     report = run_sweep(spec, path, jobs=1, progress=False)
     assert (report.ok, report.failed, report.exit_code) == (1, 1, 1)
@@ -471,3 +471,10 @@ def test_the_table_variables_carry_long_names_and_units_for_xarray(small):
     with xr.open_dataset(small, engine="h5netcdf") as ds:
         assert ds.FT_star.attrs["units"] == "1" and "friction" in ds.FT_star.attrs["long_name"]
         assert ds.lam.attrs["long_name"].startswith("Maugis-Tabor") and ds.seconds.attrs["units"] == "s"
+
+
+def test_a_spec_of_another_name_is_refused_on_an_archive(tmp_path, small):
+    other = tmp_path / "other.yaml"
+    other.write_text(SPEC.format(n=2).replace("name: small", "name: other"))
+    result = invoke(["run", other, "-o", small, "--no-progress"])
+    assert result.exit_code == 2 and "holds the sweep 'small'; the spec is 'other'" in result.stderr

@@ -135,6 +135,9 @@ def check_archive(path, spec, shard=None):
         diff = "; ".join(spec.settings.differences(head["settings"]))
         raise ArchiveError(f"{path} was computed with other settings ({diff}); a spec may only add cases "
                            "to an archive: change it back or write to another archive (-o)")
+    if head["name"] != spec.name:
+        raise ArchiveError(f"{path} holds the sweep {head['name']!r}; the spec is {spec.name!r}: give it the same "
+                           "name to add its cases there, or write to another archive (-o)")
     if head["shard"] != shard_label(shard):
         raise ArchiveError(f"{path} holds shard {head['shard'] or 'none (a full run)'}, "
                            f"the run asks for shard {shard_label(shard) or 'none'}")
