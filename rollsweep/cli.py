@@ -340,9 +340,14 @@ def merge(output, parts, overwrite):
               help="Also the exact alpha of eq. 21 from each group's low-speed limit (one relaxed solve a group).")
 def fit_alpha(archive_path, as_json, store, exact):
     """The Persson-Brener prefactor alpha for every (lam, k, W) group of a sweep (eqs. 21, 22, 17)."""
+    from .errors import ArchiveBusy
     from .science.fits import fit_archive, format_fits
 
-    fits = fit_archive(archive_path, store=store, exact=exact)
+    try:
+        fits = fit_archive(archive_path, store=store, exact=exact)
+    except ArchiveBusy as exc:  # a sweep is writing it: storing must wait, reading need not
+        raise ArchiveBusy(f"{str(exc).split(';')[0]}; storing the table must wait for it, "
+                          "--no-store fits without writing") from None
     click.echo(json.dumps([f.as_dict() for f in fits]) if as_json else format_fits(fits))
     return 0
 

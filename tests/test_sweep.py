@@ -478,3 +478,10 @@ def test_a_spec_of_another_name_is_refused_on_an_archive(tmp_path, small):
     other.write_text(SPEC.format(n=2).replace("name: small", "name: other"))
     result = invoke(["run", other, "-o", small, "--no-progress"])
     assert result.exit_code == 2 and "holds the sweep 'small'; the spec is 'other'" in result.stderr
+
+
+def test_fit_alpha_on_an_archive_being_written_points_to_no_store(tmp_path, small):
+    with ArchiveLock(small):
+        result = invoke(["fit-alpha", small, "--no-exact"])
+    assert result.exit_code == 2 and "--no-store fits without writing" in result.stderr
+    assert "another archive (-o)" not in result.stderr
