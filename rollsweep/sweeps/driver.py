@@ -349,6 +349,8 @@ def _stop_requests():
     raised by the handler could land anywhere, even in a garbage-collector
     callback that swallows it.  A second Ctrl-C raises KeyboardInterrupt.
     """
+    from tqdm import tqdm
+
     stop = threading.Event()
     if threading.current_thread() is not threading.main_thread():
         yield stop
@@ -358,8 +360,7 @@ def _stop_requests():
         if stop.is_set() and signum == signal.SIGINT:
             raise KeyboardInterrupt
         stop.set()
-        from tqdm import tqdm  # tqdm.write: on its own line, above a progress bar if one is drawn
-
+        # tqdm.write: on its own line, above a progress bar if one is drawn (imported outside the handler)
         tqdm.write("rollsweep: stopping: committing the finished cases (Ctrl-C again to stop at once)",
                    file=sys.stderr)
 
