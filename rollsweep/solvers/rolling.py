@@ -484,12 +484,15 @@ def _fill(res, cs, levels, fields):
     res.converged = True
     res.accuracy_met = cs.accepts(est)
     notes = list(cs.notes)
-    if explicit and not cs.settings.met(est.value, est.error):
-        notes.append(f"hand-set mesh N = {system.mesh.size}: " + (
-            f"no convergence order between N/4, N/2 and N, so the estimate {est.error:.2e} is not reliable"
-            if est.order is None else f"the estimate {est.error:.2e} (from N/4, N/2, N) is above the tolerance"))
-    if not explicit and not cs.settings.met(est.value, est.error):
-        notes.append(f"error estimate {est.error:.2e} above tolerance at N = {system.mesh.size}")
+    if not cs.settings.met(est.value, est.error):
+        if not explicit:
+            notes.append(f"error estimate {est.error:.2e} above tolerance at N = {system.mesh.size}")
+        elif est.order is None:
+            notes.append(f"hand-set mesh N = {system.mesh.size}: no convergence order between N/4, N/2 and N, "
+                         f"so the estimate {est.error:.2e} is not reliable")
+        else:
+            notes.append(f"hand-set mesh N = {system.mesh.size}: the estimate {est.error:.2e} (from N/4, N/2, N) "
+                         "is above the tolerance")
     elif not explicit and not res.accuracy_met:
         notes.append(f"irregular convergence up to N = {system.mesh.size}: the estimate {est.error:.2e} has no "
                      "measured order")

@@ -149,8 +149,7 @@ def create(path, spec, shard=None):
     """
     path = Path(path)
     discard_parts(path)
-    tmp = _temporary(path)
-    with h5py.File(tmp, "w", fs_strategy="fsm", fs_persist=True) as f:
+    with _written(path, fs_strategy="fsm", fs_persist=True) as f:
         f.attrs.update({
             "format": FORMAT, "format_version": FORMAT_VERSION, "name": spec.name, "kind": spec.settings.kind,
             "description": spec.description, "spec": spec.text, "spec_source": spec.source,
@@ -162,7 +161,6 @@ def create(path, spec, shard=None):
         _write_table(f, spec.settings.kind, [])
         f.create_group("runs")
         f.create_group(_arrays_group(spec.settings.kind))
-    _publish(tmp, path)
 
 
 def commit(path, records=(), runs=(), root=None):
@@ -191,17 +189,11 @@ def commit(path, records=(), runs=(), root=None):
     seq = max((p.seq for p in parts), default=0) + 1
     directory = parts_dir(path)
     directory.mkdir(exist_ok=True)
-    target = directory / _part_name(seq, 0)
-    tmp = _temporary(target)
-    try:
-        with h5py.File(tmp, "w") as f:
-            _start_part(f, kind, dict(root or {}, updated=now_iso()))
-            _write_table(f, kind, [_row(record, kind, run_index) for record in records])
-            _write_ragged(f, [(record.key, record.arrays) for record in records if record.arrays])
-            _write_runs(f, runs)
-        _publish(tmp, target)
-    finally:
-        tmp.unlink(missing_ok=True)
+    with _written(directory / _part_name(seq, 0)) as f:
+        _start_part(f, kind, dict(root or {}, updated=now_iso()))
+        _write_table(f, kind, [_row(record, kind, run_index) for record in records])
+        _write_ragged(f, [(record.key, record.arrays) for record in records if record.arrays])
+        _write_runs(f, runs)
     _merge_levels(path, kind)
 
 
@@ -219,7 +211,7 @@ def compact(path):
     if not parts:
         _remove_parts([], path)
         return
-    with _layers(path) as layers, _rewritten(path) as f:
+    with _layers(path) as layers, _written(path, copy=True) as f:
         kind = _attr(f.attrs["kind"])
         _fold(layers, f, kind)
     _remove_parts([p.file for p in parts])
@@ -232,7 +224,7 @@ def store_analysis(path, name, rows, attrs=None):
     holds the archive's lock.  The archive is compacted first (:func:`compact`).
     """
     compact(path)
-    with _rewritten(path) as f:
+    with _written(path, copy=True) as f:
         group = f.require_group("analysis")
         if name in group:
             del group[name]
@@ -468,10 +460,16 @@ def _merged_runs(layers):
 
 
 def _merged_root(layers):
-    attrs = {key: _attr(value) for key, value in layers[0].attrs.items()}
-    for f in layers[1:]:
-        attrs.update(json.loads(_attr(f.attrs["root"])))
-    return attrs
+    """The archive file's root attributes updated by those its parts carry."""
+    return {**{key: _attr(value) for key, value in layers[0].attrs.items()}, **_part_roots(layers[1:])}
+
+
+def _part_roots(parts):
+    """The root attributes a sequence of part files sets, later parts winning."""
+    root = {}
+    for part in parts:
+        root.update(json.loads(_attr(part.attrs["root"])))
+    return root
 
 
 def _write_runs(f, runs):
@@ -503,44 +501,24 @@ def _merge_levels(path, kind):
         same = [p for p in _parts(path) if p.level == level]
         if len(same) < MERGE_FANOUT:
             continue
-        target = parts_dir(path) / _part_name(max(p.seq for p in same), level + 1)
-        tmp = _temporary(target)
+        files = [h5py.File(p.file, "r") for p in same]
         try:
-            files = [h5py.File(p.file, "r") for p in same]
-            try:
-                with h5py.File(tmp, "w") as f:
-                    root = {}
-                    for part in files:
-                        root.update(json.loads(_attr(part.attrs["root"])))
-                    _start_part(f, kind, root)
-                    _fold_parts(files, f, kind)
-            finally:
-                for part in files:
-                    part.close()
-            _publish(tmp, target)
+            with _written(parts_dir(path) / _part_name(max(p.seq for p in same), level + 1)) as f:
+                _start_part(f, kind, _part_roots(files))
+                _fold_parts(files, f, kind)
         finally:
-            tmp.unlink(missing_ok=True)
+            for part in files:
+                part.close()
         _remove_parts([p.file for p in same])
 
 
 def _fold_parts(files, f, kind):
     """Write the union of some part files into the new part file ``f`` (the last row of a key wins)."""
-    columns = table_columns(kind)
-    pieces = {name: [] for name in columns}
-    winners = {}
-    offset = 0
-    for index, part in enumerate(files):
-        for name in columns:
-            pieces[name].append(_column(part, name))
-        for i, key in enumerate(_strings(part["key"])):
-            winners[key] = (offset + i, index)
-        offset += len(part["case"])
-    table = {name: np.concatenate(values) for name, values in pieces.items()}
-    rows = sorted(i for i, _ in winners.values())
-    _write_columns(f, kind, {name: values[rows] for name, values in table.items()})
+    table = _merged_table(files, table_columns(kind) + (_LAYER,), ordered=False)
     arrays = [_Arrays(part, kind) for part in files]
-    _write_ragged(f, [(key, arrays[index].get(key)) for key, (_, index) in winners.items()
-                      if key in arrays[index]])
+    _write_ragged(f, [(key, arrays[layer].get(key)) for key, layer in zip(table["key"], table.pop(_LAYER))
+                      if key in arrays[layer]])
+    _write_columns(f, kind, table)
     _write_runs(f, sorted(_merged_runs(files).items()))
 
 
@@ -642,22 +620,24 @@ def _arrays_group(kind):
 
 
 @contextmanager
-def _rewritten(path):
-    """An open, writable copy of the archive that replaces it when the block ends without error.
+def _written(path, copy=False, **options):
+    """An open, writable new file that replaces ``path`` when the block ends without error.
 
-    The original is never modified in place (see the module docstring); a
-    failed block leaves it as it was and removes the copy.
+    With ``copy`` it starts as a copy of the archive at ``path`` (which is never
+    modified in place, see the module docstring); otherwise it is empty
+    (``options`` go to :class:`h5py.File`).  A failed block leaves ``path`` as
+    it was and removes the temporary.
     """
     path = Path(path)
     tmp = _temporary(path)
-    shutil.copyfile(path, tmp)
+    if copy:
+        shutil.copyfile(path, tmp)
     try:
-        with h5py.File(tmp, "r+") as f:
+        with h5py.File(tmp, "r+" if copy else "w", **options) as f:
             yield f
         _publish(tmp, path)
     finally:
-        if tmp.exists():
-            tmp.unlink()
+        tmp.unlink(missing_ok=True)
 
 
 def _publish(tmp, path):

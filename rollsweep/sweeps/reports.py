@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import csv
 import math
+import time
 from collections import Counter
 
 import numpy as np
@@ -119,8 +120,6 @@ def _live(progress):
     """The progress record of the run writing the archive, with its rate and ETA (None if there is none)."""
     if progress is None:
         return None
-    import time
-
     elapsed = max(progress["updated"] - progress["started"], 1e-9)
     rate = progress["done"] / elapsed
     left = max(progress["total"] - progress["done"], 0)
