@@ -18,7 +18,7 @@ The package is layered; each layer imports only from the ones before it:
   command line.
 
 The names below are the public Python API that the README documents.
-Conventions and misprints of the paper: THEORY.md of the project.
+The model, its units, and the corrections to the paper: docs/model.md.
 """
 from importlib.metadata import PackageNotFoundError, version
 

@@ -452,7 +452,7 @@ def _write_atomically(path, data):
 
 
 def _solve_adhesionless(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path):
-    """``solve --adhesion none``: mu R/a0 depends on V0 and k alone (THEORY.md section 5)."""
+    """``solve --adhesion none``: mu R/a0 depends on V0 and k alone (docs/model.md §5)."""
     from .solvers import SolverSettings, get_method
 
     _refuse(((lam, "--lam"), (load, "--W"), (n_elements, "--N"), (length, "--L"), (fields_path, "--fields")),

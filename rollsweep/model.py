@@ -1,6 +1,6 @@
 """Dimensionless model: parameters, conversions and the Lennard-Jones law.
 
-Everything inside rollsweep is dimensionless (THEORY.md section 2):
+Everything inside rollsweep is dimensionless (docs/model.md §2):
 lengths along the surface in units of beta = (R^2 dgamma / E*)^(1/3), gaps and
 deflections in units of beta^2/R, pressure in units of sigma0.
 """
@@ -27,12 +27,12 @@ Load = Union[float, str]
 
 
 def hertz_half_width(load):
-    """Hertz half-width a0/beta = (2/sqrt(pi)) sqrt(|W|) (THEORY.md section 2)."""
+    """Hertz half-width a0/beta = (2/sqrt(pi)) sqrt(|W|) (docs/model.md §2)."""
     return 2.0 / math.sqrt(math.pi) * math.sqrt(abs(load))
 
 
 def jkr_half_width(load, k=1.0):
-    """JKR line-contact half-width A/beta on the stable branch (THEORY.md section 5).
+    """JKR line-contact half-width A/beta on the stable branch (docs/model.md §5).
 
     Solves W = (pi/(4k)) A^2 - sqrt(2 pi A/k) for A >= (2k/pi)^(1/3), the
     half-width at the pull-off; k = E0/E* ratio of the modulus in use (1 for
@@ -72,7 +72,7 @@ def lj_pressure(y):
     """Lennard-Jones 3-9 pressure P = p/sigma0 as a function of y = h/epsilon.
 
     P(y) = -(3 sqrt(3)/2) (y^-3 - y^-9), compressive positive; y = 1 + zeta lam H
-    (THEORY.md section 2, the corrected eq. 8).
+    (docs/model.md §2, the corrected eq. 8).
     """
     y3 = y ** -3
     return -LJ_AMPLITUDE * (y3 - y3 ** 3)

@@ -13,7 +13,7 @@ References (never the default path at a tighter tolerance):
   the two spline reconstructions;
 - V0 >= 1: uniform meshes of N = 800, 1600, 3200 elements on the default
   solution's domain, Richardson-extrapolated with the measured order (the
-  paper's mesh family, THEORY.md section 5); its own estimate is reported.
+  paper's mesh family, docs/model.md §5); its own estimate is reported.
 
 Methods: the default (tol = 1e-3) and tol = 1e-4, cold starts.  Prints, per
 decade of V0, the median and worst relative error and the median time, and

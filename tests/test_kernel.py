@@ -1,4 +1,4 @@
-"""The influence kernel (THEORY.md section 3) against quadrature and its limits."""
+"""The influence kernel (docs/model.md §3) against quadrature and its limits."""
 import math
 import warnings
 

@@ -1,4 +1,4 @@
-"""Dimensionless groups, conversions and the Lennard-Jones law (THEORY.md section 2)."""
+"""Dimensionless groups, conversions and the Lennard-Jones law (docs/model.md §2)."""
 import math
 
 import numpy as np
@@ -28,7 +28,7 @@ def test_lj_law_zero_at_equilibrium_and_unit_peak_tension():
 
 @pytest.mark.parametrize("tabor", [0.1, 1.0, 3.0])
 def test_work_of_adhesion_in_these_units_is_minus_one_over_lambda(tabor):
-    """int_0^inf P dH = -1/lam (THEORY.md section 2)."""
+    """int_0^inf P dH = -1/lam (docs/model.md §2)."""
     work = integrate.quad(lambda H: lj_pressure(1 + ZETA * tabor * H), 0, np.inf, epsabs=1e-13)[0]
     assert work == pytest.approx(-1.0 / tabor, rel=1e-10)
 

@@ -26,7 +26,7 @@ def test_groups_follow_their_definitions():
     assert s.E_star == pytest.approx(E_star) and s.k == pytest.approx(1e-3)
     assert s.beta == pytest.approx((0.01 ** 2 * 0.05 / E_star) ** (1 / 3))
     assert s.tabor == pytest.approx(6e4 * (0.01 / (0.05 * E_star ** 2)) ** (1 / 3))
-    # identities of THEORY.md section 2: beta^2/(R eps) = zeta lam, sigma0 R/(E* beta) = lam
+    # identities of docs/model.md §2: beta^2/(R eps) = zeta lam, sigma0 R/(E* beta) = lam
     from rollsweep.model import ZETA
 
     assert s.beta ** 2 / (s.R * s.epsilon) == pytest.approx(ZETA * s.tabor)

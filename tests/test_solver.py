@@ -1,4 +1,4 @@
-"""The rolling solver against what is known exactly (THEORY.md section 5).
+"""The rolling solver against what is known exactly (docs/model.md §5).
 
 Tolerances come from the convergence studies in scripts/bench_accuracy.py and
 the limits themselves, not from what the code happens to print.
@@ -82,7 +82,7 @@ def test_relaxed_limit_is_the_elastic_solution_with_E0():
 
 
 def test_instantaneous_limit_is_the_elastic_solution_with_E_inf():
-    """With E* -> E*/k: lam -> lam k^(2/3) and W -> W k^(-1/3) (THEORY.md section 5)."""
+    """With E* -> E*/k: lam -> lam k^(2/3) and W -> W k^(-1/3) (docs/model.md §5)."""
     k = 0.5
     fast = solve(Problem(1.0, k, "pulloff", 1e4))
     elastic = solve(Problem(1.0 * k ** (2 / 3), 1.0, "pulloff", 1.0))
@@ -106,7 +106,7 @@ def test_the_two_friction_formulas_agree_in_the_limit(reference_case):
 
 
 def test_mesh_convergence_is_second_order_at_V0_1(reference_case):
-    """THEORY.md section 5: once the mesh resolves the cohesive zone and V, the order is 2.
+    """docs/model.md §5: once the mesh resolves the cohesive zone and V, the order is 2.
 
     The graded family of the converged reference (elements all scaled by 1/m)
     measures its own order over its last three levels.

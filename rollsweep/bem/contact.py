@@ -1,7 +1,7 @@
 """Contact edges of a pressure distribution: gap crossings, tensile peaks and their widths.
 
 The cylinder moves towards +X, so the trailing edge is at X < 0 and the
-leading edge at X > 0 (THEORY.md section 3).  Two definitions are reported:
+leading edge at X > 0 (docs/model.md §3).  Two definitions are reported:
 the tensile-pressure peaks (the crack tips, where the gap opens) and the
 outermost zero crossings of the gap H (the compressive contact, absent when
 the pressure is tensile everywhere, as at pull-off).

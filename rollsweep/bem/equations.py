@@ -1,4 +1,4 @@
-"""The discrete BEM equations and Newton's method on them (THEORY.md section 4).
+"""The discrete BEM equations and Newton's method on them (docs/model.md §4).
 
 Unknowns are s_i = ln(h_i/eps) = ln(1 + zeta lam H_i) at the element midpoints,
 which keeps 1 + zeta lam H > 0 by construction and tames the stiff repulsive

@@ -1,6 +1,6 @@
 """Influence kernel of a steadily moving line load on a standard-linear-solid half-plane.
 
-THEORY.md section 3.  A unit line load at S gives the surface deflection
+docs/model.md §3.  A unit line load at S gives the surface deflection
 U(X) = (2 lam/pi) K(X - S) with
 
     K(r) = -[ k ln|r| + sum_m w_m int_0^inf e^-q ln|r + V_m q| dq ],
@@ -175,7 +175,7 @@ def _kernels(r, material, V):
 def point_kernel(r, material, V):
     """K~(r) = -[k ln|r| + sum_m w_m qt(r/V_m)]: deflection per unit line load at distance r.
 
-    Equal to THEORY.md's K(r) = -[ln|r| + (1-k) e^(r/V) E1(r/V)] up to the
+    Equal to the K(r) of docs/model.md §3 = -[ln|r| + (1-k) e^(r/V) E1(r/V)] up to the
     additive constant (1-k)(ln V - gamma).
     """
     return -_kernels(np.asarray(r, dtype=float), material, V)[1]
@@ -185,7 +185,7 @@ def element_antiderivative(r, material, V):
     """Kint(r) = -[phi(r) + sum_m w_m V_m qt(r/V_m)], phi(r) = r ln|r| - r.
 
     The deflection at X of a unit pressure on [a, b] is
-    (2 lam/pi) [Kint(X - a) - Kint(X - b)] (THEORY.md section 3, g(X)).
+    (2 lam/pi) [Kint(X - a) - Kint(X - b)] (docs/model.md §3, g(X)).
     """
     return -_kernels(np.asarray(r, dtype=float), material, V)[0]
 

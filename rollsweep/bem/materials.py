@@ -66,7 +66,7 @@ def sls_spectrum(k):
 def power_law_spectrum(k, s, tau1, tau2, points_per_decade=POINTS_PER_DECADE):
     """The power-law spectrum S(tau) = S0 tau^-s on [tau1, tau2] (paper section 4.1), discretised.
 
-    S0 follows from 1/E0 = 1/E_inf + int S dtau (THEORY.md section 6); the
+    S0 follows from 1/E0 = 1/E_inf + int S dtau (docs/model.md §6); the
     times are given relative to tau2 (so u = 2 pi v tau2/c0, as in the paper's
     Fig. 9).  The integral over ln tau is done by Gauss-Legendre quadrature
     with ``points_per_decade`` nodes per decade.

@@ -1,8 +1,8 @@
-"""Friction from the power dissipated in the bulk (THEORY.md section 4, the third friction formula).
+"""Friction from the power dissipated in the bulk (docs/model.md §4, the third friction formula).
 
 A pressure p(x - vt) moving over the half-plane does work at the rate
 f_T v = -v int p du/dx dx, all of it dissipated in the bulk.  With
-u = (2c/pi) K * p (c = lam in the adhesive units of THEORY.md, 1 in the
+u = (2c/pi) K * p (c = lam in the adhesive units of docs/model.md, 1 in the
 adhesion-free units of :mod:`rollsweep.solvers.adhesionless`), the Fourier transform
 p^(s) = int p e^(-isx) dx, and the retarded compliance of the material
 (in units of the relaxed one)

@@ -1,6 +1,6 @@
 """Physical units at the edge: a cylinder and a rubber in SI units, to and from the dimensionless groups.
 
-Everything inside rollsweep is dimensionless (THEORY.md section 2); this
+Everything inside rollsweep is dimensionless (docs/model.md §2); this
 module is the only place where SI units appear.  With E* = E0/(1 - nu^2)
 the relaxed plane-strain modulus:
 
@@ -15,7 +15,7 @@ f_T                    F_T* load scale a0/R                                 [N/m
 epsilon                Delta_gamma / (zeta sigma0)                          [m]
 =====================  ==========================================================
 
-(The paper's eq. 13 carries misprints; these follow THEORY.md section 8.)
+(The paper's eq. 13 carries misprints; these follow docs/model.md §8.)
 """
 from __future__ import annotations
 
@@ -44,7 +44,7 @@ class PhysicalSystem:
     nu : float
         Poisson's ratio, in [0, 0.5].
     tau : float
-        Retardation (creep) time [s] of the compliance form (THEORY.md section 1).
+        Retardation (creep) time [s] of the compliance form (docs/model.md §1).
     dgamma : float
         Work of adhesion Delta_gamma [J/m^2].
     sigma0 : float
@@ -86,7 +86,7 @@ class PhysicalSystem:
 
     @property
     def tabor(self):
-        """Maugis-Tabor parameter lam (THEORY.md section 2, with the square on E* of eq. 2 restored)."""
+        """Maugis-Tabor parameter lam (docs/model.md §2, with the square on E* of eq. 2 restored)."""
         return self.sigma0 * (self.R / (self.dgamma * self.E_star ** 2)) ** (1.0 / 3.0)
 
     @property

@@ -1,4 +1,4 @@
-"""Persson–Brener (PB) crack theory for rolling friction (THEORY.md section 6, paper eqs. 17–27).
+"""Persson–Brener (PB) crack theory for rolling friction (docs/model.md §6, paper eqs. 17–27).
 
 The trailing edge of the contact is an opening crack running at the rolling
 speed v; PB give its energy release rate G_trailing = Delta_gamma y with
@@ -85,7 +85,7 @@ def friction_over_gamma(u, spectrum):
 
 
 def low_speed_asymptote(u, k):
-    """f_T/Delta_gamma -> (1 - k) u for u << 1 (eq. 18; THEORY writes ~u for k << 1)."""
+    """f_T/Delta_gamma -> (1 - k) u for u << 1 (eq. 18; ~u when k << 1)."""
     return (1.0 - k) * np.asarray(u, dtype=float)
 
 
@@ -100,7 +100,7 @@ def high_speed_limit(k):
 
 
 def speed_ratio(V0, tabor, load, alpha):
-    """u = v/v0 = 4 pi^2 alpha^2 lam^2 V with V = 2 sqrt|W| V0/sqrt(pi) (THEORY.md section 6)."""
+    """u = v/v0 = 4 pi^2 alpha^2 lam^2 V with V = 2 sqrt|W| V0/sqrt(pi) (docs/model.md §6)."""
     V = 2.0 * math.sqrt(abs(load)) * np.asarray(V0, dtype=float) / math.sqrt(math.pi)
     return 4.0 * math.pi ** 2 * alpha ** 2 * tabor ** 2 * V
 

@@ -8,7 +8,7 @@ problem has no load parameter left:
     gap     h(xi) = -Delta + xi^2/2 + (2/pi) int K(xi - eta) q(eta) d eta >= 0,
     q >= 0, q h = 0,  int q d xi = pi/4   (w = pi a0^2 E0*/(4R), Hertz),
 
-with the kernel K of THEORY.md section 3 at the speed V0 = v tau/a0.  The
+with the kernel K of docs/model.md §3 at the speed V0 = v tau/a0.  The
 friction coefficient follows as mu R/a0 = -(4/pi) int q du/dxi d xi, or from the
 moment of the pressure, (4/pi) int q xi d xi (equal in the continuum because
 h' = 0 where q > 0), and equals F_T*/W of the adhesive problem at large W.

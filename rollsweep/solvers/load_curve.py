@@ -112,7 +112,7 @@ def curve_mesh(tabor, load_max, half_length):
 
 
 def load_curve(tabor, k, speed, load_max=1.0, N=None, L=None, material=None, max_points=1000, settings=None):
-    """Trace W(Delta) at fixed V from separation to W = load_max (THEORY.md section 4).
+    """Trace W(Delta) at fixed V from separation to W = load_max (docs/model.md §4).
 
     Parameters
     ----------

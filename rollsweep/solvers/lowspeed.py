@@ -4,10 +4,10 @@ Why.  With piecewise-constant pressure elements the friction -int P U' dX
 is an O(V) difference of O(1) quantities, and the jumps of the discrete
 pressure at the element ends dissipate spuriously in the retarded kernel:
 once the elements are longer than V the relative error grows like h/V (the
-order drops to one, THEORY.md section 5).  The dissipated power does not
+order drops to one, docs/model.md §5).  The dissipated power does not
 have that defect.  For a pressure p(x - vt) on the half-plane
 
-    -int P U' dX = lam (2/pi) int_0^inf Im C(s V) |P^(s)|^2 ds       (THEORY.md section 4)
+    -int P U' dX = lam (2/pi) int_0^inf Im C(s V) |P^(s)|^2 ds       (docs/model.md §4)
 
 with Im C(w) = sum_m w_m w t_m / (1 + (w t_m)^2) (SLS: one term, w = 1 - k,
 t = 1).  Evaluated on a *smooth* reconstruction of the solution (a cubic

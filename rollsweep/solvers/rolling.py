@@ -384,7 +384,7 @@ def friction_estimate(levels, extrapolated=True):
 
 
 def solve(problem, tol=None, atol=None, N=None, L=None, initial=None, fields=False, material=None, settings=None):
-    """Solve one steady rolling case (THEORY.md section 4) to a requested accuracy.
+    """Solve one steady rolling case (docs/model.md §4) to a requested accuracy.
 
     Parameters
     ----------
