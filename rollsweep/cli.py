@@ -414,7 +414,7 @@ def plot(figure, archive_path, output):
 
     Example: rollsweep run configs/fig3.yaml && rollsweep plot fig3 results/fig3.h5 -o fig3.png
     """
-    from .plotting.figures import FIGURES, THEORY_FIGURES, check_format, save
+    from .plotting.figures import THEORY_FIGURES, check_format, draw, save
 
     if figure in THEORY_FIGURES:
         if archive_path is not None:
@@ -423,8 +423,10 @@ def plot(figure, archive_path, output):
         raise click.MissingParameter(f"{figure} is drawn from a sweep archive (configs/{figure}.yaml)",
                                      param_hint="'ARCHIVE'", param_type="argument")
     check_format(output)  # before the figure is drawn
-    fig = FIGURES[figure](archive_path)
-    save(fig, output)
+    drawing = draw(figure, archive_path)
+    save(drawing.figure, output)
+    for note in drawing.notes:
+        click.echo(f"note: {note}", err=True)
     click.echo(f"{figure} -> {output}")
     return 0
 

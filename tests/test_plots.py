@@ -98,7 +98,40 @@ def test_fig3_draws_the_curves_with_lines_of_the_fitted_alpha(tmp_path):
     assert result.exit_code == 0 and out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", result.stderr
     fig = fig3(path)
     labels = [line.get_label() for ax in fig.axes for line in ax.get_lines()]
-    exact = [label for label in labels if label.startswith("eq. 21, alpha")]
+    exact = [label for label in labels if label.startswith("eq. 21")]
     # eq. 21 is drawn with the exact alpha of the low-speed limit of the BEM (not the fit of the PB data)
-    assert exact == [f"eq. 21, alpha = {low_speed_limit(3.0, 0.001, 0.1).alpha_low:.4g} (exact)"]
+    assert exact == [rf"eq. 21, $\alpha = {low_speed_limit(3.0, 0.001, 0.1).alpha_low:.4g}$ (exact)"]
     assert np.isfinite(fig.axes[0].get_ylim()).all()
+    # the PB lines stop below 1.5 times the curve's peak instead of running off the panel
+    top = max(line.get_ydata().max() for line in fig.axes[0].get_lines() if line.get_label().startswith("$W"))
+    assert all(line.get_ydata().max() <= 1.5 * top for line in fig.axes[0].get_lines())
+
+
+def test_a_figure_says_when_its_archive_is_not_the_figures_sweep(synthetic, tmp_path):
+    """fig6 from an archive of two lam values: drawn, with a one-line note; fig8 without pull-off cases: a note."""
+    result = CliRunner().invoke(main, ["plot", "fig8", str(synthetic), "-o", str(tmp_path / "a.png")])
+    assert result.exit_code == 0 and "note:" not in result.stderr
+    from rollsweep.plotting.figures import draw
+
+    spec = parse_spec("grid: {lam: 3, k: 0.001, W: -1, V0: {logspace: [-3, 1, 5]}}\nstore: {fields: []}\n")
+    path = tmp_path / "tensile.h5"
+    archive.create(path, spec)
+    archive.commit(path, [CaseRecord(c.key, "ok", "", {"converged": True, "W": -1.0, "FT_star": 1.0, "x_leading": 1.0,
+                                                      "x_trailing": -1.0}) for c in spec.cases])
+    notes = draw("fig8", path).notes
+    assert len(notes) == 1 and "no pull-off cases" in notes[0]
+    result = CliRunner().invoke(main, ["plot", "fig8", str(path), "-o", str(tmp_path / "b.png")])
+    assert result.exit_code == 0 and result.stderr.count("\n") == 1 and result.stderr.startswith("note: ")
+
+
+def test_a_crowded_panel_gets_a_note(tmp_path):
+    from rollsweep.plotting.figures import MAX_CURVES, draw
+
+    loads = [0.1 * (n + 1) for n in range(MAX_CURVES + 1)]
+    spec = parse_spec(f"grid: {{lam: 1, k: 0.001, W: {loads}, V0: [0.001, 0.01]}}\nstore: {{fields: []}}\n")
+    path = tmp_path / "many.h5"
+    archive.create(path, spec)
+    archive.commit(path, [CaseRecord(c.key, "ok", "", {"converged": True, "W": c.params[2], "FT_star": c.params[3]})
+                          for c in spec.cases])
+    notes = draw("fig3", path).notes
+    assert len(notes) == 1 and f"up to {MAX_CURVES + 1} curves a panel on lam = 1 of fig3" in notes[0], notes

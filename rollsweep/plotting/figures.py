@@ -1,8 +1,10 @@
 """The paper's figures from archives (Figs. 2, 3, 5–8) and from theory alone (Figs. 4, 9).
 
 Each ``figN`` function takes an archive path (or nothing, for the theory
-figures) and returns a matplotlib Figure; :func:`save` writes it by the file's
-extension (PNG, PDF, SVG).  The sign convention is the project's: the
+figures) and returns a matplotlib Figure; :func:`draw` also returns the notes
+on what the archive lacks for the figure (one line each, which ``rollsweep
+plot`` prints), and :func:`save` writes a figure by the file's extension (PNG,
+PDF, SVG).  Labels are mathtext with the symbols of docs/model.md.  The sign convention is the project's: the
 cylinder moves towards +X, the trailing edge is at X < 0 (the paper draws
 Fig. 2 mirrored, trailing edge on the right).
 """
@@ -10,6 +12,7 @@ from __future__ import annotations
 
 import math
 import os
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +27,13 @@ from ..sweeps import archive
 COLOURS = ("black", "tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:gray",
            "tab:olive", "tab:cyan")
 FORMATS = (".png", ".pdf", ".svg")
+#: a panel with more curves than this has an unreadable legend: the archive is not the figure's sweep.
+MAX_CURVES = 8
+
+#: axis labels shared by the figures (mathtext).
+V0_LABEL = r"$V_0 = v\tau/a_0$"
+ALPHA_LABEL = r"$\alpha = \sigma_c/\sigma_0$"
+FT_LABEL = r"$F_T^*$"
 
 
 def _pyplot():
@@ -48,14 +58,16 @@ def _require(table, condition, what, path):
         raise ArchiveError(f"{path}: {what} (run the figure's config, configs/)")
 
 
-def fig2(path):
+def fig2(path, notes=None):
     """Pressure P(X) and the friction integrand -P dU/dX (paper Fig. 2): lam = 3 and 0.1, W = +-0.1, V0 = 1, 100."""
+    notes = [] if notes is None else notes
     plt = _pyplot()
     table = _table(path, "fig2")
     lams = sorted(set(table["lam"]), reverse=True)
-    fig, axes = plt.subplots(2, len(lams), figsize=(5.5 * len(lams), 7.5), squeeze=False)
+    fig, axes = plt.subplots(2, len(lams), figsize=(5.5 * len(lams), 7.5), squeeze=False, layout="constrained")
     speeds = sorted(set(table["V0"]))
     drawn = 0
+    _note_crowded(notes, path, "fig2", {f"lam = {lam:g}": np.count_nonzero(table["lam"] == lam) for lam in lams})
     for col, lam in enumerate(lams):
         span = [np.inf, -np.inf]
         for i in np.flatnonzero(table["lam"] == lam):
@@ -68,26 +80,25 @@ def fig2(path):
             X, P, U = f["X"], f["P"], f["U"]
             colour = COLOURS[1 + speeds.index(table["V0"][i]) % (len(COLOURS) - 1)]
             style = "-" if table["W"][i] > 0 else "--"
-            label = f"W = {table['W'][i]:g}, V0 = {table['V0'][i]:g}"
+            label = rf"$W = {table['W'][i]:g}$, $V_0 = {table['V0'][i]:g}$"
             axes[0, col].plot(X, P, style, color=colour, label=label)
             axes[1, col].plot(X, -P * np.gradient(U, X), style, color=colour, label=label)
             active = X[np.abs(P) > 0.01 * np.abs(P).max()]
             span = [min(span[0], active.min()), max(span[1], active.max())]
             drawn += 1
-        axes[0, col].set_title(f"lam = {lam:g}, k = {table['k'][0]:g}")
-        axes[0, col].set_ylabel("P = p/sigma0")
-        axes[1, col].set_ylabel("-P dU/dX")
+        axes[0, col].set_title(rf"$\lambda = {lam:g}$, $k = {table['k'][0]:g}$")
+        axes[0, col].set_ylabel(r"$P = p/\sigma_0$")
+        axes[1, col].set_ylabel(r"$-P\,\mathrm{d}U/\mathrm{d}X$")
         for ax in axes[:, col]:
             if np.isfinite(span[0]):
                 pad = 0.15 * (span[1] - span[0])
                 ax.set_xlim(span[0] - pad, span[1] + pad)
-            ax.set_xlabel("X = x/beta (trailing edge X < 0, rolling towards +X)")
+            ax.set_xlabel(r"$X = x/\beta$ (rolling towards $+X$, trailing edge at $X < 0$)")
             ax.axhline(0.0, color="0.7", lw=0.5)
             if ax.get_legend_handles_labels()[0]:
                 ax.legend(fontsize=8)
     if not drawn:
         raise ArchiveError(f"{path}: no stored P and U fields (configs/fig2.yaml keeps them)")
-    fig.tight_layout()
     return fig
 
 
@@ -95,13 +106,15 @@ def _alpha_fits(table):
     return {(f.lam, f.k, f.W): f for f in fits.fit_table(table)}
 
 
-def fig3(path):
+def fig3(path, notes=None):
     """F_T* against V0 with the PB lines of eqs. 21 (slope 1) and 22 (slope 1/2) (paper Fig. 3).
 
     Eq. 21's line uses the exact alpha of the low-speed limit (one relaxed
     solve per curve on the plane, :func:`rollsweep.science.fits.add_exact_alpha`),
-    eq. 22's the fitted one.
+    eq. 22's the fitted one.  Each line is drawn over the speeds where it
+    stays below the curve's peak (it is the slow-speed side of the bell).
     """
+    notes = [] if notes is None else notes
     plt = _pyplot()
     table = _table(path, "fig3")
     fitted = _alpha_fits(table)
@@ -110,104 +123,153 @@ def fig3(path):
     lams = sorted(set(table["lam"]))
     ncols = min(2, len(lams))
     nrows = math.ceil(len(lams) / ncols)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(5.5 * ncols, 4.2 * nrows), squeeze=False)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(5.5 * ncols, 4.2 * nrows), squeeze=False, layout="constrained")
+    lines, curves = 0, {}
     for ax, lam in zip(axes.flat, lams):
         sel = (table["lam"] == lam) & ~table["pulloff"]
-        for W in sorted(set(table["W"][sel]), reverse=True):
-            for k in sorted(set(table["k"][sel])):
-                idx = np.flatnonzero(sel & (table["W"] == W) & (table["k"] == k))
-                idx = idx[np.argsort(table["V0"][idx])]
-                V0, F = table["V0"][idx], table["FT_star"][idx]
-                style = "-" if W > 0 else "--"
-                ax.loglog(V0, F, style, color="black", marker="o", ms=2.5, label=f"W = {W:g}")
-                fit = fitted.get((lam, k, W))
-                if fit is None:
-                    continue
-                alpha_low = fit.alpha_exact if fit.alpha_exact is not None else fit.alpha_low
-                if alpha_low is not None and W > 0:
-                    ax.loglog(V0, theory.friction_star_low(V0, lam, alpha_low), "-", color="tab:blue", lw=1,
-                              label=f"eq. 21, alpha = {alpha_low:.4g}" + (" (exact)" if fit.alpha_exact else ""))
-                if fit.alpha_mid is not None and W > 0:
-                    ax.loglog(V0, theory.friction_star_intermediate(V0, lam, W, fit.alpha_mid), "--",
-                              color="tab:red", lw=1, label=f"eq. 22, alpha = {fit.alpha_mid:.3g}")
+        groups = [(W, k) for W in sorted(set(table["W"][sel]), reverse=True) for k in sorted(set(table["k"][sel]))]
+        curves[f"lam = {lam:g}"] = len(groups)
         top = np.nanmax(table["FT_star"][sel])
+        ks = sorted(set(table["k"][sel]))
+        for W, k in groups:
+            idx = np.flatnonzero(sel & (table["W"] == W) & (table["k"] == k))
+            if not idx.size:
+                continue
+            idx = idx[np.argsort(table["V0"][idx])]
+            V0, F = table["V0"][idx], table["FT_star"][idx]
+            on = W > 0
+            # on the plane: solid, filled circles; under it: dashed, open squares; one colour per k
+            colour = ("black" if on else "0.45") if len(ks) == 1 else COLOURS[ks.index(k) % len(COLOURS)]
+            ax.loglog(V0, F, "-" if on else "--", color=colour, marker="o" if on else "s", ms=3,
+                      mfc=colour if on else "white",
+                      label=rf"$W = {W:g}$" + ("" if len(ks) == 1 else rf", $k = {k:g}$") + ("" if on else " (under)"))
+            fit = fitted.get((lam, k, W))
+            if fit is None or not on:
+                continue
+            bound = 1.5 * np.nanmax(F)
+            alpha_low = fit.alpha_exact if fit.alpha_exact is not None else fit.alpha_low
+            if alpha_low is not None:
+                line = theory.friction_star_low(V0, lam, alpha_low)
+                keep = line <= bound
+                ax.loglog(V0[keep], line[keep], "-", color="tab:blue", lw=1,
+                          label=rf"eq. 21, $\alpha = {alpha_low:.4g}$" + (" (exact)" if fit.alpha_exact else ""))
+                lines += 1
+            if fit.alpha_mid is not None:
+                line = theory.friction_star_intermediate(V0, lam, W, fit.alpha_mid)
+                keep = line <= bound
+                ax.loglog(V0[keep], line[keep], "-.", color="tab:red", lw=1,
+                          label=rf"eq. 22, $\alpha = {fit.alpha_mid:.3g}$")
+                lines += 1
         ax.set_ylim(top * 1e-4, top * 3)
-        ax.set_title(f"lam = {lam:g}, k = {table['k'][sel][0]:g}")
-        ax.set_xlabel("V0 = v tau/a0")
-        ax.set_ylabel("F_T*")
+        ax.set_title(rf"$\lambda = {lam:g}$" + (rf", $k = {ks[0]:g}$" if len(ks) == 1 else ""))
+        ax.set_xlabel(V0_LABEL)
+        ax.set_ylabel(FT_LABEL)
         ax.legend(fontsize=7)
     for ax in axes.flat[len(lams):]:
         ax.set_visible(False)
-    fig.tight_layout()
+    _note_crowded(notes, path, "fig3", curves)
+    if not lines:
+        notes.append(f"{path}: no curve on the plane spans enough speeds for a Persson-Brener line "
+                     "(configs/fig3.yaml has 61 speeds from 1e-3 to 1e3)")
     return fig
 
 
-def fig4(path=None, k=1e-3):
+def fig4(path=None, k=1e-3, notes=None):
     """PB friction f_T/Delta_gamma against u = v/v0 for the SLS (paper Fig. 4), with the asymptotes of eq. 18."""
     plt = _pyplot()
     u = np.logspace(-4, 6, 301)
-    fig, ax = plt.subplots(figsize=(5.5, 4.2))
-    ax.loglog(u, theory.friction_over_gamma(u, k), color="black", label=f"PB, k = {k:g}")
-    ax.loglog(u, theory.low_speed_asymptote(u, k), "-", color="tab:blue", lw=1, label="(1 - k) u")
-    ax.loglog(u, theory.intermediate_asymptote(u), "--", color="tab:red", lw=1, label="u^(1/2)")
-    ax.axhline(theory.high_speed_limit(k), color="0.6", lw=0.8, ls=":", label="1/k - k")
+    fig, ax = plt.subplots(figsize=(5.5, 4.2), layout="constrained")
+    ax.loglog(u, theory.friction_over_gamma(u, k), color="black",
+              label=rf"PB, $k = {k:g}$: $G_t/\Delta\gamma - \Delta\gamma/G_t$")
+    ax.loglog(u, theory.low_speed_asymptote(u, k), "-", color="tab:blue", lw=1, label=r"$(1 - k)\,u$")
+    ax.loglog(u, theory.intermediate_asymptote(u), "--", color="tab:red", lw=1, label=r"$u^{1/2}$")
+    ax.axhline(theory.high_speed_limit(k), color="0.5", lw=0.8, ls=":", label=r"$1/k - k$")
     ax.set_ylim(1e-4, 3.0 / k)
-    ax.set_xlabel("u = v/v0")
-    ax.set_ylabel("f_T/Delta_gamma = G_trailing/Delta_gamma - Delta_gamma/G_trailing")
+    ax.set_xlabel(r"$u = v/v_0$")
+    ax.set_ylabel(r"$f_T/\Delta\gamma$")
     ax.legend(fontsize=8)
-    fig.tight_layout()
     return fig
 
 
 def _alpha_axes(plt, xlabel, log_x=True):
-    fig, ax = plt.subplots(figsize=(5.8, 4.4))
+    fig, ax = plt.subplots(figsize=(7.6, 4.6), layout="constrained")
     if log_x:
         ax.set_xscale("log")
     ax.set_xlabel(xlabel)
-    ax.set_ylabel("alpha = sigma_c/sigma0")
+    ax.set_ylabel(ALPHA_LABEL)
     return fig, ax
 
 
-def _plot_alpha(ax, x, group, colour, label, filled=True):
-    markers = (("alpha_low", "o", "eq. 21"), ("alpha_mid", "s", "eq. 22"), ("alpha_pb", "^", "full PB"))
-    for attr, marker, what in markers:
+#: how each alpha of :class:`rollsweep.science.fits.AlphaFit` is drawn: (attribute, marker, line, legend).
+ALPHA_METHODS = (("alpha_low", "o", "none", "eq. 21 (slope 1)"), ("alpha_mid", "s", "none", "eq. 22 (slope 1/2)"),
+                 ("alpha_pb", "^", "-", "full PB"))
+
+
+def _plot_alpha(ax, x, group, colour, filled=True):
+    """The three alphas of one series: colour for the series, marker for the method."""
+    for attr, marker, line, _ in ALPHA_METHODS:
         xs = [xv for xv, f in zip(x, group) if getattr(f, attr) is not None]
         ys = [getattr(f, attr) for f in group if getattr(f, attr) is not None]
         if xs:
-            ax.plot(xs, ys, marker=marker, ls="-" if attr == "alpha_pb" else "none", color=colour,
-                    mfc=colour if filled else "none", label=f"{label}, {what}")
+            ax.plot(xs, ys, marker=marker, ls=line, color=colour, mfc=colour if filled else "white", ms=6)
 
 
-def _alpha_figure(path, figure, xlabel, group_of, x_of, label_of, filled_of=lambda group: True):
+def _alpha_legends(ax, series):
+    """Two legends right of the panel, clear of the data: the series (colour; filled on, open under) and the methods."""
+    from matplotlib.lines import Line2D
+
+    first = ax.legend(handles=[Line2D([], [], color=c, marker="o", ls="-", mfc=c if filled else "white", label=label)
+                               for label, c, filled in series], fontsize=7, loc="upper left",
+                      bbox_to_anchor=(1.02, 1.0), title="series", title_fontsize=7)
+    ax.add_artist(first)
+    ax.legend(handles=[Line2D([], [], color="0.3", marker=m, ls=line, label=label)
+                       for _, m, line, label in ALPHA_METHODS], fontsize=7, loc="lower left",
+              bbox_to_anchor=(1.02, 0.0), title="alpha from", title_fontsize=7)
+
+
+def _alpha_figure(path, figure, xlabel, group_of, x_of, label_of, filled_of=lambda group: True, notes=None,
+                  x_name="the x axis"):
     """alpha of every (lam, k, W) group of an archive, one series per ``group_of`` value, against ``x_of``."""
+    notes = [] if notes is None else notes
     plt = _pyplot()
     all_fits = [f for f in fits.fit_table(_table(path, figure)) if f.W != PULLOFF]
     fig, ax = _alpha_axes(plt, xlabel)
-    for n, key in enumerate(sorted({group_of(f) for f in all_fits})):
+    keys = sorted({group_of(f) for f in all_fits})
+    series = []
+    for n, key in enumerate(keys):
         group = sorted((f for f in all_fits if group_of(f) == key), key=x_of)
-        _plot_alpha(ax, [x_of(f) for f in group], group, COLOURS[n % len(COLOURS)], label_of(key),
-                    filled=filled_of(key))
-    ax.legend(fontsize=6, ncol=2)
-    fig.tight_layout()
+        colour = COLOURS[n % len(COLOURS)]
+        _plot_alpha(ax, [x_of(f) for f in group], group, colour, filled=filled_of(key))
+        series.append((label_of(key), colour, filled_of(key)))
+    _note_crowded(notes, path, figure, {"the panel": len(keys)})
+    xs = {x_of(f) for f in all_fits}
+    if len(xs) < 3:
+        notes.append(f"{path}: {figure} plots alpha against {x_name}, and the archive holds {len(xs)} value(s) "
+                     f"of it (configs/{figure}.yaml)")
+    if not any(f.alpha_low or f.alpha_mid or f.alpha_pb for f in all_fits):
+        notes.append(f"{path}: no curve spans enough speeds to fit alpha (configs/{figure}.yaml)")
+    if series:
+        _alpha_legends(ax, series)
     return fig
 
 
-def fig5(path):
+def fig5(path, notes=None):
     """alpha against the load |W| (paper Fig. 5); filled W > 0 (on), open W < 0 (under)."""
-    return _alpha_figure(path, "fig5", "|W|", lambda f: (f.lam, -np.sign(f.W)), lambda f: abs(f.W),
-                         lambda g: f"lam = {g[0]:g}, W {'>' if g[1] < 0 else '<'} 0", lambda g: g[1] < 0)
+    return _alpha_figure(path, "fig5", r"$|W|$", lambda f: (f.lam, -np.sign(f.W)), lambda f: abs(f.W),
+                         lambda g: rf"$\lambda = {g[0]:g}$, $W {'>' if g[1] < 0 else '<'} 0$", lambda g: g[1] < 0,
+                         notes=notes, x_name="|W|")
 
 
-def fig6(path):
+def fig6(path, notes=None):
     """alpha against lam (paper Fig. 6)."""
-    return _alpha_figure(path, "fig6", "lam (Maugis-Tabor)", lambda f: -f.W, lambda f: f.lam,
-                         lambda g: f"W = {-g:g}", lambda g: g < 0)
+    return _alpha_figure(path, "fig6", r"$\lambda$ (Maugis$-$Tabor)", lambda f: -f.W, lambda f: f.lam,
+                         lambda g: rf"$W = {-g:g}$", lambda g: g < 0, notes=notes, x_name="lam")
 
 
-def fig7(path):
+def fig7(path, notes=None):
     """alpha against 1/k (paper Fig. 7)."""
-    return _alpha_figure(path, "fig7", "1/k = E_inf/E0", lambda f: (f.lam, f.W), lambda f: 1.0 / f.k,
-                         lambda g: f"lam = {g[0]:g}, W = {g[1]:g}")
+    return _alpha_figure(path, "fig7", r"$1/k = E_\infty/E_0$", lambda f: (f.lam, f.W), lambda f: 1.0 / f.k,
+                         lambda g: rf"$\lambda = {g[0]:g}$, $W = {g[1]:g}$", notes=notes, x_name="1/k")
 
 
 def contact_width(table):
@@ -215,16 +277,20 @@ def contact_width(table):
     return table["x_leading"] - table["x_trailing"]
 
 
-def fig8(path):
+def fig8(path, notes=None):
     """The contact width 2A near pull-off against V0 (paper Fig. 8), with V0^(1/30) and V0^(0.55/3) guides.
 
     Dashed: at the (speed-dependent) pull-off load; solid: at each fixed tensile load of the archive.
     """
+    notes = [] if notes is None else notes
     plt = _pyplot()
     table = _table(path, "fig8")
     tensile = table["pulloff"] | (table["W"] < 0)
     _require(table, tensile, "no pull-off or tensile-load cases", path)
-    fig, ax = plt.subplots(figsize=(5.8, 4.4))
+    if not table["pulloff"].any():
+        notes.append(f"{path}: no pull-off cases, only fixed tensile loads (configs/fig8.yaml has both)")
+    fig, ax = plt.subplots(figsize=(7.6, 4.6), layout="constrained")
+    curves = 0
     for n, lam in enumerate(sorted(set(table["lam"][tensile]))):
         loads = [(PULLOFF, table["pulloff"])] + [
             (W, ~table["pulloff"] & (table["W"] == W)) for W in sorted(set(table["W"][tensile & ~table["pulloff"]]))]
@@ -233,36 +299,82 @@ def fig8(path):
             if not idx.size:
                 continue
             idx = idx[np.argsort(table["V0"][idx])]
-            ax.loglog(table["V0"][idx], contact_width(table)[idx], "o" + ("--" if load == PULLOFF else "-"),
-                      ms=3, color=COLOURS[n + 1],
-                      label=f"lam = {lam:g}, " + ("W = pull-off" if load == PULLOFF else f"W = {load:g}"))
+            at_pulloff = load == PULLOFF
+            ax.loglog(table["V0"][idx], contact_width(table)[idx], ("o--" if at_pulloff else "s-"),
+                      ms=3.5, color=COLOURS[(n + 1) % len(COLOURS)], mfc="white" if at_pulloff else None,
+                      label=rf"$\lambda = {lam:g}$, " + ("pull-off" if at_pulloff else rf"$W = {load:g}$"))
+            curves += 1
+    _note_crowded(notes, path, "fig8", {"the panel": curves})
     V0 = np.logspace(-3, 3, 50)
     ref = float(np.median(contact_width(table)[tensile]))
-    ax.loglog(V0, ref * V0 ** (1 / 30), ":", color="black", lw=1, label="V0^(1/30) (paper)")
-    ax.loglog(V0, ref * V0 ** (0.55 / 3), "--", color="0.5", lw=1, label="V0^(0.55/3) (Barquins)")
-    ax.set_xlabel("V0 = v tau/a0")
-    ax.set_ylabel("2A = (x_leading - x_trailing)/beta")
-    ax.legend(fontsize=6)
-    fig.tight_layout()
+    ax.loglog(V0, ref * V0 ** (1 / 30), ":", color="black", lw=1, label=r"$V_0^{1/30}$ (paper)")
+    ax.loglog(V0, ref * V0 ** (0.55 / 3), "-.", color="0.4", lw=1, label=r"$V_0^{0.55/3}$ (Barquins)")
+    ax.set_xlabel(V0_LABEL)
+    ax.set_ylabel(r"$2A = (x_\mathrm{leading} - x_\mathrm{trailing})/\beta$")
+    _plain_numbers(ax.yaxis)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))
     return fig
 
 
-def fig9(path=None, k=1e-3, tau1=1e-6, tau2=1.0):
+def _plain_numbers(axis):
+    """Tick labels 0.4, 0.6, 1, 2 on a log axis spanning less than a decade or two (not 4 x 10^-1)."""
+    from matplotlib.ticker import FormatStrFormatter, LogLocator
+
+    axis.set_major_locator(LogLocator(subs=(1.0, 2.0, 4.0, 6.0)))
+    axis.set_major_formatter(FormatStrFormatter("%g"))
+    axis.set_minor_formatter(FormatStrFormatter(""))
+
+
+def _power_of_ten(x):
+    """Mathtext for x: 10^{n} when x is a power of ten other than 1, else its %g form."""
+    n = math.log10(x)
+    return rf"10^{{{n:.0f}}}" if abs(n - round(n)) < 1e-12 and round(n) != 0 else f"{x:g}"
+
+
+def fig9(path=None, k=1e-3, tau1=1e-6, tau2=1.0, notes=None):
     """PB friction for a power-law spectrum, s = 0, 0.25, 0.5, 0.75 (paper Fig. 9), with the paper's guide lines."""
     plt = _pyplot()
     u = np.logspace(-4, 8, 241)
-    fig, ax = plt.subplots(figsize=(5.8, 4.4))
+    fig, ax = plt.subplots(figsize=(6.4, 4.6), layout="constrained")
     for n, s in enumerate((0.0, 0.25, 0.5, 0.75)):
         ax.loglog(u, theory.friction_over_gamma(u, power_law_spectrum(k, s, tau1, tau2)),
-                  color=COLOURS[n], label=f"s = {s:g}")
-    for line, label in ((10 * u, "10 u"), (4 * np.sqrt(u), "4 u^(1/2)"), (u ** 0.25, "u^(1/4)")):
-        ax.loglog(u, line, "--", color="black", lw=0.8, label=label)
+                  color=COLOURS[n], lw=1.6, label=rf"$s = {s:g}$")
+    guides = ((10 * u, r"$10\,u$", "--"), (4 * np.sqrt(u), r"$4\,u^{1/2}$", "-."), (u ** 0.25, r"$u^{1/4}$", ":"))
+    for line, label, style in guides:
+        ax.loglog(u, line, style, color="0.3", lw=1, label=label)
     ax.set_ylim(1e-4, 3.0 / k)
-    ax.set_xlabel(f"u = v/v0, v0 = c0/(2 pi tau2); tau1 = {tau1:g} s, tau2 = {tau2:g} s, k = {k:g}")
-    ax.set_ylabel("f_T/Delta_gamma")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
+    ax.set_xlabel(r"$u = v/v_0$, $v_0 = c_0/(2\pi\tau_2)$")
+    ax.set_ylabel(r"$f_T/\Delta\gamma$")
+    ax.set_title(rf"power law: $\tau_1 = {_power_of_ten(tau1)}$ s, $\tau_2 = {_power_of_ten(tau2)}$ s, "
+                 rf"$k = {_power_of_ten(k)}$", fontsize=9)
+    ax.legend(fontsize=7, ncol=2)
     return fig
+
+
+def _note_crowded(notes, path, figure, curves):
+    """One note when panels have more curves than a legend can show (the archive is not the figure's sweep).
+
+    ``curves`` maps a panel's name to its number of curves.
+    """
+    crowded = {where: n for where, n in curves.items() if n > MAX_CURVES}
+    if crowded:
+        notes.append(f"{path}: up to {max(crowded.values())} curves a panel on {', '.join(crowded)} of {figure}; "
+                     f"it is drawn for the sweep of configs/{figure}.yaml, so the legend is crowded")
+
+
+@dataclass
+class Drawing:
+    """A drawn figure and the notes on what its archive lacks for it (empty when it suits)."""
+
+    figure: object
+    notes: list = field(default_factory=list)
+
+
+def draw(name, path=None):
+    """Draw figure ``name`` (a key of :data:`FIGURES`) from an archive, or from theory alone."""
+    notes = []
+    figure = FIGURES[name](notes=notes) if name in THEORY_FIGURES else FIGURES[name](path, notes=notes)
+    return Drawing(figure, notes)
 
 
 FIGURES = {"fig2": fig2, "fig3": fig3, "fig4": fig4, "fig5": fig5, "fig6": fig6, "fig7": fig7, "fig8": fig8,
@@ -284,5 +396,5 @@ def save(fig, output):
     output = check_format(output)
     output.parent.mkdir(parents=True, exist_ok=True)
     tmp = output.with_name(f".{output.stem}.tmp-{os.getpid()}{output.suffix}")
-    fig.savefig(tmp, dpi=150)
+    fig.savefig(tmp, dpi=150, bbox_inches="tight", pad_inches=0.05)
     os.replace(tmp, output)
