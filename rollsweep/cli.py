@@ -74,24 +74,71 @@ class OutputPath(click.Path):
             self.fail(f"{value}: no directory {os.path.dirname(os.fspath(value)) or '.'}", param, ctx)
         if not os.path.isdir(existing):
             self.fail(f"{value}: {existing} is not a directory", param, ctx)
-        if not os.access(existing, os.W_OK) or _read_only(existing):
+        if not _can_create_in(existing):
             self.fail(f"{value}: cannot write in {existing}", param, ctx)
         return value
 
 
-def _read_only(directory):
-    """True on a read-only file system (where os.access still says yes to root)."""
+def _can_create_in(directory):
+    """True if a file can be created in ``directory``: tried, since os.access says yes to root everywhere.
+
+    (A read-only file system, /proc, or a directory of another user all fail
+    here, before the work, rather than when the result is written.)
+    """
+    import tempfile
+
     try:
-        return bool(os.statvfs(directory).f_flag & os.ST_RDONLY)
+        with tempfile.NamedTemporaryFile(dir=directory, prefix=".rollsweep-probe-"):
+            return True
     except OSError:
         return False
 
 
 def _one_line(exc):
-    message = exc.format_message()
+    """A click error in the house style of every rollsweep error: ``WHERE: what is wrong``.
+
+    WHERE is the option or argument at fault, as the user typed it (the
+    spelling :class:`~rollsweep.errors.InputError` uses for an option or a
+    YAML key); usage errors add where to read the help.
+    """
+    where, what = _where_and_what(exc)
+    message = f"{where}: {what}" if where else what
     if isinstance(exc, click.UsageError) and exc.ctx is not None and "--help" not in message:
         message = f"{message} (see '{exc.ctx.command_path} --help')"
     return " ".join(message.split())
+
+
+def _where_and_what(exc):
+    if isinstance(exc, click.MissingParameter):
+        kind = exc.param_type or (exc.param.param_type_name if exc.param is not None else "parameter")
+        extra = exc.param.type.get_missing_message(param=exc.param, ctx=exc.ctx) if exc.param is not None else None
+        detail = "; ".join(_sentence(m) for m in (exc.message, extra) if m)
+        return _param_hint(exc), f"missing {kind}" + (f": {detail}" if detail else "")
+    if isinstance(exc, click.BadParameter):
+        return _param_hint(exc), _sentence(exc.message)
+    if isinstance(exc, click.NoSuchOption):
+        maybe = f" (did you mean {' or '.join(exc.possibilities)}?)" if exc.possibilities else ""
+        return exc.option_name, f"no such option{maybe}"
+    if isinstance(exc, click.BadOptionUsage):
+        return exc.option_name, _sentence(exc.message)
+    return None, _sentence(exc.format_message())
+
+
+def _param_hint(exc):
+    """The option or argument an error is about, unquoted ('--jobs / -j' for one with two names)."""
+    hint = exc.param_hint
+    if hint is None and exc.param is not None:
+        hint = exc.param.get_error_hint(exc.ctx)
+    if hint is None:
+        return None
+    hints = [hint] if isinstance(hint, str) else list(hint)
+    return " / ".join(h.strip("'\"") for h in " / ".join(hints).split(" / "))
+
+
+def _sentence(text):
+    """Click's messages end with a full stop and some start capitalised; rollsweep's do neither."""
+    text = str(text).strip().rstrip(".")
+    return text[:1].lower() + text[1:] if text[:2].istitle() and not text[:2].isupper() else text
 
 
 def _all_finite(values, name):
@@ -405,7 +452,8 @@ def theory_pb(k, u, u_logspace, s, tau1, tau2, as_json):
 
 
 @main.command()
-@click.argument("figure", type=click.Choice(["fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9"]))
+@click.argument("figure", metavar="FIGURE",
+                type=click.Choice(["fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9"]))
 @click.argument("archive_path", metavar="[ARCHIVE]", required=False, type=click.Path(dir_okay=False))
 @click.option("-o", "--output", required=True, type=OutputPath(make_parents=True),
               help="Image file; the format follows the extension (.png, .pdf, .svg).")

@@ -48,6 +48,13 @@ BAD_VALUES = [
     (["info", "missing.h5"], "no such archive"),
     (["fit-alpha", "missing.h5"], "no such archive"),
     (["export", "spec.yaml", "--csv", "-"], "not a readable HDF5 file"),
+    # click's own checks, in the same "WHERE: what" form
+    (["solve", "--lam", "abc", "--k", "0.01", "--W", "0.5", "--V0", "1"], "--lam: 'abc' is not a valid float"),
+    (["solve", "--k", "0.01", "--W", "0.5", "--V0", "1"], "--lam: missing option"),
+    (["solve", "--lmb", "1"], "--lmb: no such option (did you mean --lam"),
+    (["plot", "fig10", "-o", "x.png"], "FIGURE: 'fig10' is not one of"),
+    (["plot", "fig3", "-o", "x.png"], "ARCHIVE: missing argument"),
+    (["run", "spec.yaml", "-j", "0"], "-j / --jobs: 0 is not in the range"),
 ]
 
 
@@ -55,6 +62,10 @@ def _check_one_line(result):
     lines = result.stderr.strip().splitlines()
     assert result.exit_code == 2, (result.exit_code, result.stderr)
     assert len(lines) == 1 and lines[0].startswith("rollsweep: error: "), result.stderr
+    # one style: "WHERE: what is wrong", never click's "Invalid value for '--x': ..." or a closing full stop
+    where, colon, what = lines[0].removeprefix("rollsweep: error: ").split(" (see '")[0].partition(": ")
+    assert colon and where and what and not what.endswith("."), lines[0]
+    assert not any(phrase in lines[0] for phrase in ("Invalid value", "Missing option", "Missing argument", "Error"))
     assert "Traceback" not in result.stderr and result.exception is None or isinstance(result.exception, SystemExit)
     return lines[0]
 

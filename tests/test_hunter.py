@@ -96,7 +96,7 @@ def test_solve_adhesion_none_command():
     bad = CliRunner().invoke(main, ["solve", "--adhesion", "none", "--k", "0.001", "--V0", "1", "--W", "1"])
     assert bad.exit_code == 2 and "--W" in bad.stderr and "not used with --adhesion none" in bad.stderr
     missing = CliRunner().invoke(main, ["solve", "--k", "0.001", "--V0", "1", "--W", "1"])
-    assert missing.exit_code == 2 and "Missing option '--lam'" in missing.stderr
+    assert missing.exit_code == 2 and "--lam: missing option" in missing.stderr
 
 
 @pytest.mark.parametrize("V0", [0.1, 1.0, 10.0])

@@ -177,8 +177,8 @@ def test_the_catalogues_cover_every_key_a_spec_can_have():
 @pytest.mark.parametrize("args, message", [
     (["--shard", "3/2"], "--shard: expected I/N with 0 <= I < N, got '3/2'"),
     (["--shard", "one/two"], "--shard: expected I/N with integers"),
-    (["-j", "0"], "Invalid value for '-j' / '--jobs'"),
-    (["--executor", "slurm"], "Invalid value for '--executor'"),
+    (["-j", "0"], "-j / --jobs: 0 is not in the range"),
+    (["--executor", "slurm"], "--executor: 'slurm' is not one of"),
     (["--scheduler", "tcp://x:1"], "--scheduler: only with --executor dask"),
 ])
 def test_bad_run_options(args, message, in_tmp):

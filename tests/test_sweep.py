@@ -437,6 +437,19 @@ def test_mpi_run_gives_the_same_export(tmp_path, reference):
 
 
 @pytest.mark.slow
+def test_mpi_without_mpiexec_is_refused_in_one_line_instead_of_spawning(tmp_path):
+    """A spawned pool hangs on MPIs without MPI_Comm_spawn (Open MPI 4.1 as a singleton did, through SIGTERM)."""
+    if _mpiexec() is None:
+        pytest.skip("needs mpiexec and mpi4py (.ci/run installs OpenMPI)")
+    spec = write_spec(tmp_path, n=2)
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    out = subprocess.run([sys.executable, "-m", "rollsweep", "run", str(spec), "-o", str(tmp_path / "mpi.h5"),
+                          "--executor", "mpi", "--no-progress"], capture_output=True, text=True, env=env, timeout=120)
+    assert out.returncode == 2 and out.stderr.count("\n") == 1, out.stderr
+    assert "mpiexec -n N python -m mpi4py.futures" in out.stderr and not (tmp_path / "mpi.h5").exists()
+
+
+@pytest.mark.slow
 def test_slurm_array_script_runs_shards_that_merge_to_the_full_run(tmp_path, reference):
     """The job-array script, run as SLURM would run its two tasks (environment variables only)."""
     script = Path(__file__).resolve().parents[1] / "scripts" / "slurm_array.sh"

@@ -13,7 +13,8 @@ dask       :class:`distributed.Client` on a scheduler address, a
            ``dask_jobqueue`` cluster from the spec, or a ``LocalCluster``
 mpi        :class:`mpi4py.futures.MPIPoolExecutor`; launched as
            ``mpiexec -n N python -m mpi4py.futures -m rollsweep run ...``
-           it uses the N - 1 other ranks, otherwise it spawns ``jobs``
+           it uses the N - 1 other ranks (a run with no other ranks is
+           refused: spawning them hangs on many MPIs)
 =========  ==================================================================
 
 BLAS threads are pinned to one per worker by the task itself
@@ -147,17 +148,17 @@ def _jobqueue_cluster(options):
 
 
 class MpiPool:
-    """``mpi4py.futures``: the other ranks of ``mpiexec -n N python -m mpi4py.futures``, or spawned ones."""
+    """``mpi4py.futures``: the other ranks of ``mpiexec -n N python -m mpi4py.futures``."""
 
     name = "mpi"
     in_process = False
 
     def __init__(self, jobs):
-        from mpi4py import MPI
         from mpi4py.futures import MPIPoolExecutor
 
-        # under `python -m mpi4py.futures` the pool is the other ranks of the world; otherwise spawn
-        self._executor = MPIPoolExecutor(max_workers=None if MPI.COMM_WORLD.Get_size() > 1 else jobs)
+        # the workers are the other ranks of the world under `python -m mpi4py.futures` (mpiexec -n sets
+        # their number, not ``jobs``); check_available refuses a run with no other ranks rather than spawn them
+        self._executor = MPIPoolExecutor()
         self.workers = self._executor.num_workers
 
     def submit(self, fn, *args):
@@ -194,6 +195,27 @@ def check_available(executor, dask_options=None):
         except (RuntimeError, OSError) as exc:  # mpi4py is there but cannot load an MPI library
             raise InputError("--executor", f"mpi needs an MPI library that mpi4py can load (install OpenMPI or "
                                            f"MPICH): {' '.join(str(exc).split())}") from None
+    if executor == "mpi":
+        _check_launched_by_mpiexec()
+
+
+#: how the mpi executor is launched: the pool is the other ranks of the MPI world.
+MPI_LAUNCH = "mpiexec -n N python -m mpi4py.futures -m rollsweep run SPEC --executor mpi"
+
+
+def _check_launched_by_mpiexec():
+    """Refuse an MPI run that would have to spawn its workers.
+
+    Outside ``python -m mpi4py.futures`` under mpiexec, MPIPoolExecutor spawns
+    the workers with MPI_Comm_spawn; many MPI installations and clusters do
+    not support it, and where they do not, the spawn hangs without an error
+    (measured: Open MPI 4.1 as a singleton, for minutes and through SIGTERM).
+    """
+    from mpi4py import MPI
+
+    if MPI.COMM_WORLD.Get_size() < 2:
+        raise InputError("--executor", f"mpi needs ranks to run on: launch it as '{MPI_LAUNCH}' (N >= 2; "
+                                       "rank 0 runs the sweep, the others solve)")
 
 
 def open_pool(executor, jobs, scheduler=None, dask_options=None):
