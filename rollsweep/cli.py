@@ -13,6 +13,7 @@ import os
 import sys
 
 import click
+import numpy as np
 
 from . import __version__
 from .errors import InputError, RollsweepError
@@ -477,6 +478,180 @@ def plot(figure, archive_path, output):
         click.echo(f"note: {note}", err=True)
     click.echo(f"{figure} -> {output}")
     return 0
+
+
+#: the material and adhesion of a physical system, in SI units (``incline`` and ``incline-fit``).
+SI_SYSTEM_OPTIONS = (("--R", "R", "cylinder radius, m"), ("--E0", "E0", "relaxed Young's modulus, Pa"),
+                     ("--Einf", "Einf", "instantaneous Young's modulus, Pa"), ("--nu", "nu", "Poisson's ratio"),
+                     ("--tau", "tau", "retardation time, s (tau2 of a power law)"),
+                     ("--dgamma", "dgamma", "work of adhesion, J/m^2"),
+                     ("--sigma0", "sigma0", "peak LJ cohesive stress, Pa"))
+
+
+def _si_system_options(command):
+    """The options of :data:`SI_SYSTEM_OPTIONS`, all required, plus --material, on ``command``."""
+    command = click.option("--material", "material_file", type=click.Path(exists=True, dir_okay=False),
+                           default=None, help="YAML file with a spec's material block (prony: or power_law:; "
+                                              "times relative to --tau) instead of the standard linear solid.")(command)
+    for flag, name, what in reversed(SI_SYSTEM_OPTIONS):
+        command = click.option(flag, name, type=float, required=True, callback=_finite(flag), help=what)(command)
+    return command
+
+
+def _si_system(values, material_file):
+    """(PhysicalSystem, Material or None) from the SI options; errors name the option."""
+    from .bem.materials import material_from_settings
+    from .science.physical import PhysicalSystem
+
+    try:
+        system = PhysicalSystem(**values)
+    except InputError as exc:
+        raise InputError(f"--{exc.where}", exc.message) from None
+    if material_file is None:
+        return system, None
+    import yaml
+
+    from .sweeps.spec import _material_settings
+
+    try:
+        with open(material_file, encoding="utf-8") as fh:
+            data = yaml.safe_load(fh)
+    except yaml.YAMLError as exc:
+        raise InputError("--material", f"{material_file}: not valid YAML ({' '.join(str(exc).split())})") from None
+    block = data.get("material", data) if isinstance(data, dict) else data
+    try:
+        options = _material_settings(block)
+    except InputError as exc:
+        raise InputError(f"--material {material_file}: {exc.where}", exc.message) from None
+    return system, material_from_settings(options, system.k)
+
+
+@main.command()
+@click.option("--weight", type=float, required=True, callback=_finite("--weight"),
+              help="Weight of the cylinder per unit length f, N/m.")
+@click.option("--angle", "angles", type=float, multiple=True, callback=lambda c, p, v: _all_finite(v, "--angle"),
+              help="Inclination theta in degrees, in (0, 90); repeat it for a sweep.")
+@click.option("--angles", "angle_range", type=(float, float, int), default=None,
+              help="A sweep of N angles spaced logarithmically from START to STOP degrees.", metavar="START STOP N")
+@click.option("--under", is_flag=True, help="The cylinder hangs under the plane (w = -f cos theta).")
+@click.option("--both", is_flag=True, help="Solve on and under the plane.")
+@_si_system_options
+@click.option("--tol", type=float, default=1e-3, show_default=True, help="Relative accuracy of each BEM solve.")
+@click.option("-j", "--jobs", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Worker processes for a sweep of angles.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object (a list for several cases).")
+@click.option("--csv", "csv_path", type=OutputPath(), default=None, help="Write the results as a CSV table.")
+@click.option("--plot", "plot_path", type=OutputPath(make_parents=True), default=None,
+              help="Draw v against theta (on and under the plane) to this image (.png, .pdf, .svg).")
+def incline(weight, angles, angle_range, under, both, R, E0, Einf, nu, tau, dgamma, sigma0, material_file, tol, jobs,
+            as_json, csv_path, plot_path):
+    """The steady speed of a cylinder rolling down an incline (Barquins' experiment).
+
+    The stable (low-speed) root of f_T(v) = f sin(theta) is returned, the
+    unstable one reported; when f sin(theta) exceeds the peak friction the
+    cylinder accelerates (no steady rolling, exit 0).
+
+    Example: rollsweep incline --weight 2 --angle 2 --R 0.01 --E0 1e6 --Einf 1e9 --nu 0.5 --tau 0.01
+    --dgamma 0.05 --sigma0 6e4
+    """
+    from .science.incline import incline_sweep
+
+    if under and both:
+        raise click.BadParameter("give --under or --both, not both", param_hint="--both")
+    angle_list = list(angles)
+    if angle_range is not None:
+        start, stop, n = angle_range
+        if not (0 < start < 90 and 0 < stop < 90 and n >= 1):
+            raise click.BadParameter("need 0 < START, STOP < 90 and N >= 1", param_hint="--angles")
+        angle_list += [float(a) for a in np.geomspace(start, stop, n)]
+    if not angle_list:
+        raise click.MissingParameter("give --angle (repeatable) or --angles START STOP N", param_hint="--angle",
+                                     param_type="option")
+    if plot_path is not None:
+        from .plotting.figures import check_format
+
+        check_format(plot_path)
+    system, material = _si_system(dict(R=R, E0=E0, Einf=Einf, nu=nu, tau=tau, dgamma=dgamma, sigma0=sigma0),
+                                  material_file)
+    from .science.incline import incline_case
+
+    for side in (False, True) if both else (under,):
+        for a in angle_list:
+            incline_case(system, weight, a, side)  # every input checked before any solve
+    sides = ("on", "under") if both else (("under",) if under else ("on",))
+    results = incline_sweep(system, weight, angle_list, sides, tol, material, jobs,
+                            progress=sys.stderr.isatty() and len(angle_list) * len(sides) > 1)
+    if as_json:
+        rows = [r.to_json_dict() for r in results]
+        click.echo(json.dumps(rows[0] if len(rows) == 1 else rows))
+    else:
+        click.echo("\n".join(r.summary() for r in results))
+    if csv_path is not None:
+        _write_atomically(csv_path, _incline_csv(results).encode())
+    if plot_path is not None:
+        from .plotting.figures import incline_figure, save
+
+        save(incline_figure(results), plot_path)
+        click.echo(f"v against theta -> {plot_path}", err=True)
+    return 0 if all(r.converged for r in results) else 1
+
+
+def _incline_csv(results):
+    from .science.incline import InclineResult
+
+    buffer = io.StringIO()
+    import csv
+
+    writer = csv.DictWriter(buffer, fieldnames=InclineResult.JSON_KEYS, lineterminator="\n")
+    writer.writeheader()
+    for r in results:
+        writer.writerow({k: ("" if v is None else v) for k, v in r.to_json_dict().items()})
+    return buffer.getvalue()
+
+
+@main.command("incline-fit")
+@click.argument("data", metavar="DATA", type=click.Path(exists=True, dir_okay=False))
+@click.option("--fit", "names", multiple=True, required=True,
+              help="A parameter to fit (R, E0, Einf, tau, dgamma, sigma0); repeat for two. The SI options give "
+                   "the starting values.")
+@click.option("--weight", type=float, required=True, callback=_finite("--weight"),
+              help="Weight of the cylinder per unit length f, N/m.")
+@_si_system_options
+@click.option("--tol", type=float, default=1e-3, show_default=True, help="Relative accuracy of each BEM solve.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object.")
+def incline_fit(data, names, weight, R, E0, Einf, nu, tau, dgamma, sigma0, material_file, tol, as_json):
+    """Fit model parameters to measured steady speeds on an incline, by least squares in ln v.
+
+    DATA is a CSV with the columns theta_deg, v_m_per_s and side (on or under).
+
+    Example: rollsweep incline-fit data.csv --fit dgamma --fit tau --weight 2 --R 0.01 --E0 1e6 --Einf 1e9
+    --nu 0.5 --tau 0.01 --dgamma 0.05 --sigma0 6e4
+    """
+    from .science.incline import fit_incline, read_incline_data
+
+    points = read_incline_data(data)
+    system, material = _si_system(dict(R=R, E0=E0, Einf=Einf, nu=nu, tau=tau, dgamma=dgamma, sigma0=sigma0),
+                                  material_file)
+    from .science.incline import incline_case
+
+    for pt in points:
+        incline_case(system, weight, pt["theta_deg"], pt["side"] == "under")
+    fit = fit_incline(system, weight, points, names, tol, material)
+    if as_json:
+        click.echo(json.dumps({"parameters": fit.parameters, "uncertainty": fit.uncertainty,
+                               "residuals": fit.residuals, "rms": fit.rms, "points": fit.points,
+                               "evaluations": fit.evaluations, "converged": fit.converged, "reason": fit.reason}))
+    elif not fit.converged:
+        click.echo(f"not converged: {fit.reason}")
+    else:
+        for name, value in fit.parameters.items():
+            click.echo(f"{name:>7} = {value:.6g} +- {fit.uncertainty[name]:.2g}")
+        click.echo(f"rms of ln(v_model/v) = {fit.rms:.3g} over {len(points)} points, {fit.evaluations} model "
+                   "evaluations")
+        for pt, r in zip(fit.points, fit.residuals):
+            click.echo(f"  theta = {pt['theta_deg']:>6g} {pt['side']:>5}: v = {pt['v_m_per_s']:.4g}, model "
+                       f"{pt['v_model_m_per_s']:.4g} m/s, residual {r:+.3f}")
+    return 0 if fit.converged else 1
 
 
 def _refuse(options, why):

@@ -351,6 +351,35 @@ def fig9(path=None, k=1e-3, tau1=1e-6, tau2=1.0, notes=None):
     return fig
 
 
+def incline_figure(results):
+    """Steady speed v against the inclination theta, on and under the plane (Barquins' Fig. 1b).
+
+    ``results`` are :class:`rollsweep.science.incline.InclineResult`; angles
+    without steady rolling (the cylinder accelerates) are marked on the axis.
+    """
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.6), layout="constrained")
+    # the angles without steady rolling: a row of open markers along the bottom, one row per side
+    for side, colour, marker, style, row in (("on", "black", "o", "-", 0.03), ("under", "tab:red", "s", "--", 0.08)):
+        rows = sorted((r for r in results if r.under == (side == "under")), key=lambda r: r.angle_deg)
+        steady = [r for r in rows if r.converged and r.stable]
+        if steady:
+            ax.loglog([r.angle_deg for r in steady], [r.v_m_per_s for r in steady], style, color=colour,
+                      marker=marker, mfc=colour if side == "on" else "white", label=f"{side} the plane")
+        fast = [r.angle_deg for r in rows if r.converged and r.accelerates]
+        if fast:
+            ax.plot(fast, [row] * len(fast), marker, color=colour, mfc="white", ms=7,
+                    transform=ax.get_xaxis_transform(), label=f"{side}: accelerates (no steady rolling)")
+    if results:
+        r = results[0]
+        ax.set_title(rf"$f = {r.weight_N_per_m:g}$ N/m, $\lambda = {r.lam:.3g}$, $k = {r.k:g}$", fontsize=9)
+    ax.set_xlabel(r"inclination $\theta$ (degrees)")
+    ax.set_ylabel(r"steady rolling speed $v$ (m/s)")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=7)
+    return fig
+
+
 def _note_crowded(notes, path, figure, curves):
     """One note when panels have more curves than a legend can show (the archive is not the figure's sweep).
 

@@ -1,0 +1,112 @@
+"""Barquins' inclined-plane experiment: the steady speed, its round trip through `solve --si`, the fit."""
+import json
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from conftest import invoke
+
+from rollsweep import Problem, solve
+from rollsweep.science.incline import fit_incline, incline_speed, read_incline_data
+from rollsweep.science.physical import PhysicalSystem
+
+#: rubber (E0 = 1 MPa, E_inf = 1 GPa, tau = 10 ms) and a cylinder of R = 1 cm; sigma0 = 60 kPa gives lam = 2.9
+RUBBER = dict(R=0.01, E0=1e6, Einf=1e9, nu=0.5, tau=0.01, dgamma=0.05, sigma0=6e4)
+SI_OPTIONS = [item for key, value in RUBBER.items() for item in (f"--{key}", str(value))]
+WEIGHT = 2.0
+
+
+@pytest.fixture(scope="module")
+def rubber():
+    return PhysicalSystem(**RUBBER)
+
+
+@pytest.fixture(scope="module")
+def on_plane(rubber):
+    return incline_speed(rubber, WEIGHT, 2.0)
+
+
+def test_the_stable_root_balances_the_drive_in_a_round_trip_through_solve_si(on_plane):
+    """solve --si at the returned v and w = f cos theta gives f_T = f sin theta to the tolerance."""
+    assert on_plane.converged and on_plane.stable and not on_plane.accelerates
+    w = WEIGHT * math.cos(math.radians(2.0))
+    out = invoke(["solve", "--si", *SI_OPTIONS, "--w", repr(w), "--v", repr(on_plane.v_m_per_s), "--json"])
+    assert out.exit_code == 0, out.stderr
+    f_T = json.loads(out.stdout)["si"]["f_T"]
+    assert f_T == pytest.approx(WEIGHT * math.sin(math.radians(2.0)), rel=2e-3)
+
+
+def test_the_unstable_root_is_on_the_falling_side_and_balances_too(rubber, on_plane):
+    assert on_plane.peak_V0 < on_plane.unstable_V0 and on_plane.V0 < on_plane.peak_V0
+    other = solve(Problem(on_plane.lam, on_plane.k, on_plane.W, on_plane.unstable_V0))
+    assert other.FT_star == pytest.approx(on_plane.FT_target, rel=3e-3)
+    assert on_plane.unstable_v_m_per_s == pytest.approx(on_plane.v_m_per_s * on_plane.unstable_V0 / on_plane.V0)
+
+
+def test_a_steep_incline_has_no_steady_rolling_and_that_is_a_normal_answer():
+    out = invoke(["incline", "--weight", str(WEIGHT), "--angle", "30", *SI_OPTIONS, "--json"])
+    assert out.exit_code == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["converged"] and data["accelerates"] and not data["stable"] and data["v_m_per_s"] is None
+    assert data["peak_f_T_N_per_m"] < WEIGHT * math.sin(math.radians(30)) and "accelerates" in data["reason"]
+    required = {"v_m_per_s", "lam", "k", "W", "V0", "f_T_N_per_m", "stable", "converged", "reason"}
+    assert required <= set(data)
+
+
+def test_under_the_plane_the_load_is_tensile(rubber):
+    under = incline_speed(rubber, WEIGHT, 2.0, under=True, unstable=False)
+    assert under.converged and under.stable and under.W < 0
+    assert under.f_T_N_per_m == pytest.approx(WEIGHT * math.sin(math.radians(2.0)), rel=2e-3)
+
+
+@pytest.mark.parametrize("args, says", [
+    (["--angle", "95"], "--angle: the inclination must be in (0, 90)"),
+    (["--angle", "2", "--weight", "-1"], "--weight: must be > 0"),
+    (["--angle", "2", "--under", "--both"], "--both: give --under or --both"),
+    (["--angles", "1", "100", "3"], "--angles: need 0 < START, STOP < 90"),
+    ([], "--angle: missing option: give --angle (repeatable) or --angles"),
+])
+def test_bad_incline_input_is_one_line(args, says):
+    base = ["incline", "--weight", str(WEIGHT), *SI_OPTIONS]
+    if "--weight" in args:
+        base = ["incline", *SI_OPTIONS]
+    out = invoke(base + args)
+    assert out.exit_code == 2 and says in out.stderr and out.stderr.count("\n") == 1, out.stderr
+
+
+def test_a_sweep_writes_its_csv_and_the_figure(tmp_path):
+    csv, png = tmp_path / "sweep.csv", tmp_path / "fig1b.png"
+    out = invoke(["incline", "--weight", str(WEIGHT), "--angle", "1", "--angle", "30", "--both", *SI_OPTIONS,
+                  "--csv", str(csv), "--plot", str(png)])
+    assert out.exit_code == 0, out.stderr
+    rows = csv.read_text().splitlines()
+    assert len(rows) == 5 and rows[0].startswith("angle_deg,")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_data_file_is_checked(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("theta_deg,v_m_per_s,side\n2,0.001,sideways\n")
+    with pytest.raises(Exception, match=r"bad.csv:2: side must be 'on' or 'under'"):
+        read_incline_data(bad)
+    bad.write_text("theta,v\n2,0.001\n")
+    out = invoke(["incline-fit", str(bad), "--fit", "dgamma", "--weight", "2", *SI_OPTIONS])
+    assert out.exit_code == 2 and "missing column(s) theta_deg, v_m_per_s, side" in out.stderr
+
+
+@pytest.mark.slow
+def test_the_fit_recovers_the_parameters_that_generated_noisy_data(rubber, tmp_path):
+    """Speeds from the model (dgamma = 0.05, tau = 10 ms) with 2 % noise, fitted from dgamma = 0.07, tau = 20 ms."""
+    rng = np.random.default_rng(7)
+    lines = ["theta_deg,v_m_per_s,side"]
+    for side, angle in (("on", 1.0), ("on", 2.5), ("on", 5.0), ("under", 1.5)):
+        v = incline_speed(rubber, WEIGHT, angle, side == "under", unstable=False).v_m_per_s
+        lines.append(f"{angle},{v * math.exp(0.02 * rng.standard_normal())!r},{side}")
+    data = tmp_path / "data.csv"
+    data.write_text("\n".join(lines) + "\n")
+    fit = fit_incline(replace(rubber, dgamma=0.07, tau=0.02), WEIGHT, read_incline_data(data), ["dgamma", "tau"])
+    assert fit.converged and fit.rms < 0.05
+    for name, true in (("dgamma", 0.05), ("tau", 0.01)):
+        assert abs(fit.parameters[name] - true) < max(3 * fit.uncertainty[name], 0.03 * true), (name, fit)
+    assert len(fit.residuals) == 4
