@@ -45,7 +45,8 @@ def merge_archives(output, parts, overwrite=False):
     absent = [p for p in parts if not p.exists()]
     parts = [p for p in parts if p.exists()]
     if not parts:
-        raise ArchiveError(f"none of the {len(absent)} parts exists ({absent[0]}, ...)")
+        raise ArchiveError(f"{absent[0]}: no such part" if len(absent) == 1 else
+                           f"none of the {len(absent)} parts exists ({absent[0]}, ...)")
     heads = [archive.header(p) for p in parts]
     first = heads[0]
     for part, head in zip(parts[1:], heads[1:]):
