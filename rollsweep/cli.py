@@ -132,8 +132,8 @@ def _param_hint(exc):
         hint = exc.param.get_error_hint(exc.ctx)
     if hint is None:
         return None
-    hints = [hint] if isinstance(hint, str) else list(hint)
-    return " / ".join(h.strip("'\"") for h in " / ".join(hints).split(" / "))
+    joined = hint if isinstance(hint, str) else " / ".join(hint)
+    return " / ".join(h.strip("'\"") for h in joined.split(" / "))
 
 
 def _sentence(text):
@@ -244,7 +244,7 @@ def solve_command(lam, k, load, V0, tol, atol, n_elements, length, as_json, fiel
 
 def _si_case(lam, k, load, V0, R, E0, Einf, nu, tau, dgamma, sigma0, w, v):
     """(system, (lam, k, W, V0)) from the SI options of ``solve --si``."""
-    from .science.physical import PhysicalSystem, dimensionless_case
+    from .science.physical import dimensionless_case
 
     _refuse(((lam, "--lam"), (k, "--k"), (load, "--W"), (V0, "--V0")),
             "give the case either in SI units (--si) or dimensionless, not both")
@@ -253,10 +253,7 @@ def _si_case(lam, k, load, V0, R, E0, Einf, nu, tau, dgamma, sigma0, w, v):
     missing = [name for name, value in values.items() if value is None]
     if missing:
         raise click.UsageError(f"--si needs {', '.join(missing)}")
-    try:
-        system = PhysicalSystem(R, E0, Einf, nu, tau, dgamma, sigma0)
-    except InputError as exc:
-        raise InputError(f"--{exc.where}", exc.message) from None
+    system = _physical_system(dict(R=R, E0=E0, Einf=Einf, nu=nu, tau=tau, dgamma=dgamma, sigma0=sigma0))
     return system, dimensionless_case(system, w, v, where=("--w", "--v"))
 
 
@@ -498,32 +495,25 @@ def _si_system_options(command):
     return command
 
 
-def _si_system(values, material_file):
-    """(PhysicalSystem, Material or None) from the SI options; errors name the option."""
-    from .bem.materials import material_from_settings
+def _physical_system(values):
+    """A PhysicalSystem from the SI options (errors name the option, ``--E0``)."""
     from .science.physical import PhysicalSystem
 
     try:
-        system = PhysicalSystem(**values)
+        return PhysicalSystem(**values)
     except InputError as exc:
         raise InputError(f"--{exc.where}", exc.message) from None
+
+
+def _si_system(values, material_file):
+    """(PhysicalSystem, Material or None) from the SI options and ``--material``."""
+    from .bem.materials import material_from_settings
+    from .sweeps.spec import load_material
+
+    system = _physical_system(values)
     if material_file is None:
         return system, None
-    import yaml
-
-    from .sweeps.spec import _material_settings
-
-    try:
-        with open(material_file, encoding="utf-8") as fh:
-            data = yaml.safe_load(fh)
-    except yaml.YAMLError as exc:
-        raise InputError("--material", f"{material_file}: not valid YAML ({' '.join(str(exc).split())})") from None
-    block = data.get("material", data) if isinstance(data, dict) else data
-    try:
-        options = _material_settings(block)
-    except InputError as exc:
-        raise InputError(f"--material {material_file}: {exc.where}", exc.message) from None
-    return system, material_from_settings(options, system.k)
+    return system, material_from_settings(load_material(material_file), system.k)
 
 
 @main.command()
@@ -554,7 +544,7 @@ def incline(weight, angles, angle_range, under, both, R, E0, Einf, nu, tau, dgam
     Example: rollsweep incline --weight 2 --angle 2 --R 0.01 --E0 1e6 --Einf 1e9 --nu 0.5 --tau 0.01
     --dgamma 0.05 --sigma0 6e4
     """
-    from .science.incline import incline_sweep
+    from .science.incline import incline_case, incline_sweep
 
     if under and both:
         raise click.BadParameter("give --under or --both, not both", param_hint="--both")
@@ -573,8 +563,6 @@ def incline(weight, angles, angle_range, under, both, R, E0, Einf, nu, tau, dgam
         check_format(plot_path)
     system, material = _si_system(dict(R=R, E0=E0, Einf=Einf, nu=nu, tau=tau, dgamma=dgamma, sigma0=sigma0),
                                   material_file)
-    from .science.incline import incline_case
-
     for side in (False, True) if both else (under,):
         for a in angle_list:
             incline_case(system, weight, a, side)  # every input checked before any solve
@@ -627,13 +615,11 @@ def incline_fit(data, names, weight, R, E0, Einf, nu, tau, dgamma, sigma0, mater
     Example: rollsweep incline-fit data.csv --fit dgamma --fit tau --weight 2 --R 0.01 --E0 1e6 --Einf 1e9
     --nu 0.5 --tau 0.01 --dgamma 0.05 --sigma0 6e4
     """
-    from .science.incline import fit_incline, read_incline_data
+    from .science.incline import fit_incline, incline_case, read_incline_data
 
     points = read_incline_data(data)
     system, material = _si_system(dict(R=R, E0=E0, Einf=Einf, nu=nu, tau=tau, dgamma=dgamma, sigma0=sigma0),
                                   material_file)
-    from .science.incline import incline_case
-
     for pt in points:
         incline_case(system, weight, pt["theta_deg"], pt["side"] == "under")
     fit = fit_incline(system, weight, points, names, tol, material)

@@ -110,3 +110,16 @@ def test_the_fit_recovers_the_parameters_that_generated_noisy_data(rubber, tmp_p
     for name, true in (("dgamma", 0.05), ("tau", 0.01)):
         assert abs(fit.parameters[name] - true) < max(3 * fit.uncertainty[name], 0.03 * true), (name, fit)
     assert len(fit.residuals) == 4
+
+
+def test_a_prony_material_file_is_read_as_a_spec_block_is(tmp_path):
+    prony = tmp_path / "prony.yaml"
+    prony.write_text("material:\n  prony: {weights: [1, 1], times: [0.1, 1]}\n")
+    out = invoke(["incline", "--weight", str(WEIGHT), "--angle", "2", *SI_OPTIONS, "--material", str(prony), "--json"])
+    assert out.exit_code == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["stable"] and data["f_T_N_per_m"] == pytest.approx(WEIGHT * math.sin(math.radians(2.0)), rel=2e-3)
+    typo = tmp_path / "typo.yaml"
+    typo.write_text("prony: {weights: [1], tims: [1]}\n")
+    out = invoke(["incline", "--weight", str(WEIGHT), "--angle", "2", *SI_OPTIONS, "--material", str(typo)])
+    assert out.exit_code == 2 and "material.prony.tims: unknown key; did you mean 'times'?" in out.stderr

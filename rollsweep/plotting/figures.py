@@ -127,10 +127,10 @@ def fig3(path, notes=None):
     lines, curves = 0, {}
     for ax, lam in zip(axes.flat, lams):
         sel = (table["lam"] == lam) & ~table["pulloff"]
-        groups = [(W, k) for W in sorted(set(table["W"][sel]), reverse=True) for k in sorted(set(table["k"][sel]))]
+        ks = sorted(set(table["k"][sel]))
+        groups = [(W, k) for W in sorted(set(table["W"][sel]), reverse=True) for k in ks]
         curves[f"lam = {lam:g}"] = len(groups)
         top = np.nanmax(table["FT_star"][sel])
-        ks = sorted(set(table["k"][sel]))
         for W, k in groups:
             idx = np.flatnonzero(sel & (table["W"] == W) & (table["k"] == k))
             if not idx.size:

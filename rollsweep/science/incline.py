@@ -26,7 +26,7 @@ evaluation is a BEM solve to ``tol``, warm-started from the nearest solution.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
@@ -108,10 +108,10 @@ class InclineResult:
     solves: int = 0
 
     def to_json_dict(self):
-        """The result as JSON-ready values (NaN as None)."""
-        out = asdict(self)
-        return {key: (None if isinstance(out[key], float) and math.isnan(out[key]) else out[key])
-                for key in self.JSON_KEYS}
+        """The result as JSON-ready values (NaN as None, as for every solver result)."""
+        from ..solvers.base import json_value
+
+        return {key: json_value(getattr(self, key)) for key in self.JSON_KEYS}
 
     def summary(self):
         """The text ``rollsweep incline`` prints."""
@@ -172,7 +172,7 @@ def incline_case(system, weight, angle_deg, under=False, where=("--weight", "--a
     w = (-1.0 if under else 1.0) * weight * math.cos(theta)
     W = system.load(w)
     lam, k, W, _ = validate_problem(system.tabor, system.k, W, 1.0, names=("--sigma0", "--Einf", "--weight", "V0"))
-    target = weight * math.sin(theta) / (system.load_scale * system.hertz_half_width(w) / system.R)
+    target = weight * math.sin(theta) / system.friction_force(1.0, W)   # f_T = F_T* L a0/R
     return lam, k, W, float(target)
 
 
@@ -309,17 +309,14 @@ def _log_slope(curve, a, b):
 
 
 def _to_si(system, result):
-    w = system.load_per_length(result.W)
-    a0 = float(system.hertz_half_width(w))
-    scale = system.load_scale * a0 / system.R
-    speed = a0 / system.tau
-    result.peak_f_T_N_per_m = result.peak_FT_star * scale
+    """The SI speeds and forces of a solved result (:class:`rollsweep.science.physical.PhysicalSystem`)."""
+    result.peak_f_T_N_per_m = float(system.friction_force(result.peak_FT_star, result.W))
     if not result.stable:
         return
-    result.v_m_per_s = result.V0 * speed
+    result.v_m_per_s = float(system.velocity(result.V0, result.W))
     result.v_error_estimate *= result.v_m_per_s
-    result.f_T_N_per_m = result.FT_star * scale
-    result.unstable_v_m_per_s = result.unstable_V0 * speed
+    result.f_T_N_per_m = float(system.friction_force(result.FT_star, result.W))
+    result.unstable_v_m_per_s = float(system.velocity(result.unstable_V0, result.W))
 
 
 def incline_sweep(system, weight, angles, sides=("on", "under"), tol=1e-3, material=None, jobs=1, progress=False):
@@ -330,12 +327,17 @@ def incline_sweep(system, weight, angles, sides=("on", "under"), tol=1e-3, mater
 
         return [incline_speed(system, weight, a, u, tol, material)
                 for a, u in tqdm(cases, disable=not progress, desc="incline")]
-    import concurrent.futures as cf
-    import multiprocessing
+    from ..sweeps.executors import ProcessPool
 
-    with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+    pool = ProcessPool(jobs)
+    try:
         futures = [pool.submit(incline_speed, system, weight, a, u, tol, material) for a, u in cases]
-        return [f.result() for f in futures]
+        results = [f.result() for f in futures]
+    except BaseException:
+        pool.abort()
+        raise
+    pool.close()
+    return results
 
 
 def _finite(value, where):

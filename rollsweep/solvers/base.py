@@ -147,10 +147,11 @@ class SolverResult:
 
     def to_json_dict(self):
         """The scalars of :attr:`JSON_KEYS`, JSON-ready (NaN and infinities become None)."""
-        return {key: _json_value(getattr(self, key)) for key in self.JSON_KEYS}
+        return {key: json_value(getattr(self, key)) for key in self.JSON_KEYS}
 
 
-def _json_value(value):
+def json_value(value):
+    """A result's scalar as JSON takes it: NaN and infinities as None, numpy scalars as Python ones."""
     if isinstance(value, (bool, np.bool_)):
         return bool(value)
     if isinstance(value, (float, np.floating)):

@@ -82,6 +82,23 @@ def load_spec(path):
     return parse_spec(text, source=str(path), default_name=path.stem)
 
 
+def load_material(path, where="--material"):
+    """The material settings of a YAML file holding a spec's ``material:`` block (or the block alone).
+
+    Read and checked as a spec's block is (:func:`parse_spec`); errors name ``where``, the file and the key.
+    """
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(where, f"cannot read {path}: {getattr(exc, 'strerror', None) or exc}") from None
+    data = _load_yaml(text, f"{where} {path}")
+    block = data.get("material", data) if isinstance(data, dict) else data
+    try:
+        return _material_settings(block)
+    except InputError as exc:
+        raise InputError(f"{where} {path}: {exc.where}", exc.message) from None
+
+
 def parse_spec(text, source="<spec>", default_name="sweep"):
     """Validate the YAML text of a spec and expand it into a :class:`SweepSpec`."""
     data = _load_yaml(text, source)
