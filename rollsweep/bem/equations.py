@@ -153,6 +153,9 @@ class BemSystem:
         a rate of the order of that update) for as long as each update shrinks
         by CHORD_CONTRACTION; the tolerance on the final update is unchanged
         (``chord=False``: plain Newton, a fresh factorisation every iteration).
+        An iteration that is still converging at max_iter (its update below
+        CHORD_STEP) gets up to max_iter more plain Newton steps: at large lam,
+        on fine meshes, the last digits can take a few more than max_iter.
 
         The outcome carries the sign of det B of the bordered matrix.  Under
         load control det B = det J dW/dDelta; unlike dW/dDelta or det J alone
@@ -167,12 +170,14 @@ class BemSystem:
         n = self.size
         step = math.inf
         factors = None
-        for it in range(1, max_iter + 1):
+        it = 0
+        while it < max_iter or (it < 2 * max_iter and step < CHORD_STEP):
+            it += 1
             F, P, dP, dH = self.residual(s, approach)
             W = float(self.weights @ P)
             g = constraint.a * (W - constraint.load) + constraint.b * (approach - constraint.approach)
             rhs = -np.append(F, g)
-            frozen = chord and factors is not None and step < CHORD_STEP
+            frozen = chord and it <= max_iter and factors is not None and step < CHORD_STEP
             try:
                 if not frozen:
                     factors = linalg.lu_factor(self.bordered_matrix(dP, dH, constraint), check_finite=False)
@@ -191,8 +196,8 @@ class BemSystem:
                                      if factors is not None else self._det_sign_at(s, approach, constraint))
             alpha = min(1.0, MAX_LOG_STEP / step) if step > 0 else 1.0
             s, approach = s + alpha * ds, approach + alpha * dD
-        return NewtonOutcome(s, approach, self.load(s), False, max_iter, step,
-                             f"Newton did not converge in {max_iter} iterations (last |ds| = {step:.2e})")
+        return NewtonOutcome(s, approach, self.load(s), False, it, step,
+                             f"Newton did not converge in {it} iterations (last |ds| = {step:.2e})")
 
     def _det_sign_at(self, s, approach, constraint):
         _, _, dP, dH = self.residual(s, approach)
