@@ -33,6 +33,10 @@ PULLOFF_RTOL = 1e-7
 PULLOFF_FIRST_STEP = 0.1
 #: a warm pull-off search starts this fraction above the expected pull-off load.
 PULLOFF_MARGIN = 0.05
+#: relative tolerance on Delta of the load minimum (W is stationary there: its error is of its square) ...
+PULLOFF_XTOL = 1e-10
+#: ... and in the steps of a continuation along the fold, which only guide the way.
+FOLD_STEP_XTOL = 1e-5
 
 
 class Owner(Protocol):
@@ -75,7 +79,7 @@ class PulloffSearch:
         self.owner = owner
         self.estimate = estimate
 
-    def _pulloff_on(self, system, guess, cold=True, near_pulloff=True):
+    def _pulloff_on(self, system, guess, cold=True, near_pulloff=True, xtol=PULLOFF_XTOL):
         """Pull-off at fixed V on the given mesh; returns the Level at the load minimum.
 
         From a pull-off guess: the minimum of W(Delta) under displacement
@@ -87,7 +91,7 @@ class PulloffSearch:
         if guess is not None and near_pulloff and self.estimate < 0:
             s0 = interpolate_state(system.mesh, system.tabor, *guess)
             try:
-                out, its = refine_pulloff(system, s0, guess[2])
+                out, its = refine_pulloff(system, s0, guess[2], xtol=xtol)
                 self.owner.count(its)
                 return Level(system, out.s, out.approach, out.load, its)
             except ContinuationFailure:
@@ -163,6 +167,17 @@ class PulloffSearch:
         if not out.converged:
             return None
         return Level(system, out.s, out.approach, out.load, out.iterations)
+
+    def fold(self, tabor, mesh, guess):
+        """The fold of W at lam = ``tabor`` on ``mesh`` near ``guess``, at the V of the current estimate.
+
+        A step of the solver's continuation in lam along the pull-off: V is
+        only made consistent with the pull-off load at the target lam
+        (:meth:`solve`); the estimate follows the fold found.
+        """
+        out = self._pulloff_on(self.owner.system(tabor, mesh), guess, cold=False, xtol=FOLD_STEP_XTOL)
+        self.estimate = out.load
+        return out
 
     def solve(self, tabor, mesh, guess, cold=True, near_pulloff=True):
         """Pull-off at lam = ``tabor`` with V consistent with it: V = V0 a0(W_po(V))/beta, secant on ln V.

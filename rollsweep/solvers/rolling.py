@@ -5,7 +5,9 @@ Strategy (each step measured in ``scripts/bench_accuracy.py``):
 1. cold start (:meth:`CaseSolver.cold_start`): follow the load-approach curve
    by pseudo-arclength from a separated state at lam0 = min(lam, 1) on a
    coarse graded mesh until the target load is crossed on the physical
-   branch, then continue in lam under load control, re-meshing on the way;
+   branch, then continue in lam under load control (or along the fold, for a
+   pull-off), each step meshed where the contact edges are predicted to go
+   (:mod:`rollsweep.bem.tracking`);
 2. adapt (:meth:`CaseSolver.adapt`): grade the mesh on the solution's own
    features (:mod:`rollsweep.bem.adapt`) and re-solve from the interpolated state
    until the features settle;
@@ -21,7 +23,9 @@ displacement control) with V made consistent with the pull-off load it
 defines; that search is a part of the solver (:mod:`rollsweep.solvers.pulloff`).
 A warm start (``initial=`` a neighbouring :class:`SolveResult` with fields) replaces step 1 by a Newton solve from the
 interpolated neighbour, checked to be on the physical branch; it falls back
-to the cold start.
+to the cold start when it fails, and the whole case is solved again from a
+cold start when its result falls short of the tolerance (at large lam a
+neighbour at another speed can leave an edge trapped far from its place).
 """
 from __future__ import annotations
 
@@ -43,6 +47,7 @@ from ..bem.continuation import Trace, trace_to_load
 from ..bem.equations import BemSystem, Constraint
 from ..bem.materials import Material
 from ..bem.mesh import graded_mesh, uniform_mesh
+from ..bem.tracking import EdgePath, half_length_for, misplacement, tracking_features, travel, warp_nodes
 from ..errors import NumericalFailure
 from ..model import JKR_PULLOFF_LOAD, gap_from_logy, lj_pressure, logy_from_gap, speed_from_V0
 from .base import guarded, settings_from
@@ -62,8 +67,21 @@ LEVEL_MULTIPLIERS = tuple(FIRST_LEVEL * LEVEL_RATIO ** i for i in range(64))
 MAX_ELEMENTS = 2400
 #: the cold start traces the load-approach curve at lam = min(lam, TRACE_TABOR).
 TRACE_TABOR = 1.0
-#: largest factor on lam per step of the cold start's continuation in lam.
-TABOR_STEP = 1.6
+#: largest factor on lam per step of the cold start's continuation in lam ...
+TABOR_STEP = 1.3
+#: ... and the smallest before it gives up.
+MIN_TABOR_STEP = 1.005
+#: resolution multiplier of the continuation's meshes (the adapted mesh of the target has 1)
+TRACK_MULTIPLIER = 1.0
+#: above this lam a pull-off case is continued in lam along the fold of W, on meshes with tracking zones at
+#: its tensile peaks (below it, at W = 0 and unloaded at the end, on the plain adapted meshes: measured
+#: 5 s against 56 s at lam = 3, k = 1e-3, V0 = 1, the same W_po to 1e-5)
+FOLD_CONTINUATION_TABOR = 5.0
+#: the factor grows after a step that Newton solved in at most this many iterations.
+EASY_STEP_ITERATIONS = 15
+#: a step of that continuation is re-meshed on its solution when an edge lands farther than this many
+#: peak widths from where it was predicted.
+PREDICTION_SLACK = 0.5
 #: low-speed mode below this ratio of V to the peak element size (:func:`is_low_speed`).
 LOW_SPEED_RATIO = 1.0
 #: in low-speed mode above this lam the Richardson levels start at the adapted mesh (multiplier 1): coarser
@@ -216,8 +234,18 @@ class CaseSolver:
 
         At low speed V is left unresolved: the friction then comes from the
         dissipation form, which does not need it (:mod:`rollsweep.solvers.lowspeed`).
+        A pull-off case above FOLD_CONTINUATION_TABOR adds a fine zone about each tensile peak
+        (:func:`rollsweep.bem.tracking.tracking_features`): the search for the
+        minimum of W(Delta) moves the edges, and where they cross coarse
+        elements W(Delta) wiggles (lattice trapping) and has spurious minima,
+        which made the pull-off noisy at the 0.2 % level (lam = 10, k = 1:
+        levels -1.805, -1.755, -1.739, -1.742 without, -1.7401, -1.7411,
+        -1.7416, -1.7416 with).
         """
-        return features_from_solution(measures, math.inf if self.low_speed else speed, self.elastic)
+        feats = features_from_solution(measures, math.inf if self.low_speed else speed, self.elastic)
+        if self.problem.pulloff and self.stage.tabor > FOLD_CONTINUATION_TABOR:
+            feats = tracking_features(feats, measures)
+        return feats
 
     def level_features(self, level):
         return self.features(measure(level), level.system.speed)
@@ -261,13 +289,17 @@ class CaseSolver:
         At large lam the cohesive zones are narrow and a coarse mesh traps the
         contact edges element by element (the traced curve zig-zags through
         many small folds); at lam <= 1 the trace is smooth on a coarse mesh,
-        and from there a load-controlled continuation in lam, re-meshing on the
-        way, reaches the target on the same physical branch.  A pull-off case
-        is continued at the reference load W = 0 and unloaded at the end.
+        and from there a continuation in lam that follows the edges
+        (:meth:`continue_in_tabor`) reaches the target on the same physical
+        branch: under load control, or for a pull-off case above
+        FOLD_CONTINUATION_TABOR along the fold of W itself (unloading at large
+        lam meets the spurious folds of a trapped edge first; at smaller lam
+        the continuation runs at W = 0 and unloads at the end, which is
+        several times cheaper there).
         """
         goal = self.stage
         stage = replace(goal, tabor=min(goal.tabor, TRACE_TABOR))
-        if goal.pulloff and stage.tabor < goal.tabor:
+        if goal.pulloff and TRACE_TABOR < goal.tabor <= FOLD_CONTINUATION_TABOR:
             stage = replace(stage, target=PULLOFF_REFERENCE_LOAD)
         try:
             level = self.solve_level(stage, graded_mesh(_initial_features(stage), half, 1.0))
@@ -279,25 +311,65 @@ class CaseSolver:
             stage = replace(stage, target=PULLOFF_REFERENCE_LOAD)
             level = self.solve_level(stage, graded_mesh(_initial_features(stage), half, 1.0))
         level, _ = self.adapt(stage, level, half, rounds=2)
-        factor = TABOR_STEP
-        while stage.tabor < goal.tabor:
-            trial = replace(stage, tabor=min(goal.tabor, stage.tabor * factor))
-            try:
-                level = self.solve_level(trial, level.mesh, level.guess(), cold=False)
-                level, _ = self.adapt(trial, level, half, rounds=1)
-            except NumericalFailure:
-                factor = math.sqrt(factor)
-                if factor < 1.01:
-                    raise SolveFailure(f"continuation in lam stalled at lam = {stage.tabor:.4g}") from None
-                continue
-            stage = trial
-            factor = min(factor * 1.2, TABOR_STEP)
+        if stage.tabor < goal.tabor:
+            level = self.continue_in_tabor(stage, level, goal.tabor, half)
         if stage.target != goal.target:
             if goal.pulloff:
                 level = self.solve_level(goal, level.mesh, level.guess(), near_pulloff=False)
             else:
                 level = self.pulloff.unload(level, remesh=True, stop_at=goal.target)
         return level
+
+    def continue_in_tabor(self, stage, level, tabor, half):
+        """Continuation of ``level`` (solved at ``stage``) up to lam = ``tabor``, at the stage's target.
+
+        Each step predicts the edges (:class:`rollsweep.bem.tracking.EdgePath`),
+        meshes finely where they are expected, warps the last state onto them
+        and solves; when the edges land more than PREDICTION_SLACK peak widths
+        from the prediction, the step is re-meshed on what it found and solved
+        once more.  A failed step is retried with the square root of its
+        factor on lam; a step that Newton solved in at most EASY_STEP_ITERATIONS
+        iterations lets the factor grow back towards TABOR_STEP (a step that
+        needed more keeps it: growing it would fail the next step).
+        The domain grows with the farthest edge (:func:`rollsweep.bem.tracking.half_length_for`).
+        """
+        path = EdgePath(stage.tabor, measure(level), level.approach)
+        factor = TABOR_STEP
+        while stage.tabor < tabor:
+            trial = replace(stage, tabor=min(tabor, stage.tabor * factor))
+            try:
+                level = self.tracked_step(trial, level, path, half)
+            except NumericalFailure:
+                factor = math.sqrt(factor)
+                if factor < MIN_TABOR_STEP:
+                    raise SolveFailure(f"continuation in lam stalled at lam = {stage.tabor:.4g}") from None
+                continue
+            stage = trial
+            path.add(stage.tabor, measure(level), level.approach)
+            half = 0.5 * level.mesh.length
+            if level.iterations <= EASY_STEP_ITERATIONS:
+                factor = min(factor * 1.2, TABOR_STEP)
+        return level
+
+    def tracked_step(self, stage, level, path, half):
+        """One step of :meth:`continue_in_tabor`: the solution at ``stage`` from ``level``, the last on ``path``."""
+        predicted, approach = path.predict(stage.tabor)
+        half = half_length_for(half, predicted)
+        speed = level.system.speed
+        feats = tracking_features(self.features(predicted, speed), predicted, travel(path.last, predicted))
+        guess = (warp_nodes(level.mesh.nodes, path.last, predicted), level.s, approach)
+        level = self.step_level(stage, graded_mesh(feats, half, TRACK_MULTIPLIER), guess)
+        found = measure(level)
+        if misplacement(predicted, found) > PREDICTION_SLACK:
+            feats = tracking_features(self.features(found, speed), found)
+            level = self.step_level(stage, graded_mesh(feats, half, TRACK_MULTIPLIER), level.guess())
+        return level
+
+    def step_level(self, stage, mesh, guess):
+        """A continuation step's solve: load control, or the fold of W at the current V estimate."""
+        if stage.pulloff:
+            return self.pulloff.fold(stage.tabor, mesh, guess)
+        return self.solve_level(stage, mesh, guess, cold=False)
 
     def uniform_levels(self, half, guess):
         """The levels on uniform meshes of N/4, N/2 and N elements (a mesh fixed by the user)."""
@@ -318,12 +390,14 @@ class CaseSolver:
             H_old, _ = gap_from_logy(guess[1], self.stage.tabor)
             measures = contact_measures(guess[0], lj_pressure(np.exp(guess[1])), H_old)
             feats = self.features(measures, speed_from_V0(self.problem.V0, self.speed_load))
+            half = half_length_for(half, measures)
             try:
                 level = self.solve_level(self.stage, graded_mesh(feats, half, 1.0), guess, cold=False)
             except NumericalFailure:
                 level = None
         if level is None:
             level = self.cold_start(half)
+        half = 0.5 * level.mesh.length  # the continuation in lam grows the domain with the edges
         adapted, feats = self.adapt(self.stage, level, half)
 
         def solve_multiplier(mult, levels):
@@ -418,18 +492,53 @@ def solve(problem, tol=None, atol=None, N=None, L=None, initial=None, fields=Fal
     """
     settings = settings_from(settings, tol=tol, atol=atol, N=N, L=L)
     material = material or Material(problem.k)
+    if initial is None or initial.fields is None or not initial.converged:
+        return _solve_by_either_path(problem, settings, None, fields, material)
+    res, _ = _solve_once(problem, settings, initial, fields, material, low_speed=None)
+    if res.converged and res.accuracy_met:
+        return res
+    # a neighbour's state can put Newton on a wrong discrete state at large lam (an edge trapped far from
+    # where it belongs, when the neighbour's speed moved it a long way): the case from a cold start
+    cold = _solve_by_either_path(problem, settings, None, fields, material)
+    return _better(res, cold, "warm start fell short", "cold start")
+
+
+def _better(first, second, failed, instead):
+    """``second`` if it converged and met the accuracy ``first`` did not (or ``first`` failed), else ``first``;
+    the work of both is counted in the one returned, and the reason says what happened."""
+    second.iterations += first.iterations
+    second.seconds += first.seconds
+    if second.converged and (second.accuracy_met or not first.converged):
+        why = first.reason if not first.converged else f"error estimate {first.error_estimate:.2e}"
+        second.reason = "; ".join(filter(None, [f"{failed} ({why}): {instead}", second.reason]))
+        return second
+    first.iterations, first.seconds = second.iterations, second.seconds
+    return first
+
+
+def _solve_by_either_path(problem, settings, initial, fields, material):
+    """:func:`_solve_once` by the path :func:`is_low_speed` picks, and by the other if it falls short."""
     res, low_speed = _solve_once(problem, settings, initial, fields, material, low_speed=None)
-    if low_speed and not res.converged:
+    if _retry_other_path(res, low_speed, material, settings):
         # the dissipation path failed numerically (a mesh that leaves V unresolved was too coarse for
-        # Newton near a tensile fold at large lam): the pressure-slope path on meshes graded on V
-        retry, _ = _solve_once(problem, settings, initial, fields, material, low_speed=False)
-        retry.iterations += res.iterations
-        retry.seconds += res.seconds
-        if retry.converged:
-            retry.reason = "; ".join(filter(None, [f"low-speed path failed ({res.reason}): meshes graded on V",
-                                                   retry.reason]))
-        res = retry
+        # Newton near a tensile fold at large lam), or the pressure-slope path on meshes graded on a
+        # small V fell short of tol (at large lam its levels are pre-asymptotic): the other one
+        retry, _ = _solve_once(problem, settings, initial, fields, material, low_speed=not low_speed)
+        first = "low-speed path" if low_speed else "path on meshes graded on V"
+        res = _better(res, retry, f"{first} fell short", "meshes graded on V" if low_speed else "the low-speed path")
     return res
+
+
+def _retry_other_path(res, low_speed, material, settings):
+    """True when a case is worth solving by the other friction path (:func:`solve`).
+
+    After a failed or inaccurate dissipation-path solve, and after an
+    inaccurate or failed solve of a viscoelastic case on automatic meshes whose
+    retardation lengths were resolved (the low-speed path is valid at any speed).
+    """
+    if settings.uniform or not material.terms(1.0):
+        return False
+    return not (res.converged and res.accuracy_met)
 
 
 def _solve_once(problem, settings, initial, fields, material, low_speed):
