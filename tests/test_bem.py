@@ -77,10 +77,11 @@ def test_load_and_displacement_control_agree_and_the_physical_branch_has_det_b_p
 
 
 def test_newton_reports_non_convergence_with_a_reason(system, loaded):
-    # from a converged state the update is small, so Newton may take up to max_iter more plain steps
     out = system.newton(loaded.s, loaded.approach, Constraint.load_control(0.5), max_iter=1, tol=0.0)
-    assert not out.converged and f"did not converge in {out.iterations} iterations" in out.reason
-    assert out.iterations == 2
+    assert not out.converged and "did not converge in 1 iterations" in out.reason
+    # with patience, an iteration still converging at max_iter gets that many more steps
+    out = system.newton(loaded.s, loaded.approach, Constraint.load_control(0.5), max_iter=1, tol=0.0, patience=3)
+    assert not out.converged and out.iterations == 4 and "did not converge in 4 iterations" in out.reason
 
 
 def test_the_traced_curve_passes_its_folds_with_unit_tangents(system):

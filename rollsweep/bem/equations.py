@@ -139,7 +139,7 @@ class BemSystem:
         A[n, n] = constraint.b
         return A
 
-    def newton(self, s0, approach0, constraint, max_iter=40, tol=STEP_TOL, chord=True):
+    def newton(self, s0, approach0, constraint, max_iter=40, tol=STEP_TOL, chord=True, patience=0):
         """Solve F = 0 with the given constraint from (s0, Delta0).
 
         Globalisation: the update of s is scaled so that no |ds| exceeds
@@ -153,9 +153,11 @@ class BemSystem:
         a rate of the order of that update) for as long as each update shrinks
         by CHORD_CONTRACTION; the tolerance on the final update is unchanged
         (``chord=False``: plain Newton, a fresh factorisation every iteration).
-        An iteration that is still converging at max_iter (its update below
-        CHORD_STEP) gets up to max_iter more plain Newton steps: at large lam,
-        on fine meshes, the last digits can take a few more than max_iter.
+        With ``patience`` an iteration still converging at max_iter (its update
+        below CHORD_STEP) gets up to that many more plain Newton steps: at large
+        lam, on fine meshes, the last digits can take a few more than max_iter
+        (the solver's load-controlled solves use it; searches that probe past
+        a fold, where a failure is the expected answer, do not).
 
         The outcome carries the sign of det B of the bordered matrix.  Under
         load control det B = det J dW/dDelta; unlike dW/dDelta or det J alone
@@ -171,7 +173,7 @@ class BemSystem:
         step = math.inf
         factors = None
         it = 0
-        while it < max_iter or (it < 2 * max_iter and step < CHORD_STEP):
+        while it < max_iter or (it < max_iter + patience and step < CHORD_STEP):
             it += 1
             F, P, dP, dH = self.residual(s, approach)
             W = float(self.weights @ P)

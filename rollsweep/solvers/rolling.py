@@ -67,16 +67,25 @@ LEVEL_MULTIPLIERS = tuple(FIRST_LEVEL * LEVEL_RATIO ** i for i in range(64))
 MAX_ELEMENTS = 2400
 #: the cold start traces the load-approach curve at lam = min(lam, TRACE_TABOR).
 TRACE_TABOR = 1.0
-#: largest factor on lam per step of the cold start's continuation in lam ...
+#: largest factor on lam per step of the cold start's continuation in lam, with the edges tracked ...
 TABOR_STEP = 1.3
+#: ... and without (up to TRACKING_TABOR) ...
+PLAIN_TABOR_STEP = 1.6
 #: ... and the smallest before it gives up.
 MIN_TABOR_STEP = 1.005
+#: extra plain Newton iterations a load-controlled solve from a neighbour gets while still converging at
+#: max_iter (:meth:`rollsweep.bem.equations.BemSystem.newton`)
+NEWTON_PATIENCE = 40
 #: resolution multiplier of the continuation's meshes (the adapted mesh of the target has 1)
 TRACK_MULTIPLIER = 1.0
-#: above this lam a pull-off case is continued in lam along the fold of W, on meshes with tracking zones at
-#: its tensile peaks (below it, at W = 0 and unloaded at the end, on the plain adapted meshes: measured
-#: 5 s against 56 s at lam = 3, k = 1e-3, V0 = 1, the same W_po to 1e-5)
-FOLD_CONTINUATION_TABOR = 5.0
+#: above this lam the continuation in lam tracks the contact edges (:meth:`CaseSolver.continue_in_tabor`), and a
+#: pull-off case is continued along the fold of W on meshes with tracking zones at its tensile peaks; up to it
+#: the steps solve on the last adapted mesh, and a pull-off is continued at W = 0 and unloaded at the end.  Up to
+#: lam = 10 that is right (to 0.6 % for a pull-off) and 3-4 times cheaper (lam = 3, k = 1e-3, W = 0.1, V0 = 1:
+#: 0.30 s against 1.10 s; its pull-off 5 s against 56 s; lam = 10, k = 1 pull-off: -1.7327 in 23 s against
+#: -1.7416 in 61 s, JKR -1.7433); above it the edges are lost (lam = 30, k = 1e-3, W = 0.1, V0 = 1:
+#: 42 +- 5 against 74.56; its k = 1 pull-off -0.145 against -1.7434)
+TRACKING_TABOR = 10.0
 #: the factor grows after a step that Newton solved in at most this many iterations.
 EASY_STEP_ITERATIONS = 15
 #: a step of that continuation is re-meshed on its solution when an edge lands farther than this many
@@ -209,7 +218,7 @@ class CaseSolver:
         """Load control at W = ``target``: Newton from ``guess``, else (``cold``) a trace from separation."""
         if guess is not None:
             s0 = interpolate_state(system.mesh, system.tabor, *guess)
-            out = system.newton(s0, guess[2], Constraint.load_control(target))
+            out = system.newton(s0, guess[2], Constraint.load_control(target), patience=NEWTON_PATIENCE)
             self.iterations += out.iterations
             if out.converged and out.det_sign > 0:
                 return Level(system, out.s, out.approach, out.load, out.iterations)
@@ -234,7 +243,7 @@ class CaseSolver:
 
         At low speed V is left unresolved: the friction then comes from the
         dissipation form, which does not need it (:mod:`rollsweep.solvers.lowspeed`).
-        A pull-off case above FOLD_CONTINUATION_TABOR adds a fine zone about each tensile peak
+        A pull-off case above TRACKING_TABOR adds a fine zone about each tensile peak
         (:func:`rollsweep.bem.tracking.tracking_features`): the search for the
         minimum of W(Delta) moves the edges, and where they cross coarse
         elements W(Delta) wiggles (lattice trapping) and has spurious minima,
@@ -243,7 +252,7 @@ class CaseSolver:
         -1.7416, -1.7416 with).
         """
         feats = features_from_solution(measures, math.inf if self.low_speed else speed, self.elastic)
-        if self.problem.pulloff and self.stage.tabor > FOLD_CONTINUATION_TABOR:
+        if self.problem.pulloff and self.stage.tabor > TRACKING_TABOR:
             feats = tracking_features(feats, measures)
         return feats
 
@@ -292,14 +301,14 @@ class CaseSolver:
         and from there a continuation in lam that follows the edges
         (:meth:`continue_in_tabor`) reaches the target on the same physical
         branch: under load control, or for a pull-off case above
-        FOLD_CONTINUATION_TABOR along the fold of W itself (unloading at large
+        TRACKING_TABOR along the fold of W itself (unloading at large
         lam meets the spurious folds of a trapped edge first; at smaller lam
         the continuation runs at W = 0 and unloads at the end, which is
         several times cheaper there).
         """
         goal = self.stage
         stage = replace(goal, tabor=min(goal.tabor, TRACE_TABOR))
-        if goal.pulloff and TRACE_TABOR < goal.tabor <= FOLD_CONTINUATION_TABOR:
+        if goal.pulloff and TRACE_TABOR < goal.tabor <= TRACKING_TABOR:
             stage = replace(stage, target=PULLOFF_REFERENCE_LOAD)
         try:
             level = self.solve_level(stage, graded_mesh(_initial_features(stage), half, 1.0))
@@ -323,22 +332,29 @@ class CaseSolver:
     def continue_in_tabor(self, stage, level, tabor, half):
         """Continuation of ``level`` (solved at ``stage``) up to lam = ``tabor``, at the stage's target.
 
-        Each step predicts the edges (:class:`rollsweep.bem.tracking.EdgePath`),
-        meshes finely where they are expected, warps the last state onto them
-        and solves; when the edges land more than PREDICTION_SLACK peak widths
-        from the prediction, the step is re-meshed on what it found and solved
-        once more.  A failed step is retried with the square root of its
-        factor on lam; a step that Newton solved in at most EASY_STEP_ITERATIONS
-        iterations lets the factor grow back towards TABOR_STEP (a step that
-        needed more keeps it: growing it would fail the next step).
-        The domain grows with the farthest edge (:func:`rollsweep.bem.tracking.half_length_for`).
+        Up to lam = TRACKING_TABOR each step solves on the last mesh and
+        adapts once (factors up to PLAIN_TABOR_STEP).  Above it each step
+        predicts the edges (:class:`rollsweep.bem.tracking.EdgePath`), meshes
+        finely where they are expected, warps the last state onto them and
+        solves (:meth:`tracked_step`, factors up to TABOR_STEP); the domain
+        grows with the farthest edge (:func:`rollsweep.bem.tracking.half_length_for`).
+        A failed step is retried with the square root of its factor on lam; a
+        tracked step that Newton solved in at most EASY_STEP_ITERATIONS
+        iterations lets the factor grow back (a step that needed more keeps
+        it: growing it would fail the next step).
         """
+        tracked = tabor > TRACKING_TABOR
+        largest = TABOR_STEP if tracked else PLAIN_TABOR_STEP
         path = EdgePath(stage.tabor, measure(level), level.approach)
-        factor = TABOR_STEP
+        factor = largest
         while stage.tabor < tabor:
             trial = replace(stage, tabor=min(tabor, stage.tabor * factor))
             try:
-                level = self.tracked_step(trial, level, path, half)
+                if tracked:
+                    level = self.tracked_step(trial, level, path, half)
+                else:
+                    level = self.solve_level(trial, level.mesh, level.guess(), cold=False)
+                    level, _ = self.adapt(trial, level, half, rounds=1)
             except NumericalFailure:
                 factor = math.sqrt(factor)
                 if factor < MIN_TABOR_STEP:
@@ -347,8 +363,8 @@ class CaseSolver:
             stage = trial
             path.add(stage.tabor, measure(level), level.approach)
             half = 0.5 * level.mesh.length
-            if level.iterations <= EASY_STEP_ITERATIONS:
-                factor = min(factor * 1.2, TABOR_STEP)
+            if not tracked or level.iterations <= EASY_STEP_ITERATIONS:
+                factor = min(factor * 1.2, largest)
         return level
 
     def tracked_step(self, stage, level, path, half):
@@ -519,7 +535,7 @@ def _better(first, second, failed, instead):
 def _solve_by_either_path(problem, settings, initial, fields, material):
     """:func:`_solve_once` by the path :func:`is_low_speed` picks, and by the other if it falls short."""
     res, low_speed = _solve_once(problem, settings, initial, fields, material, low_speed=None)
-    if _retry_other_path(res, low_speed, material, settings):
+    if _retry_other_path(problem, res, low_speed, material, settings):
         # the dissipation path failed numerically (a mesh that leaves V unresolved was too coarse for
         # Newton near a tensile fold at large lam), or the pressure-slope path on meshes graded on a
         # small V fell short of tol (at large lam its levels are pre-asymptotic): the other one
@@ -529,15 +545,19 @@ def _solve_by_either_path(problem, settings, initial, fields, material):
     return res
 
 
-def _retry_other_path(res, low_speed, material, settings):
+def _retry_other_path(problem, res, low_speed, material, settings):
     """True when a case is worth solving by the other friction path (:func:`solve`).
 
-    After a failed or inaccurate dissipation-path solve, and after an
-    inaccurate or failed solve of a viscoelastic case on automatic meshes whose
-    retardation lengths were resolved (the low-speed path is valid at any speed).
+    After a failed or inaccurate solve of a viscoelastic case on automatic
+    meshes, by either path (the low-speed path is valid at any speed).  A
+    pull-off case only after a failed low-speed solve: its other path costs as
+    much again and, where measured (lam = 10, k = 1e-4, V0 = 1e-5), missed
+    the tolerance too.
     """
     if settings.uniform or not material.terms(1.0):
         return False
+    if problem.pulloff:
+        return low_speed and not res.converged
     return not (res.converged and res.accuracy_met)
 
 
