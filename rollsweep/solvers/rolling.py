@@ -5,9 +5,9 @@ Strategy (each step measured in ``scripts/bench_accuracy.py``):
 1. cold start (:meth:`CaseSolver.cold_start`): follow the load-approach curve
    by pseudo-arclength from a separated state at lam0 = min(lam, 1) on a
    coarse graded mesh until the target load is crossed on the physical
-   branch, then continue in lam under load control (or along the fold, for a
-   pull-off), each step meshed where the contact edges are predicted to go
-   (:mod:`rollsweep.bem.tracking`);
+   branch, then continue in lam under load control (or, above lam = 10,
+   along the fold, for a pull-off); above lam = 10 each step is meshed where
+   the contact edges are predicted to go (:mod:`rollsweep.bem.tracking`);
 2. adapt (:meth:`CaseSolver.adapt`): grade the mesh on the solution's own
    features (:mod:`rollsweep.bem.adapt`) and re-solve from the interpolated state
    until the features settle;
@@ -332,8 +332,8 @@ class CaseSolver:
     def continue_in_tabor(self, stage, level, tabor, half):
         """Continuation of ``level`` (solved at ``stage``) up to lam = ``tabor``, at the stage's target.
 
-        Up to lam = TRACKING_TABOR each step solves on the last mesh and
-        adapts once (factors up to PLAIN_TABOR_STEP).  Above it each step
+        For a target lam up to TRACKING_TABOR each step solves on the last
+        mesh and adapts once (factors up to PLAIN_TABOR_STEP).  Above it each step
         predicts the edges (:class:`rollsweep.bem.tracking.EdgePath`), meshes
         finely where they are expected, warps the last state onto them and
         solves (:meth:`tracked_step`, factors up to TABOR_STEP); the domain
