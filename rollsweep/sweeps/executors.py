@@ -80,7 +80,22 @@ class ProcessPool:
                                                 initializer=_ignore_stop_signals)
 
     def submit(self, fn, *args):
-        return self._executor.submit(fn, *args)
+        """Submit a task; the pool may spawn a worker for it, with the stop signals blocked.
+
+        A worker inherits the signal mask of the thread that spawns it.  Ctrl-C
+        or SIGTERM sent to the process group while a new worker is still
+        importing (before :func:`_ignore_stop_signals` runs) then stays pending
+        in it and is discarded when the initializer ignores it; unblocked, it
+        killed the worker with a KeyboardInterrupt traceback on stderr.  The
+        parent receives a signal sent meanwhile as soon as the mask is restored.
+        """
+        if not hasattr(signal, "pthread_sigmask"):  # not POSIX
+            return self._executor.submit(fn, *args)
+        previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+        try:
+            return self._executor.submit(fn, *args)
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
     def abort(self):
         """Stop now: drop queued tasks and kill the workers (their cases are in flight, not lost).
