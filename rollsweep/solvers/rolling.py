@@ -345,7 +345,7 @@ class CaseSolver:
         """
         tracked = tabor > TRACKING_TABOR
         largest = TABOR_STEP if tracked else PLAIN_TABOR_STEP
-        path = EdgePath(stage.tabor, measure(level), level.approach)
+        path = EdgePath(stage.tabor, measure(level), level.approach) if tracked else None
         factor = largest
         while stage.tabor < tabor:
             trial = replace(stage, tabor=min(tabor, stage.tabor * factor))
@@ -361,9 +361,12 @@ class CaseSolver:
                     raise SolveFailure(f"continuation in lam stalled at lam = {stage.tabor:.4g}") from None
                 continue
             stage = trial
+            if not tracked:
+                factor = min(factor * 1.2, largest)
+                continue
             path.add(stage.tabor, measure(level), level.approach)
             half = 0.5 * level.mesh.length
-            if not tracked or level.iterations <= EASY_STEP_ITERATIONS:
+            if level.iterations <= EASY_STEP_ITERATIONS:
                 factor = min(factor * 1.2, largest)
         return level
 
@@ -508,7 +511,7 @@ def solve(problem, tol=None, atol=None, N=None, L=None, initial=None, fields=Fal
     """
     settings = settings_from(settings, tol=tol, atol=atol, N=N, L=L)
     material = material or Material(problem.k)
-    if initial is None or initial.fields is None or not initial.converged:
+    if not _usable_warm_start(initial):
         return _solve_by_either_path(problem, settings, None, fields, material)
     res, _ = _solve_once(problem, settings, initial, fields, material, low_speed=None)
     if res.converged and res.accuracy_met:
@@ -579,8 +582,13 @@ def _solve_once(problem, settings, initial, fields, material, low_speed):
     return res, cs.low_speed
 
 
+def _usable_warm_start(initial):
+    """True for a neighbouring result that can start a solve: converged, with its fields."""
+    return initial is not None and initial.fields is not None and initial.converged
+
+
 def _guess_from(initial, problem):
-    if initial is None or initial.fields is None or not initial.converged:
+    if not _usable_warm_start(initial):
         return None, None
     X = initial.fields.X
     s = logy_from_gap(initial.fields.H, problem.tabor)
