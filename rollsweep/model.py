@@ -84,6 +84,12 @@ def lj_pressure_dlogy(y):
     return -LJ_AMPLITUDE * (-3.0 * y3 + 9.0 * y3 ** 3)
 
 
+def lj_pressure_d2logy(y):
+    """d^2P/d(ln y)^2 = -(3 sqrt(3)/2) (9 y^-3 - 81 y^-9) (the fold solver's second derivatives)."""
+    y3 = y ** -3
+    return -LJ_AMPLITUDE * (9.0 * y3 - 81.0 * y3 ** 3)
+
+
 def require_finite(where, value):
     """``value`` as a finite float; :class:`InputError` naming ``where`` otherwise."""
     try:

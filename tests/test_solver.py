@@ -49,10 +49,35 @@ def test_pulloff_approaches_jkr_as_lambda_grows():
     assert _jkr_pulloff_error(1.0) > _jkr_pulloff_error(3.0)
 
 
+#: the elastic pull-off at lam = 10 converged on meshes finer about the tensile peaks than the default (zones of
+#: 3 peak widths with elements of 1/8 width: -1.74159 +- 3e-4; of 10 widths: -1.74163 +- 1.1e-3)
+PULLOFF_LAM_10 = -1.7416
+PULLOFF_LAM_10_ERROR = 3e-4
+
+
 @pytest.mark.slow
 def test_pulloff_at_lam_10_is_within_one_percent_of_jkr():
     assert _jkr_pulloff_error(3.0) > _jkr_pulloff_error(10.0)
     assert _jkr_pulloff_error(10.0) < 0.01
+
+
+def test_pulloff_at_lam_10_meets_tol_against_a_finer_reference():
+    """The default pull-off (found directly, lam = 10, k = 1) lies within tol of the reference, and its own
+    estimate says it meets tol."""
+    res = solve(Problem(10.0, 1.0, "pulloff", 1.0))
+    assert res.converged and res.accuracy_met
+    assert abs(res.W - PULLOFF_LAM_10) <= 1e-3 * abs(PULLOFF_LAM_10) + PULLOFF_LAM_10_ERROR
+    assert res.W_error_estimate <= 1e-3 * abs(res.W)
+
+
+def test_a_pulloff_whose_load_estimate_misses_tol_is_not_accurate(monkeypatch):
+    """accuracy_met counts the pull-off load's estimate, not only F_T*'s (zero for an elastic solid)."""
+    from rollsweep.solvers import rolling
+
+    monkeypatch.setattr(rolling.CaseSolver, "pulloff_load_met", lambda self, levels: False)
+    monkeypatch.setattr(rolling, "MAX_ELEMENTS", 400)  # refinement ends at the size cap
+    res = solve(Problem(1.0, 1.0, "pulloff", 1.0))
+    assert res.converged and not res.accuracy_met and "pull-off load error estimate" in res.reason
 
 
 def test_contact_half_width_approaches_jkr_as_lambda_grows():

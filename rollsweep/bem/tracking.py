@@ -107,20 +107,20 @@ def misplacement(predicted, measures):
                for side in ("left", "right"))
 
 
-def tracking_features(features, measures, margins=None):
+def tracking_features(features, measures, margins=None, widths=TRACK_WIDTHS, element=TRACK_ELEMENT):
     """``features`` plus a fine zone about each tensile peak of ``measures``.
 
-    Each zone reaches TRACK_WIDTHS peak widths beyond the peak, plus the
+    Each zone reaches ``widths`` peak widths beyond the peak, plus the
     peak's ``margins[side]`` (the distance it is predicted to travel), with
-    elements of TRACK_ELEMENT peak widths: wherever the edge lands inside it,
+    elements of ``element`` peak widths: wherever the edge lands inside it,
     it is resolved finely enough not to be trapped.
     """
     margins = margins or {"left": 0.0, "right": 0.0}
     out = list(features)
     for side in ("left", "right"):
         width, peak = measures[f"width_{side}"], measures[f"peak_{side}"]
-        reach = margins[side] + TRACK_WIDTHS * width
-        out.append(Feature(peak - reach, peak + reach, TRACK_ELEMENT * width, GROWTH, f"track_{side}"))
+        reach = margins[side] + widths * width
+        out.append(Feature(peak - reach, peak + reach, element * width, GROWTH, f"track_{side}"))
     return out
 
 

@@ -1,10 +1,15 @@
 """The pull-off of a rolling case: the fold of W on the physical branch, with V consistent with it.
 
-Under load control the pull-off is where the stable branch ends.  It is found
-by load-controlled unloading from the physical branch (re-meshing as the
-contact edges move) and refined as the minimum of W(Delta) under
-displacement control, which is regular at the fold; V = V0 a0(W_po)/beta then
-depends on the answer and is made consistent with it by a secant on ln V.
+Under load control the pull-off is where the stable branch ends: the minimum
+of W(Delta) under displacement control, which is regular there.  Near a known
+fold (a neighbouring mesh, lam or V) it is found directly, by Newton on the
+extended system of :mod:`rollsweep.bem.fold`; from the physical branch far from
+it, by load-controlled unloading (re-meshing as the contact edges move) until
+a step fails, and then directly from the last state.  Where the direct solve
+is not used (``direct=False``) or fails, a bracketing search on the slope of
+W(Delta) refines it (:func:`rollsweep.bem.continuation.refine_pulloff`).
+V = V0 a0(W_po)/beta depends on the answer and is made consistent with it by
+a secant on ln V.
 
 :class:`PulloffSearch` is a part of the rolling solver
 (:class:`rollsweep.solvers.rolling.CaseSolver` owns one); it uses only the
@@ -21,6 +26,7 @@ import numpy as np
 from ..bem.adapt import interpolate_state, peaks_moved
 from ..bem.continuation import MAX_BRANCH_JUMP, ContinuationFailure, refine_pulloff
 from ..bem.equations import BemSystem, Constraint
+from ..bem.fold import fold_near, solve_fold
 from ..bem.mesh import graded_mesh
 from ..model import speed_from_V0
 from .level import Level, SolveFailure, measure
@@ -67,6 +73,9 @@ class PulloffSearch:
         The solver whose systems and load-controlled solves it uses.
     estimate : float
         The first estimate of the pull-off load (sets V = V0 a0(W)/beta).
+    direct : bool
+        Find the folds by the extended system first (the bracketing search
+        only when it fails).
 
     Attributes
     ----------
@@ -75,21 +84,26 @@ class PulloffSearch:
         iterate of the secant in V, also one that ends in failure).
     """
 
-    def __init__(self, owner: Owner, estimate):
+    def __init__(self, owner: Owner, estimate, direct=True):
         self.owner = owner
         self.estimate = estimate
+        self.direct = direct
 
     def _pulloff_on(self, system, guess, cold=True, near_pulloff=True, xtol=PULLOFF_XTOL):
         """Pull-off at fixed V on the given mesh; returns the Level at the load minimum.
 
         From a pull-off guess: the minimum of W(Delta) under displacement
         control around the guess (regular at the fold, where load control is
-        singular), or else load-controlled unloading from just above the
-        expected pull-off.  Otherwise, and as the last resort: from the physical
-        branch at the reference load W = 0.
+        singular; directly, else by the bracketing search), or else
+        load-controlled unloading from just above the expected pull-off.
+        Otherwise, and as the last resort: from the physical branch at the
+        reference load W = 0.
         """
         if guess is not None and near_pulloff and self.estimate < 0:
             s0 = interpolate_state(system.mesh, system.tabor, *guess)
+            fold = self._direct_fold(system, s0, guess) if self.direct else None
+            if fold is not None:
+                return fold
             try:
                 out, its = refine_pulloff(system, s0, guess[2], xtol=xtol)
                 self.owner.count(its)
@@ -114,7 +128,10 @@ class PulloffSearch:
         converges (det B > 0, no jump of the state) above it and fails below.
         The step grows by 1.5 after a success and is halved after a failure, so
         near the fold it shrinks geometrically and the last converged load
-        approaches the fold from above to ``rtol``.
+        approaches the fold from above to ``rtol``.  In ``direct`` mode a failed
+        step is first followed by the extended system from the last converged
+        state; a fold it finds between the failed load and that state's is the
+        branch's end, and no halving is needed.
         With ``remesh``, after each converged step the mesh is rebuilt around
         the current edges when they have left their refined zones (the state
         is carried over under displacement control, which is regular at the
@@ -127,6 +144,7 @@ class PulloffSearch:
         feats = self.owner.features(measure(level), level.system.speed)
         max_step = PULLOFF_FIRST_STEP * max(1.0, abs(level.load))
         step = max_step
+        direct = self.direct and stop_at is None  # one direct try per unloading: it fails far from the fold
         for _ in range(1000):
             if stop_at is not None and level.load <= stop_at:
                 return level
@@ -135,8 +153,16 @@ class PulloffSearch:
                     return level
                 raise SolveFailure(f"load below pull-off: W = {stop_at:g} is below the minimum load "
                                    f"{level.load:g} of the stable branch")
-            trial = self._try_load(level, level.load - step if stop_at is None else max(level.load - step, stop_at))
+            load = level.load - step if stop_at is None else max(level.load - step, stop_at)
+            trial = self._try_load(level, load)
             if trial is None:
+                if direct:
+                    # past the end of the branch: its fold lies in (load, level.load], found directly from here
+                    fold = self._fold_from(level.system, level.s, level.approach, below=load, above=level.load,
+                                           on_branch=True)
+                    if fold is not None:
+                        return fold
+                    direct = False
                 step *= 0.5
                 continue
             level = trial
@@ -148,6 +174,33 @@ class PulloffSearch:
                 if moved is not None:  # else stay on this mesh and try again after the next step
                     level, feats = moved, new_feats
         raise SolveFailure("pull-off search did not converge")
+
+    def _direct_fold(self, system, s0, guess):
+        """The fold near a pull-off guess by the extended system, or None.
+
+        From F = 0 at the guess's Delta; when there is no solution there (at
+        another V or lam the datum of Delta moves, and the guess's Delta can
+        lie beyond the end of the new branch), from the physical branch at
+        PULLOFF_MARGIN above the current estimate of the pull-off load.
+        """
+        fold = self._fold_from(system, s0, guess[2])
+        if fold is not None or self.estimate >= 0:
+            return fold
+        try:
+            start = self.owner.solve_load(system, (1.0 - PULLOFF_MARGIN) * self.estimate, guess, cold=False)
+        except SolveFailure:
+            return None
+        return self._fold_from(system, start.s, start.approach, above=start.load, on_branch=True)
+
+    def _fold_from(self, system, s0, approach0, below=-math.inf, above=math.inf, on_branch=False):
+        """The fold of W by the extended system (:func:`rollsweep.bem.fold.fold_near`; from a solved state,
+        ``on_branch``, :func:`rollsweep.bem.fold.solve_fold`) from (s0, Delta0), as a Level; None when it fails
+        or its load lies outside (``below``, ``above``]."""
+        out = solve_fold(system, s0, approach0) if on_branch else fold_near(system, s0, approach0)
+        self.owner.count(out.iterations)
+        if not out.converged or not below <= out.load <= above:
+            return None
+        return Level(system, out.s, out.approach, out.load, out.iterations)
 
     def _try_load(self, level, load):
         """Load-controlled Newton from ``level`` to ``load``; None unless it stays on the stable branch."""

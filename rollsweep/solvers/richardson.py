@@ -109,7 +109,7 @@ class StopRefinement(Exception):
     """Raised by a level's solve in :func:`refine`: no finer level can be had; keep those so far."""
 
 
-def refine(schedule, solve_level, estimate, met, min_levels, last=None):
+def refine(schedule, solve_level, estimate, met, min_levels, last=None, also_met=None):
     """Solve on the levels of ``schedule`` in turn until the estimate meets the settings.
 
     Parameters
@@ -142,6 +142,7 @@ def refine(schedule, solve_level, estimate, met, min_levels, last=None):
         except StopRefinement:
             break
         levels.append(level)
-        if len(levels) >= min_levels and (met(estimate(levels)) or (last is not None and last(level))):
+        done = met(estimate(levels)) and (also_met is None or also_met(levels)) if len(levels) >= min_levels else False
+        if len(levels) >= min_levels and (done or (last is not None and last(level))):
             break
     return levels

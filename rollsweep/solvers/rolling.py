@@ -5,9 +5,9 @@ Strategy (each step measured in ``scripts/bench_accuracy.py``):
 1. cold start (:meth:`CaseSolver.cold_start`): follow the load-approach curve
    by pseudo-arclength from a separated state at lam0 = min(lam, 1) on a
    coarse graded mesh until the target load is crossed on the physical
-   branch, then continue in lam under load control (or, above lam = 10,
-   along the fold, for a pull-off); above lam = 10 each step is meshed where
-   the contact edges are predicted to go (:mod:`rollsweep.bem.tracking`);
+   branch, then continue in lam under load control (a pull-off along the
+   fold of W); above lam = 10 each step is meshed where the contact edges
+   are predicted to go (:mod:`rollsweep.bem.tracking`);
 2. adapt (:meth:`CaseSolver.adapt`): grade the mesh on the solution's own
    features (:mod:`rollsweep.bem.adapt`) and re-solve from the interpolated state
    until the features settle;
@@ -18,8 +18,8 @@ Strategy (each step measured in ``scripts/bench_accuracy.py``):
 The state of a solve is explicit: a frozen :class:`Stage` (the lam being
 solved at and the target: a load or :data:`PULLOFF_TARGET`) is passed to
 each step; the continuation in lam makes new stages.  A pull-off case finds
-the fold of W on each mesh (load-controlled unloading, refined under
-displacement control) with V made consistent with the pull-off load it
+the fold of W on each mesh (directly, by an extended system, up to lam = 10:
+:mod:`rollsweep.bem.fold`) with V made consistent with the pull-off load it
 defines; that search is a part of the solver (:mod:`rollsweep.solvers.pulloff`).
 A warm start (``initial=`` a neighbouring :class:`SolveResult` with fields) replaces step 1 by a Newton solve from the
 interpolated neighbour, checked to be on the physical branch; it falls back
@@ -79,13 +79,25 @@ NEWTON_PATIENCE = 40
 #: resolution multiplier of the continuation's meshes (the adapted mesh of the target has 1)
 TRACK_MULTIPLIER = 1.0
 #: above this lam the continuation in lam tracks the contact edges (:meth:`CaseSolver.continue_in_tabor`), and a
-#: pull-off case is continued along the fold of W on meshes with tracking zones at its tensile peaks; up to it
-#: the steps solve on the last adapted mesh, and a pull-off is continued at W = 0 and unloaded at the end.  Up to
-#: lam = 10 that is right (to 0.6 % for a pull-off) and 3-4 times cheaper (lam = 3, k = 1e-3, W = 0.1, V0 = 1:
-#: 0.30 s against 1.10 s; its pull-off 5 s against 56 s; lam = 10, k = 1 pull-off: -1.7327 in 23 s against
-#: -1.7416 in 61 s, JKR -1.7433); above it the edges are lost (lam = 30, k = 1e-3, W = 0.1, V0 = 1:
-#: 42 +- 5 against 74.56; its k = 1 pull-off -0.145 against -1.7434)
+#: pull-off case is meshed with tracking zones at its tensile peaks; up to it the steps solve on the last adapted
+#: mesh.  Up to lam = 10 that is right and 3-4 times cheaper (lam = 3, k = 1e-3, W = 0.1, V0 = 1: 0.30 s against
+#: 1.10 s); above it the edges are lost (lam = 30: 42 +- 5 against 74.56; its k = 1 pull-off, when continued at
+#: W = 0 and unloaded, -0.145 against -1.7434)
 TRACKING_TABOR = 10.0
+#: up to this lam a pull-off's folds are found directly (:func:`rollsweep.bem.fold.solve_fold`); above it W(Delta)
+#: wiggles near its minimum where the edges cross elements, the extended system lands on the wiggles' stationary
+#: points (at lam = 15, k = 1: on maxima in 10 of 18 solves and on a shallow minimum that drifted to -1.7393
+#: against -1.7424), and the bracketing search, whose steps pass over them, is used instead
+DIRECT_FOLD_TABOR = 10.0
+#: a pull-off case above this lam (and up to TRACKING_TABOR) is meshed with a zone of PULLOFF_ZONE_WIDTHS peak
+#: widths either side of each tensile peak, with elements of PULLOFF_ZONE_ELEMENT widths (:meth:`CaseSolver.features`).
+#: At lam = 10, k = 1 it gives -1.74145 +- 6e-4 in 6 s, against -1.7393 +- 1.5e-3 without zones and
+#: -1.74159 +- 3e-4 with elements of 1/8 width (several times the cost); above TRACKING_TABOR these zones are too
+#: narrow for the distance the fold search moves the edges (lam = 20: -1.73722 +- 7e-4 against -1.74307 +- 8e-4
+#: with the continuation's zones)
+PULLOFF_ZONE_TABOR = 3.0
+PULLOFF_ZONE_WIDTHS = 3.0
+PULLOFF_ZONE_ELEMENT = 0.25
 #: the factor grows after a step that Newton solved in at most this many iterations.
 EASY_STEP_ITERATIONS = 15
 #: a step of that continuation is re-meshed on its solution when an edge lands farther than this many
@@ -167,7 +179,8 @@ class CaseSolver:
         self.material = material
         #: no retarded compliance: speed-independent and mirror-symmetric
         self.elastic = not self.material.terms(1.0)
-        self.pulloff = PulloffSearch(self, JKR_PULLOFF_LOAD if pulloff_estimate is None else pulloff_estimate)
+        self.pulloff = PulloffSearch(self, JKR_PULLOFF_LOAD if pulloff_estimate is None else pulloff_estimate,
+                                     direct=problem.tabor <= DIRECT_FOLD_TABOR)
         self.low_speed = is_low_speed(problem, material, self.speed_load, settings) if low_speed is None else low_speed
         #: refine until the observable shows a measured order on a monotone sequence (the low-speed
         #: functionals, whose coarse levels can be pre-asymptotic at large lam, :meth:`accepts`)
@@ -243,17 +256,20 @@ class CaseSolver:
 
         At low speed V is left unresolved: the friction then comes from the
         dissipation form, which does not need it (:mod:`rollsweep.solvers.lowspeed`).
-        A pull-off case above TRACKING_TABOR adds a fine zone about each tensile peak
-        (:func:`rollsweep.bem.tracking.tracking_features`): the search for the
-        minimum of W(Delta) moves the edges, and where they cross coarse
-        elements W(Delta) wiggles (lattice trapping) and has spurious minima,
-        which made the pull-off noisy at the 0.2 % level (lam = 10, k = 1:
-        levels -1.805, -1.755, -1.739, -1.742 without, -1.7401, -1.7411,
-        -1.7416, -1.7416 with).
+        A pull-off case above PULLOFF_ZONE_TABOR adds a fine zone about each
+        tensile peak (:func:`rollsweep.bem.tracking.tracking_features`; above
+        TRACKING_TABOR the continuation's zones): the search for the minimum
+        of W(Delta) moves the edges, and where they cross coarse elements
+        W(Delta) wiggles (lattice trapping) and has spurious minima, which
+        made the pull-off noisy at the 0.2 % level (lam = 10, k = 1: levels
+        -1.805, -1.755, -1.739, -1.742 without, -1.7401, -1.7411, -1.7416,
+        -1.7416 with).
         """
         feats = features_from_solution(measures, math.inf if self.low_speed else speed, self.elastic)
         if self.problem.pulloff and self.stage.tabor > TRACKING_TABOR:
             feats = tracking_features(feats, measures)
+        elif self.problem.pulloff and self.stage.tabor > PULLOFF_ZONE_TABOR:
+            feats = tracking_features(feats, measures, widths=PULLOFF_ZONE_WIDTHS, element=PULLOFF_ZONE_ELEMENT)
         return feats
 
     def level_features(self, level):
@@ -272,17 +288,21 @@ class CaseSolver:
             return estimate_with_check([p[0] for p in pairs], [p[1] for p in pairs], LEVEL_RATIO)
         return friction_estimate(levels, extrapolated=not self.settings.uniform)
 
-    def adapt(self, stage, level, half, rounds=4):
+    def adapt(self, stage, level, half, rounds=4, step=False):
         """Re-mesh on the solution's own features until they settle; returns (level, features).
 
         Each re-solve starts from the previous mesh's solution and never falls
         back to a cold trace.  When a re-solve fails, the last solved level is
-        kept with the features that describe it.
+        kept with the features that describe it.  With ``step`` the re-solves
+        are those of a continuation step (:meth:`step_level`: a pull-off at the
+        current V estimate, not made consistent with V).
         """
         feats = self.level_features(level)
         for _ in range(rounds):
             try:
-                new_level = self.solve_level(stage, graded_mesh(feats, half, 1.0), level.guess(), cold=False)
+                mesh = graded_mesh(feats, half, 1.0)
+                new_level = (self.step_level(stage, mesh, level.guess()) if step
+                             else self.solve_level(stage, mesh, level.guess(), cold=False))
             except NumericalFailure:
                 break
             new_feats = self.level_features(new_level)
@@ -300,16 +320,14 @@ class CaseSolver:
         many small folds); at lam <= 1 the trace is smooth on a coarse mesh,
         and from there a continuation in lam that follows the edges
         (:meth:`continue_in_tabor`) reaches the target on the same physical
-        branch: under load control, or for a pull-off case above
-        TRACKING_TABOR along the fold of W itself (unloading at large
-        lam meets the spurious folds of a trapped edge first; at smaller lam
-        the continuation runs at W = 0 and unloads at the end, which is
-        several times cheaper there).
+        branch: under load control, or for a pull-off case along the fold
+        of W itself (at large lam, unloading meets the spurious folds of a
+        trapped edge first; with the folds found directly the fold path is
+        also the cheaper one at small lam: lam = 3, k = 1e-3, V0 = 1 in 1.3 s
+        against 3.7 s continued at W = 0 and unloaded).
         """
         goal = self.stage
         stage = replace(goal, tabor=min(goal.tabor, TRACE_TABOR))
-        if goal.pulloff and TRACE_TABOR < goal.tabor <= TRACKING_TABOR:
-            stage = replace(stage, target=PULLOFF_REFERENCE_LOAD)
         try:
             level = self.solve_level(stage, graded_mesh(_initial_features(stage), half, 1.0))
         except NumericalFailure:
@@ -322,11 +340,8 @@ class CaseSolver:
         level, _ = self.adapt(stage, level, half, rounds=2)
         if stage.tabor < goal.tabor:
             level = self.continue_in_tabor(stage, level, goal.tabor, half)
-        if stage.target != goal.target:
-            if goal.pulloff:
-                level = self.solve_level(goal, level.mesh, level.guess(), near_pulloff=False)
-            else:
-                level = self.pulloff.unload(level, remesh=True, stop_at=goal.target)
+        if stage.target != goal.target:  # a tensile load traced at the reference load
+            level = self.pulloff.unload(level, remesh=True, stop_at=goal.target)
         return level
 
     def continue_in_tabor(self, stage, level, tabor, half):
@@ -353,8 +368,8 @@ class CaseSolver:
                 if tracked:
                     level = self.tracked_step(trial, level, path, half)
                 else:
-                    level = self.solve_level(trial, level.mesh, level.guess(), cold=False)
-                    level, _ = self.adapt(trial, level, half, rounds=1)
+                    level = self.step_level(trial, level.mesh, level.guess())
+                    level, _ = self.adapt(trial, level, half, rounds=1, step=True)
             except NumericalFailure:
                 factor = math.sqrt(factor)
                 if factor < MIN_TABOR_STEP:
@@ -436,7 +451,13 @@ class CaseSolver:
                 raise StopRefinement from None
 
         return refine(LEVEL_MULTIPLIERS, solve_multiplier, self.observable, self.accepts, min_levels=4,
-                      last=lambda level: level.mesh.size * LEVEL_RATIO > MAX_ELEMENTS)
+                      last=lambda level: level.mesh.size * LEVEL_RATIO > MAX_ELEMENTS,
+                      also_met=self.pulloff_load_met if self.problem.pulloff else None)
+
+    def pulloff_load_met(self, levels):
+        """True when the pull-off load extrapolated over ``levels`` meets the settings."""
+        value, error, _ = extrapolate([level.load for level in levels], LEVEL_RATIO)
+        return self.settings.met(value, error)
 
 
 def is_low_speed(problem, material, speed_load, settings):
@@ -621,6 +642,10 @@ def _fill(res, cs, levels, fields):
     res.converged = True
     res.accuracy_met = cs.accepts(est)
     notes = list(cs.notes)
+    if cs.problem.pulloff and not explicit and not cs.pulloff_load_met(levels):
+        # the pull-off load is a result of its own: its estimate counts as F_T*'s does
+        res.accuracy_met = False
+        notes.append(f"pull-off load error estimate {res.W_error_estimate:.2e} above tolerance")
     if not cs.settings.met(est.value, est.error):
         if not explicit:
             notes.append(f"error estimate {est.error:.2e} above tolerance at N = {system.mesh.size}")

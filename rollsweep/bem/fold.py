@@ -1,0 +1,181 @@
+"""The pull-off point found directly: the fold of W(Delta) by an extended (Moore-Spence) system.
+
+Under displacement control the gap equations F(s, Delta) = 0 are regular at
+the pull-off, and the load W(s) = lam w.P(s) has a minimum there.  Its slope
+is dW/dDelta = q.phi with q = lam w P'(s) and phi = ds/dDelta solving
+J phi = -dF/dDelta = -1.  The pull-off is therefore the solution of
+
+    F(s, Delta) = 0,     J(s) phi + 1 = 0,     q(s).phi = 0
+
+in the 2N + 1 unknowns (s, Delta, phi) (Moore and Spence's extended system
+for a fold, written with the displacement-controlled tangent as the null
+vector of the load-controlled bordered matrix).  Newton on it converges
+quadratically, and each iteration costs one LU factorisation of J and four
+solves with it: the block elimination below never forms the 2N + 1 matrix.
+The second derivatives it needs are diagonal in s except for the kernel
+term: d(J phi)/ds = diag(H'' phi) - (2 lam/pi) G diag(P'' phi).
+
+At the solution the eliminated pivot r.b + q.f equals d^2W/dDelta^2, so a
+converged fold with a positive pivot is a minimum of W(Delta) (the pull-off
+under load control) and not a maximum.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import linalg
+
+from ..model import lj_pressure_d2logy
+from .equations import STEP_TOL, Constraint
+
+#: Newton iterations on the extended system before it gives up (from a state on F = 0 near the fold it
+#: converges quadratically in 3-6).
+FOLD_MAX_ITER = 12
+#: largest update of s in one iteration: the step along the tangent is a linear extrapolation, and from a start
+#: far from the fold the full step leaves the solution manifold (Newton then diverges towards compression).
+FOLD_MAX_STEP = 0.5
+#: a state farther than this from the start (largest change of s) is another branch: the iteration gives up.
+FOLD_MAX_TRAVEL = 3.0
+
+
+@dataclass
+class FoldOutcome:
+    """What one Newton solve of the extended system produced.
+
+    Attributes
+    ----------
+    s, approach, load : the state at the fold, its Delta and W (the pull-off load on this mesh).
+    tangent : ndarray
+        phi = ds/dDelta there.
+    curvature : float
+        d^2W/dDelta^2 at the last iterate (> 0 at a load minimum).
+    converged : bool
+    iterations : int
+    reason : str
+    """
+
+    s: np.ndarray
+    approach: float
+    load: float
+    tangent: np.ndarray
+    curvature: float
+    converged: bool
+    iterations: int
+    reason: str = ""
+
+
+def displacement_tangent(system, s, approach):
+    """phi = ds/dDelta of the displacement-controlled equations at (s, Delta): J phi = -1."""
+    _, _, dP, dH = system.residual(s, approach)
+    return linalg.lu_solve(_factor_gap_jacobian(system, dP, dH), -np.ones(system.size), check_finite=False)
+
+
+def _factor_gap_jacobian(system, dP, dH):
+    """LU of J = diag(H') - (2 lam/pi) G diag(P') (the gap block of the bordered matrix)."""
+    J = system.G * (-system.coupling * dP)[None, :]
+    J[np.diag_indices_from(J)] += dH
+    return linalg.lu_factor(J, check_finite=False)
+
+
+def _hessian_action(system, vector, dH, d2P):
+    """d(J(s) phi)/ds = diag(H'' phi) - (2 lam/pi) G diag(P'' phi), with H'' = H' for H = (e^s - 1)/(zeta lam)."""
+    M = system.G * (-system.coupling * d2P * vector)[None, :]
+    M[np.diag_indices_from(M)] += dH * vector
+    return M
+
+
+def solve_fold(system, s0, approach0, tangent0=None, max_iter=FOLD_MAX_ITER, tol=STEP_TOL):
+    """Newton on the extended system F = 0, J phi + 1 = 0, q.phi = 0 from (s0, Delta0).
+
+    Parameters
+    ----------
+    system : BemSystem
+        The discrete equations (one mesh, lam, V).
+    s0, approach0 : ndarray, float
+        A state near the fold; it need not solve F = 0.
+    tangent0 : ndarray, optional
+        phi at the start (default: J(s0)^-1 (-1)).
+    max_iter, tol : int, float
+        As in :meth:`BemSystem.newton`: converged when the largest update of s
+        is below ``tol`` (and that of Delta below ``tol`` (1 + |Delta|)).
+
+    Returns
+    -------
+    FoldOutcome
+        Not converged (with a reason) when Newton fails or ends on a maximum of W.
+
+    Notes
+    -----
+    The updates of (s, Delta, phi) are scaled together so that no |ds|
+    exceeds FOLD_MAX_STEP, and a state that has travelled more than
+    FOLD_MAX_TRAVEL from the start ends the iteration.  Block elimination
+    with the LU of J: ds = a + dDelta b, dphi = e + dDelta f, and dDelta from
+    the last row.
+    """
+    s = np.array(s0, dtype=float)
+    start = s.copy()
+    approach = float(approach0)
+    phi = displacement_tangent(system, s, approach) if tangent0 is None else np.array(tangent0, dtype=float)
+    ones = np.ones(system.size)
+    curvature = math.nan
+    step = math.inf
+    for it in range(1, max_iter + 1):
+        F, P, dP, dH = system.residual(s, approach)
+        d2P = lj_pressure_d2logy(np.exp(s))
+        q = system.weights * dP
+        r = system.weights * d2P * phi
+        try:
+            lu = _factor_gap_jacobian(system, dP, dH)
+            J_phi = dH * phi - system.coupling * (system.G @ (dP * phi))
+            a, b = linalg.lu_solve(lu, -np.column_stack([F, ones]), check_finite=False).T
+            M = _hessian_action(system, phi, dH, d2P)
+            e, f = linalg.lu_solve(lu, -np.column_stack([J_phi + ones + M @ a, M @ b]), check_finite=False).T
+        except (linalg.LinAlgError, ValueError):
+            return _failed(system, s, approach, phi, curvature, it, "singular gap Jacobian")
+        curvature = float(r @ b + q @ f)
+        if curvature == 0.0 or not math.isfinite(curvature):
+            return _failed(system, s, approach, phi, curvature, it, "degenerate fold (d2W/dDelta2 = 0)")
+        dD = -float(q @ phi + r @ a + q @ e) / curvature
+        ds, dphi = a + dD * b, e + dD * f
+        if not (np.all(np.isfinite(ds)) and np.all(np.isfinite(dphi))):
+            return _failed(system, s, approach, phi, curvature, it, "non-finite Newton step")
+        step = float(np.max(np.abs(ds)))
+        alpha = min(1.0, FOLD_MAX_STEP / step) if step > 0 else 1.0
+        s, approach, phi = s + alpha * ds, approach + alpha * dD, phi + alpha * dphi
+        if np.max(np.abs(s - start)) > FOLD_MAX_TRAVEL:
+            return _failed(system, s, approach, phi, curvature, it, "the extended system left the branch")
+        if step < tol and abs(dD) < tol * (1.0 + abs(approach)):
+            if curvature <= 0.0:
+                return _failed(system, s, approach, phi, curvature, it, "the fold found is a maximum of W(Delta)")
+            return FoldOutcome(s, approach, system.load(s), phi, curvature, True, it)
+    return _failed(system, s, approach, phi, curvature, max_iter,
+                   f"fold Newton did not converge in {max_iter} iterations (last |ds| = {step:.2e})")
+
+
+def fold_near(system, s0, approach0, max_iter=FOLD_MAX_ITER):
+    """The fold of W nearest a guess: F = 0 at the guess's Delta first, then :func:`solve_fold` from there.
+
+    A guess carried over from another mesh or lam can be far from F = 0 (a
+    gap residual of order 10 at the first step of a continuation in lam), and
+    the extended system started there wanders before it converges; the
+    displacement-controlled solve at fixed Delta is robust, and from its
+    solution the extended system converges quadratically.
+
+    Returns
+    -------
+    FoldOutcome
+        Its iterations count both solves.
+    """
+    start = system.newton(s0, approach0, Constraint.displacement_control(approach0))
+    if not start.converged:
+        return FoldOutcome(start.s, start.approach, start.load, np.zeros_like(start.s), math.nan, False,
+                           start.iterations, f"no state at the guess's approach: {start.reason}")
+    out = solve_fold(system, start.s, start.approach, max_iter=max_iter)
+    out.iterations += start.iterations
+    return out
+
+
+def _failed(system, s, approach, phi, curvature, iterations, reason):
+    return FoldOutcome(s, approach, system.load(s), phi, curvature, False, iterations, reason)
