@@ -31,6 +31,11 @@ from .equations import Constraint
 PATH_TOL = 1e-7
 #: largest change of s = ln(h/eps) between neighbouring states of one branch.
 MAX_BRANCH_JUMP = 0.5
+#: Newton iterations of one displacement-controlled solve in the pull-off refinement: from the nearest state
+#: solved it converges in a few, and a step past the end of the branch (halved and retried) should fail fast.
+#: With 100 the failures dominated (lam = 10, k = 1e-3, V0 = 10 pull-off: 56 s against 28 s with 40, same W);
+#: with 20 or 30 a level of the V0 = 1e-3 pull-off failed.
+REFINE_MAX_ITER = 40
 
 
 class ContinuationFailure(NumericalFailure):
@@ -161,7 +166,7 @@ def refine_pulloff(system, s, approach, width=None, xtol=1e-10, max_solves=80):
     def solve_at(D):
         nonlocal iterations
         s0 = min(solved, key=lambda o: abs(o.approach - D)).s if solved else s
-        out = system.newton(s0, D, Constraint.displacement_control(D), max_iter=100)
+        out = system.newton(s0, D, Constraint.displacement_control(D), max_iter=REFINE_MAX_ITER)
         iterations += out.iterations
         # a large change of the state means Newton left the branch (past its end)
         if not out.converged or (solved and np.max(np.abs(out.s - s0)) > MAX_BRANCH_JUMP):
