@@ -70,6 +70,16 @@ def test_pulloff_at_lam_10_meets_tol_against_a_finer_reference():
     assert res.W_error_estimate <= 1e-3 * abs(res.W)
 
 
+@pytest.mark.slow
+def test_viscoelastic_pulloff_at_lam_5_converges_along_its_fold():
+    """lam = 5, k = 1e-3, V0 = 1: the previous path (continued at W = 0, unloaded) failed with "Newton did not
+    converge"; along the fold with the folds found directly it meets tol, and the pull-off lies between those of
+    lam = 3 and 10 (-3.3043 and -5.5483)."""
+    res = solve(Problem(5.0, 1e-3, "pulloff", 1.0))
+    assert res.converged and res.accuracy_met, res.reason
+    assert -5.5483 < res.W < -3.3043 and res.W_error_estimate <= 1e-3 * abs(res.W)
+
+
 def test_a_pulloff_whose_load_estimate_misses_tol_is_not_accurate(monkeypatch):
     """accuracy_met counts the pull-off load's estimate, not only F_T*'s (zero for an elastic solid)."""
     from rollsweep.solvers import rolling
