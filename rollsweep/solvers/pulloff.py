@@ -89,7 +89,7 @@ class PulloffSearch:
         self.estimate = estimate
         self.direct = direct
 
-    def _pulloff_on(self, system, guess, cold=True, near_pulloff=True, xtol=PULLOFF_XTOL):
+    def _pulloff_on(self, system, guess, cold=True, xtol=PULLOFF_XTOL):
         """Pull-off at fixed V on the given mesh; returns the Level at the load minimum.
 
         From a pull-off guess: the minimum of W(Delta) under displacement
@@ -99,7 +99,7 @@ class PulloffSearch:
         Otherwise, and as the last resort: from the physical branch at the
         reference load W = 0.
         """
-        if guess is not None and near_pulloff and self.estimate < 0:
+        if guess is not None and self.estimate < 0:
             s0 = interpolate_state(system.mesh, system.tabor, *guess)
             fold = self._direct_fold(system, s0, guess) if self.direct else None
             if fold is not None:
@@ -232,14 +232,12 @@ class PulloffSearch:
         self.estimate = out.load
         return out
 
-    def solve(self, tabor, mesh, guess, cold=True, near_pulloff=True):
+    def solve(self, tabor, mesh, guess, cold=True):
         """Pull-off at lam = ``tabor`` with V consistent with it: V = V0 a0(W_po(V))/beta, secant on ln V.
 
         ``guess`` = (X, s, Delta) of a neighbouring solution or None; with
         ``cold`` the physical branch is traced from separation when there is
-        no guess or the warm start fails.  ``near_pulloff=False`` says the
-        guess is on the physical branch but not near its load minimum: it is
-        unloaded by continuation instead of refined locally.
+        no guess or the warm start fails.
 
         Each solve starts from the state of the best iterate so far, so that
         on a mesh with slight lattice trapping the same local minimum of W is
@@ -250,12 +248,12 @@ class PulloffSearch:
         resid = []
         best = best_resid = None
         for _ in range(30):
-            out = self._pulloff_on(self.owner.system(tabor, mesh, math.exp(lnV[-1])), guess, cold, near_pulloff)
+            out = self._pulloff_on(self.owner.system(tabor, mesh, math.exp(lnV[-1])), guess, cold)
             mesh, cold = out.mesh, False  # later V are a small step away: no trace from separation
             resid.append(lnV[-1] - math.log(speed_from_V0(V0, out.load)))
             if best is None or abs(resid[-1]) < best_resid:
                 best, best_resid = out, abs(resid[-1])
-            guess, near_pulloff = best.guess(), True
+            guess = best.guess()
             self.estimate = out.load
             if abs(resid[-1]) < 10 * PULLOFF_RTOL or self.owner.elastic:
                 return out

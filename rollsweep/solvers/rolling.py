@@ -216,7 +216,7 @@ class CaseSolver:
             self._matrices[key] = (system.G, system.D)
         return system
 
-    def solve_level(self, stage, mesh, guess=None, cold=True, near_pulloff=True):
+    def solve_level(self, stage, mesh, guess=None, cold=True):
         """Solve ``stage`` on ``mesh``; ``guess`` = (X, s, Delta) of a neighbouring solution or None.
 
         With ``cold`` the curve is traced from a separated state when there is
@@ -224,7 +224,7 @@ class CaseSolver:
         For a pull-off target, see :meth:`PulloffSearch.solve`.
         """
         if stage.pulloff:
-            return self.pulloff.solve(stage.tabor, mesh, guess, cold, near_pulloff)
+            return self.pulloff.solve(stage.tabor, mesh, guess, cold)
         return self.solve_load(self.system(stage.tabor, mesh), stage.target, guess, cold)
 
     def solve_load(self, system, target, guess, cold=True):
@@ -323,8 +323,8 @@ class CaseSolver:
         branch: under load control, or for a pull-off case along the fold
         of W itself (at large lam, unloading meets the spurious folds of a
         trapped edge first; with the folds found directly the fold path is
-        also the cheaper one at small lam: lam = 3, k = 1e-3, V0 = 1 in 1.3 s
-        against 3.7 s continued at W = 0 and unloaded).
+        also the cheaper one at small lam: lam = 3, k = 1e-3, V0 = 1 in 1.5 s
+        against 3.9 s continued at W = 0 and unloaded).
         """
         goal = self.stage
         stage = replace(goal, tabor=min(goal.tabor, TRACE_TABOR))
