@@ -71,7 +71,7 @@ def test_fold_newton_converges_quadratically_and_reports_the_curvature(system, n
         slopes.append(system.load_slope(solved.s, D))
     assert out.curvature > 0
     assert out.curvature == pytest.approx((slopes[1] - slopes[0]) / (2 * h), rel=1e-4)
-    assert np.allclose(out.tangent, fold.displacement_tangent(system, out.s, out.approach), atol=1e-8)
+    assert np.allclose(out.tangent, system.displacement_tangent(*system.residual(out.s, out.approach)[2:]), atol=1e-8)
 
 
 def test_fold_near_starts_from_a_guess_off_the_equations(system, near_minimum):

@@ -128,12 +128,18 @@ class BemSystem:
         F = H + approach - self.rigid_gap - self.coupling * (self.G @ P)
         return F, P, dP, dH
 
+    def gap_jacobian(self, dP, dH, out=None):
+        """J = dF/ds = diag(dH/ds) - (2 lam/pi) G diag(dP/ds) (into ``out`` if given)."""
+        n = self.size
+        J = np.multiply(self.G, (-self.coupling * dP)[None, :], out=out)
+        J[np.arange(n), np.arange(n)] += dH
+        return J
+
     def bordered_matrix(self, dP, dH, constraint):
-        """[[J, 1], [a lam w.P', b]] with J = diag(dH/ds) - (2 lam/pi) G diag(dP/ds)."""
+        """[[J, 1], [a lam w.P', b]] with J from :meth:`gap_jacobian`."""
         n = self.size
         A = np.empty((n + 1, n + 1))
-        A[:n, :n] = self.G * (-self.coupling * dP)[None, :]
-        A[np.arange(n), np.arange(n)] += dH
+        self.gap_jacobian(dP, dH, out=A[:n, :n])
         A[:n, n] = 1.0
         A[n, :n] = constraint.a * self.weights * dP
         A[n, n] = constraint.b
@@ -223,13 +229,14 @@ class BemSystem:
         norm = math.hypot(dD, dW)
         return ds / norm, dD / norm, dW / norm
 
+    def displacement_tangent(self, dP, dH):
+        """phi = ds/dDelta of the displacement-controlled equations, J phi = -1 (dP, dH from :meth:`residual`)."""
+        return linalg.solve(self.gap_jacobian(dP, dH), -np.ones(self.size), check_finite=False)
+
     def load_slope(self, s, approach):
         """dW/dDelta of a displacement-controlled solution: -lam w.P' J^-1 1."""
-        F, P, dP, dH = self.residual(s, approach)
-        n = self.size
-        J = self.bordered_matrix(dP, dH, Constraint(0.0, 1.0))[:n, :n]
-        ds = linalg.solve(J, -np.ones(n), check_finite=False)
-        return float(self.weights @ (dP * ds))
+        _, _, dP, dH = self.residual(s, approach)
+        return float(self.weights @ (dP * self.displacement_tangent(dP, dH)))
 
 
 def _det_sign(lu, piv):

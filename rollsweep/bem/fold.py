@@ -66,19 +66,6 @@ class FoldOutcome:
     reason: str = ""
 
 
-def displacement_tangent(system, s, approach):
-    """phi = ds/dDelta of the displacement-controlled equations at (s, Delta): J phi = -1."""
-    _, _, dP, dH = system.residual(s, approach)
-    return linalg.lu_solve(_factor_gap_jacobian(system, dP, dH), -np.ones(system.size), check_finite=False)
-
-
-def _factor_gap_jacobian(system, dP, dH):
-    """LU of J = diag(H') - (2 lam/pi) G diag(P') (the gap block of the bordered matrix)."""
-    J = system.G * (-system.coupling * dP)[None, :]
-    J[np.diag_indices_from(J)] += dH
-    return linalg.lu_factor(J, check_finite=False)
-
-
 def _hessian_action(system, vector, dH, d2P):
     """d(J(s) phi)/ds = diag(H'' phi) - (2 lam/pi) G diag(P'' phi), with H'' = H' for H = (e^s - 1)/(zeta lam)."""
     M = system.G * (-system.coupling * d2P * vector)[None, :]
@@ -86,7 +73,7 @@ def _hessian_action(system, vector, dH, d2P):
     return M
 
 
-def solve_fold(system, s0, approach0, tangent0=None, max_iter=FOLD_MAX_ITER, tol=STEP_TOL):
+def solve_fold(system, s0, approach0, max_iter=FOLD_MAX_ITER, tol=STEP_TOL):
     """Newton on the extended system F = 0, J phi + 1 = 0, q.phi = 0 from (s0, Delta0).
 
     Parameters
@@ -95,8 +82,6 @@ def solve_fold(system, s0, approach0, tangent0=None, max_iter=FOLD_MAX_ITER, tol
         The discrete equations (one mesh, lam, V).
     s0, approach0 : ndarray, float
         A state near the fold; it need not solve F = 0.
-    tangent0 : ndarray, optional
-        phi at the start (default: J(s0)^-1 (-1)).
     max_iter, tol : int, float
         As in :meth:`BemSystem.newton`: converged when the largest update of s
         is below ``tol`` (and that of Delta below ``tol`` (1 + |Delta|)).
@@ -117,7 +102,7 @@ def solve_fold(system, s0, approach0, tangent0=None, max_iter=FOLD_MAX_ITER, tol
     s = np.array(s0, dtype=float)
     start = s.copy()
     approach = float(approach0)
-    phi = displacement_tangent(system, s, approach) if tangent0 is None else np.array(tangent0, dtype=float)
+    phi = system.displacement_tangent(*system.residual(s, approach)[2:])  # J(s0)^-1 (-1)
     ones = np.ones(system.size)
     curvature = math.nan
     step = math.inf
@@ -127,8 +112,9 @@ def solve_fold(system, s0, approach0, tangent0=None, max_iter=FOLD_MAX_ITER, tol
         q = system.weights * dP
         r = system.weights * d2P * phi
         try:
-            lu = _factor_gap_jacobian(system, dP, dH)
-            J_phi = dH * phi - system.coupling * (system.G @ (dP * phi))
+            J = system.gap_jacobian(dP, dH)
+            lu = linalg.lu_factor(J, check_finite=False)
+            J_phi = J @ phi
             a, b = linalg.lu_solve(lu, -np.column_stack([F, ones]), check_finite=False).T
             M = _hessian_action(system, phi, dH, d2P)
             e, f = linalg.lu_solve(lu, -np.column_stack([J_phi + ones + M @ a, M @ b]), check_finite=False).T

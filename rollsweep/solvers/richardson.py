@@ -142,7 +142,8 @@ def refine(schedule, solve_level, estimate, met, min_levels, last=None, also_met
         except StopRefinement:
             break
         levels.append(level)
-        done = met(estimate(levels)) and (also_met is None or also_met(levels)) if len(levels) >= min_levels else False
-        if len(levels) >= min_levels and (done or (last is not None and last(level))):
+        if len(levels) < min_levels:
+            continue
+        if (met(estimate(levels)) and (also_met is None or also_met(levels))) or (last is not None and last(level)):
             break
     return levels
