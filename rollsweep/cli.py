@@ -451,7 +451,8 @@ def theory_pb(k, u, u_logspace, s, tau1, tau2, as_json):
 
 @main.command()
 @click.argument("figure", metavar="FIGURE",
-                type=click.Choice(["fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9"]))
+                type=click.Choice(["fig1b", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9",
+                                  "alpha-lam"]))
 @click.argument("archive_path", metavar="[ARCHIVE]", required=False, type=click.Path(dir_okay=False))
 @click.option("-o", "--output", required=True, type=OutputPath(make_parents=True),
               help="Image file; the format follows the extension (.png, .pdf, .svg).")
@@ -539,7 +540,8 @@ def incline(weight, angles, angle_range, under, both, R, E0, Einf, nu, tau, dgam
 
     The stable (low-speed) root of f_T(v) = f sin(theta) is returned, the
     unstable one reported; when f sin(theta) exceeds the peak friction the
-    cylinder accelerates (no steady rolling, exit 0).
+    cylinder accelerates, and when f cos(theta) under the plane exceeds the
+    pull-off force at rest it falls off (no steady rolling, exit 0 in both).
 
     Example: rollsweep incline --weight 2 --angle 2 --R 0.01 --E0 1e6 --Einf 1e9 --nu 0.5 --tau 0.01
     --dgamma 0.05 --sigma0 6e4

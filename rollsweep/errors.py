@@ -47,3 +47,17 @@ class NumericalFailure(RollsweepError):
     The solvers turn it into a non-converged result with this reason; any
     other exception inside a solver is a bug and propagates.
     """
+
+
+#: how the reason of a case whose load is below its pull-off load begins.
+BELOW_PULLOFF = "load below pull-off"
+
+
+def below_pulloff_reason(load, minimum):
+    """The reason of a case whose load W lies below ``minimum``, the lowest load of its stable branch."""
+    return f"{BELOW_PULLOFF}: W = {load:g} is below the minimum load {minimum:.6g} of the stable branch"
+
+
+def is_below_pulloff(reason):
+    """True when a failure's reason says the load is below the pull-off load (no attached state exists)."""
+    return BELOW_PULLOFF in str(reason)

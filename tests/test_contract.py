@@ -56,7 +56,7 @@ def test_settings_accept_what_they_should_and_judge_accuracy():
 
 
 def test_the_registry_names_each_method_and_its_parameters():
-    assert set(METHODS) == {"rolling", "adhesionless", "load_curve", "low_speed_limit"}
+    assert set(METHODS) == {"rolling", "adhesionless", "load_curve", "low_speed_limit", "incline"}
     assert get_method("rolling").parameters == ("lam", "k", "W", "V0")
     with pytest.raises(InputError, match="unknown solver 'fem' \\(expected one of rolling, adhesionless"):
         get_method("fem")

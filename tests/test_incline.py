@@ -8,8 +8,11 @@ import pytest
 from conftest import invoke
 
 from rollsweep import Problem, solve
+from rollsweep.errors import InputError
 from rollsweep.science.incline import fit_incline, incline_speed, read_incline_data
 from rollsweep.science.physical import PhysicalSystem
+from rollsweep.sweeps import archive
+from rollsweep.sweeps.spec import parse_spec
 
 #: rubber (E0 = 1 MPa, E_inf = 1 GPa, tau = 10 ms) and a cylinder of R = 1 cm; sigma0 = 60 kPa gives lam = 2.9
 RUBBER = dict(R=0.01, E0=1e6, Einf=1e9, nu=0.5, tau=0.01, dgamma=0.05, sigma0=6e4)
@@ -58,6 +61,25 @@ def test_under_the_plane_the_load_is_tensile(rubber):
     under = incline_speed(rubber, WEIGHT, 2.0, under=True, unstable=False)
     assert under.converged and under.stable and under.W < 0
     assert under.f_T_N_per_m == pytest.approx(WEIGHT * math.sin(math.radians(2.0)), rel=2e-3)
+
+
+def test_under_the_plane_beyond_the_pull_off_at_rest_it_falls_off_and_just_inside_it_rolls(rubber):
+    """The boundary is the elastic (E0) pull-off force: 3 % beyond it falls off, 3 % inside it rolls steadily."""
+    theta = 0.5
+    beyond = incline_speed(rubber, 8.0, theta, under=True, unstable=False)
+    assert beyond.converged and beyond.falls_off and not beyond.stable and not beyond.accelerates
+    assert math.isnan(beyond.v_m_per_s) and "falls off" in beyond.reason
+    force = beyond.pulloff_f_N_per_m
+    assert beyond.pulloff_W == pytest.approx(-force / rubber.load_scale)
+    cos = math.cos(math.radians(theta))
+    outside = incline_speed(rubber, 1.03 * force / cos, theta, under=True, unstable=False)
+    assert outside.converged and outside.falls_off and outside.pulloff_f_N_per_m == pytest.approx(force, rel=1e-6)
+    inside = incline_speed(rubber, 0.97 * force / cos, theta, under=True, unstable=False)
+    assert inside.converged and inside.stable and not inside.falls_off
+    assert inside.f_T_N_per_m == pytest.approx(0.97 * force * math.tan(math.radians(theta)), rel=2e-3)
+    out = invoke(["incline", "--weight", "8", "--angle", str(theta), "--under", *SI_OPTIONS, "--json"])
+    assert out.exit_code == 0, out.stderr
+    assert json.loads(out.stdout)["falls_off"] is True
 
 
 @pytest.mark.parametrize("args, says", [
@@ -123,3 +145,57 @@ def test_a_prony_material_file_is_read_as_a_spec_block_is(tmp_path):
     typo.write_text("prony: {weights: [1], tims: [1]}\n")
     out = invoke(["incline", "--weight", str(WEIGHT), "--angle", "2", *SI_OPTIONS, "--material", str(typo)])
     assert out.exit_code == 2 and "material.prony.tims: unknown key; did you mean 'times'?" in out.stderr
+
+
+PHYSICAL_BLOCK = "physical: {" + ", ".join(f"{k}: {v}" for k, v in RUBBER.items()) + "}\n"
+
+
+def test_an_incline_spec_sweeps_the_angle_into_an_archive_that_plots_fig1b(on_plane, tmp_path):
+    """rollsweep run of an incline: block: the same speeds as incline_speed, archived, exported and drawn."""
+    spec = tmp_path / "incline.yaml"
+    spec.write_text("name: incline\nincline: {unstable: false}\n" + PHYSICAL_BLOCK
+                    + f"grid: {{weight: {WEIGHT}, side: [on], angle: [1, 2, 30]}}\n"
+                    + f"cases: [{{weight: 8, side: under, angle: 0.5}}]\noutput: {tmp_path / 'incline.h5'}\n")
+    out = invoke(["run", str(spec), "-j", "1"])
+    assert out.exit_code == 0, out.stderr
+    table = archive.read_table(tmp_path / "incline.h5", "incline")
+    rows = {(float(w), bool(u), float(a)): i for i, (w, u, a) in
+            enumerate(zip(table["weight"], table["under"], table["angle"]))}
+    at_2 = rows[(WEIGHT, False, 2.0)]
+    assert table["stable"][at_2] and table["v_m_per_s"][at_2] == pytest.approx(on_plane.v_m_per_s, rel=1e-3)
+    assert table["accelerates"][rows[(WEIGHT, False, 30.0)]] and table["falls_off"][rows[(8.0, True, 0.5)]]
+    assert set(table["status"]) == {"ok"}
+    csv = tmp_path / "incline.csv"
+    assert invoke(["export", str(tmp_path / "incline.h5"), "--csv", str(csv)]).exit_code == 0
+    assert csv.read_text().splitlines()[0].startswith("weight,under,angle,status,")
+    png = tmp_path / "fig1b.png"
+    drawn = invoke(["plot", "fig1b", str(tmp_path / "incline.h5"), "-o", str(png)])
+    assert drawn.exit_code == 0, drawn.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    again = invoke(["run", str(spec), "-j", "1"])   # resumes: nothing left to run
+    assert again.exit_code == 0 and "0 run" in again.stdout
+
+
+#: malformed incline specs and their one-line messages (tests/test_spec.py checks that every top key has one)
+BAD_INCLINE = [
+    ("incline: {}\ngrid: {weight: 2, side: on, angle: 2}\n", "incline: an incline sweep needs a physical: block"),
+    ("incline: {}\n" + PHYSICAL_BLOCK + "grid: {weight: 2, side: sideways, angle: 2}\n",
+     "grid.side: expected 'on' or 'under', got text 'sideways'"),
+    ("incline: {}\n" + PHYSICAL_BLOCK + "grid: {weight: 2, side: on, angle: [2, 95]}\n",
+     "grid.angle[1]: the inclination must be in (0, 90) degrees"),
+    ("incline: {}\n" + PHYSICAL_BLOCK + "grid: {weight: -2, side: on, angle: 2}\n", "grid.weight: must be > 0"),
+    ("incline: {unstabel: true}\n" + PHYSICAL_BLOCK + "grid: {weight: 2, side: on, angle: 2}\n",
+     "incline.unstabel: unknown key; did you mean 'unstable'?"),
+    ("incline: {}\n" + PHYSICAL_BLOCK + "grid: {weight: 2, side: on, V0: 2}\n", "grid.V0: not a parameter of an incline sweep: give weight (N/m), side"),
+    ("incline: {}\n" + PHYSICAL_BLOCK + "store: {fields: [P]}\ngrid: {weight: 2, side: on, angle: 2}\n",
+     "store.fields: an incline sweep stores scalars only"),
+    ("incline: {}\npath: {}\n" + PHYSICAL_BLOCK + "grid: {weight: 2, side: on, angle: 2}\n",
+     "incline: a sweep is a path sweep (path:) or an incline sweep (incline:), not both"),
+]
+
+
+@pytest.mark.parametrize("body, says", BAD_INCLINE)
+def test_bad_incline_specs_name_the_key(body, says):
+    with pytest.raises(InputError) as info:
+        parse_spec(body)
+    assert says in str(info.value)

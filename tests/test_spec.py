@@ -163,12 +163,13 @@ def test_malformed_spec_gives_one_line_exit_2_and_no_archive(text, message, in_t
 
 def test_the_catalogues_cover_every_key_a_spec_can_have():
     """A key added to the spec without a malformed case of its own fails here."""
+    from test_incline import BAD_INCLINE
     from test_material import BAD_MATERIAL
     from test_physical import BAD_PHYSICAL
 
     from rollsweep.sweeps.spec import TOP_KEYS
 
-    tested = {re.split(r"[.:\[]", message, maxsplit=1)[0] for _, message in MALFORMED + BAD_PHYSICAL + BAD_MATERIAL}
+    tested = {re.split(r"[.:\[]", message, maxsplit=1)[0] for _, message in MALFORMED + BAD_PHYSICAL + BAD_MATERIAL + BAD_INCLINE}
     assert set(TOP_KEYS) <= tested, f"no malformed case for {sorted(set(TOP_KEYS) - tested)}"
     solver_keys = {m.split(":")[0] for _, m in MALFORMED if m.startswith("solver.")}
     assert {"solver.tol", "solver.atol", "solver.N", "solver.L"} <= solver_keys

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import NumericalFailure
+from ..errors import NumericalFailure, below_pulloff_reason
 from ..model import ZETA, logy_from_gap
 from .equations import Constraint
 
@@ -142,8 +142,7 @@ def trace_to_load(system, target, trace=None, max_step=None):
             if rising and prev.load < target <= point.load:
                 return prev, point
             if rising and target < minimum:
-                raise ContinuationFailure(f"load below pull-off: W = {target:g} is below the "
-                                          f"minimum load {minimum:.6g} of the stable branch")
+                raise ContinuationFailure(below_pulloff_reason(target, minimum))
         prev = point
     raise ContinuationFailure("curve ended")  # pragma: no cover - follow_curve raises first
 

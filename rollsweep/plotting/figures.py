@@ -1,4 +1,6 @@
-"""The paper's figures from archives (Figs. 2, 3, 5–8) and from theory alone (Figs. 4, 9).
+"""The paper's figures from archives (Figs. 2, 3, 5–8) and from theory alone (Figs. 4, 9), and beyond them.
+
+``alpha-lam`` carries the paper's Fig. 6 to lam = 100 (alpha and the friction peak).
 
 Each ``figN`` function takes an archive path (or nothing, for the theory
 figures) and returns a matplotlib Figure; :func:`draw` also returns the notes
@@ -272,6 +274,74 @@ def fig7(path, notes=None):
                          lambda g: rf"$\lambda = {g[0]:g}$, $W = {g[1]:g}$", notes=notes, x_name="1/k")
 
 
+def stored_or_fitted_alphas(path, figure, notes):
+    """The alpha fits of an archive's groups on the plane or under it (no pull-off groups).
+
+    The table ``rollsweep fit-alpha`` stores (``/analysis/alpha``, with the
+    exact alpha of eq. 21) when the archive has one; otherwise the fits of
+    :func:`rollsweep.science.fits.fit_table`, without the exact alpha, and a note.
+    """
+    try:
+        rows = archive.read_analysis(path, "alpha")
+    except ArchiveError:
+        notes.append(f"{path}: no stored alpha table; run 'rollsweep fit-alpha {path}' first to add the exact "
+                     f"alpha of eq. 21 (one relaxed solve per lam) to {figure}")
+        return [f for f in fits.fit_table(_table(path, figure)) if f.W != PULLOFF]
+    names = set(fits.AlphaFit.__dataclass_fields__)
+    return [fits.AlphaFit(**{key: value for key, value in row.items() if key in names})
+            for row in rows if not row.get("pulloff")]
+
+
+def alpha_lam(path, notes=None):
+    """alpha and the friction peak against lam up to the BEM's limit (issue 10, beyond the paper's Fig. 6).
+
+    Left: the exact alpha of eq. 21 (line), the fitted alphas of eqs. 21 and 22
+    and of the full PB curve (markers), one colour per (k, W).  Right: the
+    peak friction F_T* and the speed V0 where it is, against lam.
+    """
+    notes = [] if notes is None else notes
+    plt = _pyplot()
+    groups = {}
+    for f in stored_or_fitted_alphas(path, "alpha-lam", notes):
+        groups.setdefault((f.k, f.W), []).append(f)
+    if not groups:
+        raise ArchiveError(f"{path}: no groups on or under the plane to plot (configs/alpha-lam.yaml)")
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10.5, 4.4), layout="constrained")
+    peak_speed = right.twinx()
+    series = []
+    for n, key in enumerate(sorted(groups)):
+        group = sorted(groups[key], key=lambda f: f.lam)
+        colour = COLOURS[n % len(COLOURS)]
+        exact = [(f.lam, f.alpha_exact) for f in group if f.alpha_exact is not None]
+        if exact:
+            left.plot(*zip(*exact), "-", color=colour, lw=1.2)
+        _plot_alpha(left, [f.lam for f in group], group, colour)
+        peaks = [(f.lam, f.FT_peak, f.V0_peak) for f in group if f.FT_peak is not None]
+        if peaks:
+            lam, FT, V0 = zip(*peaks)
+            right.loglog(lam, FT, "o-", color=colour, ms=5)
+            peak_speed.loglog(lam, V0, "x:", color=colour, ms=6)
+        series.append((rf"$k = {key[0]:g}$, $W = {key[1]:g}$", colour, True))
+        unbracketed = [f.lam for f in group if f.note and "not bracketed" in f.note]
+        if unbracketed:
+            notes.append(f"{path}: the friction peak is at the edge of the speeds at lam = "
+                         f"{', '.join(f'{x:g}' for x in unbracketed)} (k = {key[0]:g}, W = {key[1]:g}): "
+                         "the plotted peak is a lower bound there")
+    left.set_xscale("log")
+    left.set_xlabel(r"$\lambda$ (Maugis$-$Tabor)")
+    left.set_ylabel(ALPHA_LABEL)
+    from matplotlib.lines import Line2D
+
+    left.legend(handles=[Line2D([], [], color="0.3", ls="-", label="exact, eq. 21 (low-speed limit)")]
+                + [Line2D([], [], color="0.3", marker=m, ls=line, label=label) for _, m, line, label in ALPHA_METHODS]
+                + [Line2D([], [], color=c, ls="-", label=label) for label, c, _ in series], fontsize=7)
+    right.set_xlabel(r"$\lambda$ (Maugis$-$Tabor)")
+    right.set_ylabel(r"peak $F_T^*$ (circles)")
+    peak_speed.set_ylabel(r"$V_0$ at the peak (crosses)")
+    _note_crowded(notes, path, "alpha-lam", {"the panels": len(groups)})
+    return fig
+
+
 def contact_width(table):
     """2A: the distance between the trailing and the leading tensile-stress peaks (the crack tips)."""
     return table["x_leading"] - table["x_trailing"]
@@ -355,7 +425,8 @@ def incline_figure(results):
     """Steady speed v against the inclination theta, on and under the plane (Barquins' Fig. 1b).
 
     ``results`` are :class:`rollsweep.science.incline.InclineResult`; angles
-    without steady rolling (the cylinder accelerates) are marked on the axis.
+    without steady rolling (the cylinder accelerates, or falls off under the
+    plane) are marked on the axis.
     """
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.6), layout="constrained")
@@ -370,6 +441,10 @@ def incline_figure(results):
         if fast:
             ax.plot(fast, [row] * len(fast), marker, color=colour, mfc="white", ms=7,
                     transform=ax.get_xaxis_transform(), label=f"{side}: accelerates (no steady rolling)")
+        fell = [r.angle_deg for r in rows if r.converged and r.falls_off]
+        if fell:
+            ax.plot(fell, [row] * len(fell), "x", color=colour, ms=7, transform=ax.get_xaxis_transform(),
+                    label=f"{side}: falls off (beyond the pull-off at rest)")
     if results:
         r = results[0]
         ax.set_title(rf"$f = {r.weight_N_per_m:g}$ N/m, $\lambda = {r.lam:.3g}$, $k = {r.k:g}$", fontsize=9)
@@ -378,6 +453,27 @@ def incline_figure(results):
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=7)
     return fig
+
+
+def incline_results(path, figure="fig1b"):
+    """The :class:`rollsweep.science.incline.InclineResult` of every case of an incline sweep's archive."""
+    from ..science.incline import InclineResult
+
+    table = archive.read_table(path, "incline", figure)
+    results = []
+    for i in range(len(table["key"])):
+        row = {key: table[key][i].item() if hasattr(table[key][i], "item") else table[key][i]
+               for key in InclineResult.JSON_KEYS if key in table}
+        row["under"] = bool(table["under"][i])
+        results.append(InclineResult(**row))
+    if not results:
+        raise ArchiveError(f"{path}: no cases to plot for {figure}")
+    return results
+
+
+def fig1b(path, notes=None):
+    """Barquins' Fig. 1b from an incline sweep's archive: the steady speed against theta (:func:`incline_figure`)."""
+    return incline_figure(incline_results(path))
 
 
 def _note_crowded(notes, path, figure, curves):
@@ -407,7 +503,7 @@ def draw(name, path=None):
 
 
 FIGURES = {"fig2": fig2, "fig3": fig3, "fig4": fig4, "fig5": fig5, "fig6": fig6, "fig7": fig7, "fig8": fig8,
-           "fig9": fig9}
+           "fig9": fig9, "alpha-lam": alpha_lam, "fig1b": fig1b}
 #: figures drawn from theory alone.
 THEORY_FIGURES = ("fig4", "fig9")
 

@@ -16,7 +16,14 @@ F_T*(V0) is bell-shaped (docs/model.md §6), so the balance has two roots:
 the low-speed one, on the rising side, is stable (a faster cylinder meets
 more friction and slows down), and the high-speed one, on the falling side,
 is unstable.  When f sin(theta) exceeds the peak friction there is no steady
-rolling: the cylinder accelerates.  That is a normal answer, not a failure.
+rolling: the cylinder accelerates.  Under the plane, when f cos(theta) exceeds
+the adhesive pull-off force at rest, the cylinder cannot hang there at all: it
+falls off.  Both are normal answers, not failures.
+
+The cylinder starts from rest, where the solid is relaxed (modulus E0), so
+"falls off" compares the load with the elastic pull-off of E0 (k = 1):
+rolling faster would hold more (the pull-off grows with V0), but a cylinder
+released from rest never gets there.
 
 The roots are bracketed on a scan in ln V0 that starts from the low-speed
 limit F_T* = c V0 (one relaxed solve gives c, :func:`rollsweep.low_speed_limit`)
@@ -26,14 +33,16 @@ evaluation is a BEM solve to ``tol``, warm-started from the nearest solution.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, Optional
 
 import numpy as np
 from scipy import optimize
 
-from ..errors import InputError, NumericalFailure
-from ..model import Problem, validate_problem
+from ..errors import InputError, NumericalFailure, is_below_pulloff
+from ..model import PULLOFF, Problem, validate_problem
+from ..solvers.base import SolverResult
 
 #: step of the bracketing scan in log10 V0 (a factor of 2 in speed).
 SCAN_STEP = math.log10(2.0)
@@ -43,9 +52,9 @@ LOG_V0_RANGE = (-7.0, 7.0)
 ROOT_XTOL_PER_TOL = 0.5
 
 
-@dataclass
-class InclineResult:
-    """The steady rolling of a cylinder down an incline.
+@dataclass(kw_only=True)
+class InclineResult(SolverResult):
+    """The steady rolling of a cylinder down an incline (a result of :mod:`rollsweep.solvers.base`'s contract).
 
     Attributes
     ----------
@@ -65,6 +74,11 @@ class InclineResult:
         True when a stable steady speed exists (the returned root is the low-speed one).
     accelerates : bool
         f sin theta exceeds the peak friction: no steady rolling.
+    falls_off : bool
+        Under the plane, f cos theta exceeds the pull-off force at rest: the cylinder detaches.
+    pulloff_W, pulloff_f_N_per_m : float
+        When it falls off: the pull-off load at rest (the elastic one of E0, k = 1),
+        dimensionless and as a force per unit length; NaN otherwise.
     unstable_V0, unstable_v_m_per_s : float
         The other (high-speed, unstable) root; NaN when not found within :data:`LOG_V0_RANGE`.
     peak_FT_star, peak_V0, peak_f_T_N_per_m : float
@@ -76,13 +90,16 @@ class InclineResult:
     reason : str
         Why it failed, which root is returned, or the caveats.
     solves : int
-        BEM solves used.
+        BEM solves used (also ``iterations``, the method's unit of work).
+    seconds : float
+        Wall time.
     """
 
     JSON_KEYS: ClassVar[tuple] = (
         "angle_deg", "weight_N_per_m", "under", "lam", "k", "W", "V0", "v_m_per_s", "f_T_N_per_m", "FT_star",
-        "FT_target", "stable", "accelerates", "unstable_V0", "unstable_v_m_per_s", "peak_FT_star", "peak_V0",
-        "peak_f_T_N_per_m", "v_error_estimate", "converged", "reason", "solves")
+        "FT_target", "stable", "accelerates", "falls_off", "pulloff_W", "pulloff_f_N_per_m", "unstable_V0",
+        "unstable_v_m_per_s", "peak_FT_star", "peak_V0", "peak_f_T_N_per_m", "v_error_estimate", "converged",
+        "reason", "solves", "iterations", "seconds")
 
     angle_deg: float
     weight_N_per_m: float
@@ -97,21 +114,17 @@ class InclineResult:
     FT_star: float = math.nan
     stable: bool = False
     accelerates: bool = False
+    falls_off: bool = False
+    pulloff_W: float = math.nan
+    pulloff_f_N_per_m: float = math.nan
     unstable_V0: float = math.nan
     unstable_v_m_per_s: float = math.nan
     peak_FT_star: float = math.nan
     peak_V0: float = math.nan
     peak_f_T_N_per_m: float = math.nan
     v_error_estimate: float = math.nan
-    converged: bool = False
-    reason: str = ""
     solves: int = 0
-
-    def to_json_dict(self):
-        """The result as JSON-ready values (NaN as None, as for every solver result)."""
-        from ..solvers.base import json_value
-
-        return {key: json_value(getattr(self, key)) for key in self.JSON_KEYS}
+    accuracy_met: Optional[bool] = None   # no estimate of its own beyond v_error_estimate
 
     def summary(self):
         """The text ``rollsweep incline`` prints."""
@@ -120,6 +133,8 @@ class InclineResult:
                 f"lam = {self.lam:.4g}, k = {self.k:g}, W = {self.W:.4g}, F_T* needed = {self.FT_target:.4g}")
         if not self.converged:
             return f"{head}\nnot converged: {self.reason}"
+        if self.falls_off:
+            return f"{head}\n{self.reason}"
         if self.accelerates:
             return (f"{head}\nno steady rolling: the cylinder accelerates (f sin theta is above the peak friction "
                     f"{self.peak_f_T_N_per_m:.4g} N/m, F_T* = {self.peak_FT_star:.4g} at V0 = {self.peak_V0:.3g})")
@@ -162,8 +177,16 @@ class FrictionCurve:
         return len(self.solved)
 
 
-def incline_case(system, weight, angle_deg, under=False, where=("--weight", "--angle")):
-    """(lam, k, W, F_target) of a cylinder of weight ``weight`` [N/m] on an incline of ``angle_deg``."""
+#: how the CLI names the inputs of :func:`incline_case` in its errors: weight, angle, and the options setting lam and k.
+CLI_NAMES = ("--weight", "--angle", "--sigma0", "--Einf")
+
+
+def incline_case(system, weight, angle_deg, under=False, where=CLI_NAMES):
+    """(lam, k, W, F_target) of a cylinder of weight ``weight`` [N/m] on an incline of ``angle_deg``.
+
+    ``where`` names the weight, the angle and what sets lam and k, as the caller
+    spells them (:data:`CLI_NAMES`, or a spec's keys).
+    """
     weight = _positive_finite(weight, where[0])
     angle = _finite(angle_deg, where[1])
     if not 0.0 < angle < 90.0:
@@ -171,7 +194,7 @@ def incline_case(system, weight, angle_deg, under=False, where=("--weight", "--a
     theta = math.radians(angle)
     w = (-1.0 if under else 1.0) * weight * math.cos(theta)
     W = system.load(w)
-    lam, k, W, _ = validate_problem(system.tabor, system.k, W, 1.0, names=("--sigma0", "--Einf", "--weight", "V0"))
+    lam, k, W, _ = validate_problem(system.tabor, system.k, W, 1.0, names=(where[2], where[3], where[0], "V0"))
     target = weight * math.sin(theta) / system.friction_force(1.0, W)   # f_T = F_T* L a0/R
     return lam, k, W, float(target)
 
@@ -203,16 +226,21 @@ def incline_speed(system, weight, angle_deg, under=False, tol=1e-3, material=Non
     -------
     InclineResult
     """
+    started = time.perf_counter()
     lam, k, W, target = incline_case(system, weight, angle_deg, under)
-    result = InclineResult(float(angle_deg), float(weight), bool(under), lam, k, W, target)
+    result = InclineResult(angle_deg=float(angle_deg), weight_N_per_m=float(weight), under=bool(under), lam=lam,
+                           k=k, W=W, FT_target=target)
     curve = FrictionCurve(lam, k, W, tol, material)
     try:
         _find_roots(curve, target, result, ROOT_XTOL_PER_TOL * tol, guess_V0, unstable)
     except NumericalFailure as exc:
         result.converged, result.reason = False, str(exc)
-    result.solves = curve.solves
+        if under and is_below_pulloff(exc):
+            _falls_off(system, result, tol)
+    result.solves = result.iterations = curve.solves
     if result.converged:
         _to_si(system, result)
+    result.seconds = time.perf_counter() - started
     return result
 
 
@@ -297,6 +325,30 @@ def _no_steady_rolling(target, peak_x, peak_F, result):
     result.accelerates, result.stable, result.converged = True, False, True
     result.reason = (f"no steady rolling: the friction needed (F_T* = {target:.4g}) exceeds the peak "
                      f"F_T* = {peak_F:.4g} at V0 = {result.peak_V0:.3g}; the cylinder accelerates")
+
+
+def _falls_off(system, result, tol):
+    """Mark ``result`` as falling off when its load is below the pull-off at rest (module docstring).
+
+    The scan failed because some state at the load is not attached; the
+    elastic pull-off of E0 decides whether that is the cylinder falling off
+    (the load beyond it) or a numerical failure (left as it is).
+    """
+    from ..solvers.rolling import solve
+
+    rest = solve(Problem(result.lam, 1.0, PULLOFF, 1.0), tol=tol)
+    if not rest.converged:
+        result.reason += f"; the pull-off at rest did not converge either: {rest.reason}"
+        return
+    if result.W >= rest.W:
+        result.reason += f" (the load is above the pull-off at rest, W = {rest.W:.5g}: a numerical failure)"
+        return
+    result.falls_off, result.stable, result.converged = True, False, True
+    result.pulloff_W = float(rest.W)
+    result.pulloff_f_N_per_m = float(-system.load_per_length(rest.W))
+    result.reason = (f"the cylinder falls off: f cos theta = {-system.load_per_length(result.W):.4g} N/m exceeds "
+                     f"the pull-off force at rest {result.pulloff_f_N_per_m:.4g} N/m "
+                     f"(W = {result.W:.4g} against W_po = {rest.W:.5g}); no steady rolling under the plane")
 
 
 def _log_gap(curve, target):

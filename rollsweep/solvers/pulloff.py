@@ -28,6 +28,7 @@ from ..bem.continuation import MAX_BRANCH_JUMP, ContinuationFailure, refine_pull
 from ..bem.equations import BemSystem, Constraint
 from ..bem.fold import fold_near, solve_fold
 from ..bem.mesh import graded_mesh
+from ..errors import below_pulloff_reason
 from ..model import speed_from_V0
 from .level import Level, SolveFailure, measure
 
@@ -151,8 +152,7 @@ class PulloffSearch:
             if step <= rtol * abs(level.load):
                 if stop_at is None:
                     return level
-                raise SolveFailure(f"load below pull-off: W = {stop_at:g} is below the minimum load "
-                                   f"{level.load:g} of the stable branch")
+                raise SolveFailure(below_pulloff_reason(stop_at, level.load))
             load = level.load - step if stop_at is None else max(level.load - step, stop_at)
             trial = self._try_load(level, load)
             if trial is None:

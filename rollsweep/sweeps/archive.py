@@ -59,8 +59,8 @@ from .tasks import CaseRecord
 
 FORMAT = "rollsweep-archive"
 FORMAT_VERSION = 1
-BOOL_COLUMNS = frozenset({"converged", "accuracy_met", "pulloff"})
-INT_COLUMNS = frozenset({"iterations", "N", "points", "run"})
+BOOL_COLUMNS = frozenset({"converged", "accuracy_met", "pulloff", "stable", "accelerates", "falls_off"})
+INT_COLUMNS = frozenset({"iterations", "N", "points", "run", "solves"})
 STR_COLUMNS = frozenset({"status", "reason", "key", "host"})
 #: bookkeeping columns after the results.
 META_COLUMNS = ("key", "host", "finished", "run")
@@ -90,7 +90,11 @@ LONG_NAMES = {
     "host": "host that solved the case", "finished": "time the case was solved", "run": "index of the run",
 }
 UNITS = {"seconds": "s", "finished": "seconds since 1970-01-01T00:00:00Z", "iterations": "1", "N": "1",
-         "run": "1"}
+         "run": "1", "solves": "1",
+         # an incline sweep's SI columns
+         "weight": "N/m", "angle": "degree", "angle_deg": "degree", "weight_N_per_m": "N/m", "v_m_per_s": "m/s",
+         "unstable_v_m_per_s": "m/s", "f_T_N_per_m": "N/m", "peak_f_T_N_per_m": "N/m", "pulloff_f_N_per_m": "N/m",
+         "v_error_estimate": "m/s"}
 
 
 def table_columns(kind):

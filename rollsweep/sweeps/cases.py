@@ -16,11 +16,12 @@ from dataclasses import dataclass, field
 from typing import Optional
 
 from ..model import PULLOFF
-from .kinds import KINDS, PATH, POINT
+from .kinds import INCLINE, KINDS, PATH, POINT
 
 #: the parameters of a case, by sweep kind.
 POINT_PARAMETERS = POINT.parameters
 PATH_PARAMETERS = PATH.parameters
+INCLINE_PARAMETERS = INCLINE.parameters
 #: the fields a point case can store.
 FIELD_NAMES = ("P", "U", "H")
 DEFAULT_FIELDS = ("P", "U")
@@ -29,7 +30,8 @@ SIGNIFICANT_DIGITS = 12
 
 @dataclass(frozen=True, order=True)
 class Case:
-    """One case of a sweep: a point (lam, k, W, V0) or a load-approach path (lam, k, V).
+    """One case of a sweep: a point (lam, k, W, V0), a load-approach path (lam, k, V) or an
+    incline (weight, under, angle; ``under`` is 1.0 under the plane and 0.0 on it).
 
     Ordered as the archive and the export list cases: by lam, k, load (numbers
     before pull-off), speed.
@@ -78,12 +80,21 @@ def path_case(lam, k, V):
     return Case((lam, k, V), PATH.name, (lam, k, V))
 
 
+def incline_case(weight, under, angle):
+    """An incline case from validated parameters (weight in N/m, under a bool, angle in degrees)."""
+    weight, angle = _canonical(weight), _canonical(angle)
+    under = 1.0 if under else 0.0
+    return Case((weight, under, angle), INCLINE.name, (weight, under, angle))
+
+
 def case_from_key(key):
     """Inverse of :attr:`Case.key`."""
     values = dict(item.split("=", 1) for item in key.split(";"))
     if set(values) == set(POINT_PARAMETERS):
         W = values["W"] if values["W"] == PULLOFF else float(values["W"])
         return point_case(float(values["lam"]), float(values["k"]), W, float(values["V0"]))
+    if set(values) == set(INCLINE_PARAMETERS):
+        return incline_case(float(values["weight"]), float(values["under"]) == 1.0, float(values["angle"]))
     return path_case(*(float(values[n]) for n in PATH_PARAMETERS))
 
 
@@ -100,6 +111,7 @@ class Settings:
     path: Optional[dict] = None
     physical: Optional[dict] = None
     material: Optional[dict] = None
+    incline: Optional[dict] = None
 
     @property
     def sweep_kind(self):
@@ -109,7 +121,7 @@ class Settings:
     def as_dict(self):
         out = {"kind": self.kind, "solver": dict(self.solver), "fields": list(self.fields),
                "path": None if self.path is None else dict(self.path)}
-        for name in ("physical", "material"):  # only when given, so that older archives keep their fingerprint
+        for name in ("physical", "material", "incline"):  # only when given: older archives keep their fingerprint
             if getattr(self, name) is not None:
                 out[name] = dict(getattr(self, name))
         return out
@@ -117,6 +129,14 @@ class Settings:
     @property
     def fingerprint(self):
         return sha256(self.as_dict())
+
+    def material_k(self, values):
+        """k of a case's material: its own parameter, or the ``physical:`` block's (an incline sweep)."""
+        if "k" in values:
+            return values["k"]
+        from ..science.physical import PhysicalSystem
+
+        return PhysicalSystem(**self.physical).k
 
     def differences(self, other):
         """Human-readable list of the settings that differ from ``other`` (a dict)."""

@@ -3,7 +3,9 @@
 A *point* sweep solves rolling cases (lam, k, W, V0) with the ``rolling``
 method and stores per case the fields along X; a *path* sweep traces
 load-approach curves (lam, k, V) with the ``load_curve`` method and stores
-the arrays along the curve's points.  Everything that differs between the
+the arrays along the curve's points; an *incline* sweep finds the steady
+speed of a cylinder (weight f, on or under the plane, inclination theta)
+with the ``incline`` method and stores its scalars only.  Everything that differs between the
 two lives in one :class:`SweepKind` of :data:`KINDS`; the spec, the workers,
 the archive and the reports ask it instead of branching on the kind's name.
 """
@@ -16,9 +18,10 @@ from typing import Callable
 from ..model import PULLOFF
 from ..solvers import get_method
 
-#: relative cost of a pull-off case and of a load-approach path, for load balancing.
+#: relative cost of a pull-off case, of a load-approach path and of an incline case, for load balancing.
 PULLOFF_COST = 4.0
 PATH_COST = 20.0
+INCLINE_COST = 15.0   # about 15 BEM solves a case
 
 
 @dataclass(frozen=True)
@@ -107,6 +110,16 @@ def _path_options(settings):
     return {"load_max": settings.path["W_max"], "max_points": settings.path["max_points"]}
 
 
+def _incline_options(settings):
+    from ..science.physical import PhysicalSystem
+
+    return {"system": PhysicalSystem(**settings.physical), "unstable": settings.incline["unstable"]}
+
+
+def _no_arrays(result, settings):
+    return {}
+
+
 def _point_arrays(result, settings):
     if not result.converged or not settings.fields:
         return {}
@@ -123,5 +136,9 @@ POINT = SweepKind("point", "point sweep (rolling cases)", ("lam", "k", "W", "V0"
 PATH = SweepKind("path", "load-approach (path) sweep", ("lam", "k", "V"), "load_curve",
                  solver_keys=("N", "L"), arrays_group="paths", arrays_dimension="point",
                  stores_fields=False, warm_starts=False, cost=_path_cost, options=_path_options, arrays=_path_arrays)
+INCLINE = SweepKind("incline", "inclined-plane sweep (steady rolling speeds)", ("weight", "under", "angle"),
+                    "incline", solver_keys=("tol",), arrays_group="fields", arrays_dimension="X",
+                    stores_fields=False, warm_starts=True, cost=lambda params: INCLINE_COST,
+                    options=_incline_options, arrays=_no_arrays)
 #: the sweep kinds by name.
-KINDS = {kind.name: kind for kind in (POINT, PATH)}
+KINDS = {kind.name: kind for kind in (POINT, PATH, INCLINE)}

@@ -35,7 +35,7 @@ def export_rows(path):
     n = len(table["status"])
     rows = [[_csv_value(table[c][i], c) for c in columns] for i in range(n)]
     physical = head["settings"].get("physical")
-    if physical:
+    if physical and head["kind"] == "point":  # an incline sweep's results are in SI units already
         si = _si_columns(table, physical)
         columns = columns + SI_COLUMNS
         rows = [row + [_csv_value(si[c][i], c) for c in SI_COLUMNS] for i, row in enumerate(rows)]

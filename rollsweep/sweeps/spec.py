@@ -28,6 +28,14 @@ curve W(Delta) by continuation in Delta (:func:`rollsweep.solvers.load_curve.loa
     path: {W_max: 1.0}
     grid: {lam: [1, 3], k: 0.001, V: [0.1, 1]}
 
+An incline sweep (Barquins' experiment, :mod:`rollsweep.science.incline`)
+needs a ``physical:`` block and finds the steady rolling speed of a cylinder
+of weight f [N/m] on or under a plane inclined at theta [degrees]::
+
+    incline: {unstable: true}    # also the high-speed root and the peak (default)
+    physical: {R: 0.01, E0: 1e6, Einf: 1e9, nu: 0.5, tau: 0.01, dgamma: 0.05, sigma0: 6e4}
+    grid: {weight: 2, side: [on, under], angle: {logspace: [-0.3, 1.5, 10]}}
+
 The cases, settings and the resulting :class:`~rollsweep.sweeps.cases.SweepSpec`
 are the data model of :mod:`rollsweep.sweeps.cases`; this module only reads
 and checks YAML.
@@ -53,15 +61,19 @@ from .cases import (
     POINT_PARAMETERS,
     Settings,
     SweepSpec,
+    incline_case,
     path_case,
     point_case,
 )
-from .kinds import KINDS, PATH, POINT
+from .kinds import INCLINE, KINDS, PATH, POINT
 
 #: a sweep with a ``physical:`` block gives the load per length w [N/m] and the speed v [m/s].
 PHYSICAL_PARAMETERS = ("w", "v")
+#: an incline sweep gives the weight per length [N/m], the side ("on" or "under") and the angle [degrees].
+INCLINE_SPEC_PARAMETERS = ("weight", "side", "angle")
+INCLINE_KEYS = ("unstable",)
 TOP_KEYS = ("name", "description", "grid", "cases", "path", "solver", "store", "output", "dask", "physical",
-            "material")
+            "material", "incline")
 DASK_KEYS = ("scheduler", "jobqueue")
 #: the dask_jobqueue cluster classes a spec may name.
 JOBQUEUE_CLUSTERS = ("SLURMCluster", "PBSCluster", "SGECluster", "LSFCluster", "HTCondorCluster",
@@ -111,8 +123,11 @@ def parse_spec(text, source="<spec>", default_name="sweep"):
     description = data.get("description", "")
     if not isinstance(description, str):
         raise InputError("description", f"expected text, got {_kind(description)}")
-    kind = PATH if "path" in data else POINT
+    if "path" in data and "incline" in data:
+        raise InputError("incline", "a sweep is a path sweep (path:) or an incline sweep (incline:), not both")
+    kind = PATH if "path" in data else INCLINE if "incline" in data else POINT
     path_settings = _path_settings(data["path"]) if kind is PATH else None
+    incline_settings = _incline_settings(data["incline"]) if kind is INCLINE else None
     solver = _solver_settings(data.get("solver", {}), kind)
     fields = _store_fields(data.get("store", {}), kind)
     output = _output(data.get("output", f"results/{name}.h5"))
@@ -123,9 +138,13 @@ def parse_spec(text, source="<spec>", default_name="sweep"):
     if "physical" in data:
         from ..science.physical import system_from_mapping
 
-        if kind is not POINT:
+        if kind is PATH:
             raise InputError("physical", "a path sweep is dimensionless (lam, k, V); remove physical: or path:")
-        system, form = system_from_mapping(data["physical"]), "physical"
+        system = system_from_mapping(data["physical"])
+        form = "physical" if kind is POINT else kind.name
+    elif kind is INCLINE:
+        raise InputError("incline", "an incline sweep needs a physical: block (R, E0, Einf, nu, tau, dgamma, "
+                                    "sigma0 in SI units)")
     cases = []
     if isinstance(data.get("grid"), list):  # several grids: their union
         if not data["grid"]:
@@ -139,7 +158,7 @@ def parse_spec(text, source="<spec>", default_name="sweep"):
     cases = tuple(sorted(set(cases)))
     material = _material_settings(data["material"]) if "material" in data else None
     physical = None if system is None else system.as_dict()
-    settings = Settings(kind.name, solver, fields, path_settings, physical, material)
+    settings = Settings(kind.name, solver, fields, path_settings, physical, material, incline_settings)
     return SweepSpec(name, cases, settings, output, text, source, description, dask)
 
 
@@ -258,6 +277,17 @@ def _path_settings(value):
     return {"W_max": W_max, "max_points": max_points}
 
 
+def _incline_settings(value):
+    """The ``incline:`` block (may be empty): ``unstable`` (default true) also finds the unstable root and the peak."""
+    value = {} if value is None else value
+    _mapping(value, "incline")
+    _reject_unknown(value, INCLINE_KEYS, "incline")
+    unstable = value.get("unstable", True)
+    if not isinstance(unstable, bool):
+        raise InputError("incline.unstable", f"expected true or false, got {_kind(unstable)}")
+    return {"unstable": unstable}
+
+
 def _material_settings(value):
     """``material: {prony: {weights, times}}`` or ``{power_law: {s, tau1, tau2, points_per_decade}}``.
 
@@ -300,7 +330,8 @@ def _store_fields(value, kind):
     _reject_unknown(value, ("fields",), "store")
     if not kind.stores_fields:
         if value.get("fields"):
-            raise InputError("store.fields", "a path sweep stores its curves, not fields; remove store.fields")
+            what = "a path sweep stores its curves" if kind is PATH else "an incline sweep stores scalars only"
+            raise InputError("store.fields", f"{what}, not fields; remove store.fields")
         return ()
     fields = value.get("fields", list(DEFAULT_FIELDS))
     if isinstance(fields, str):
@@ -400,10 +431,25 @@ def _checked_physical(values, wheres, system):
                           {"lam": "physical", "k": "physical", "W": wheres["w"], "V0": wheres["v"]})
 
 
+def _checked_incline(values, wheres, system):
+    """An incline case from the weight [N/m], the side ("on" or "under") and the angle [degrees]."""
+    from ..science.incline import incline_case as dimensionless_incline
+
+    side = values["side"]
+    if side is True:   # YAML 1.1 (PyYAML) reads an unquoted on as true
+        side = "on"
+    if side not in ("on", "under"):
+        raise InputError(wheres["side"], f"expected 'on' or 'under', got {_kind(side)}")
+    weight, angle = _number(values["weight"], wheres["weight"]), _number(values["angle"], wheres["angle"])
+    dimensionless_incline(system, weight, angle, side == "under",
+                          where=(wheres["weight"], wheres["angle"], "physical.sigma0", "physical.Einf"))
+    return incline_case(weight, side == "under", angle)
+
+
 #: how a case of each form of spec is checked and built: the sweep kinds, and a point sweep in SI units.
 _CASE_BUILDERS = {POINT.name: lambda values, wheres, system: _checked_point(values, wheres),
                   PATH.name: lambda values, wheres, system: _checked_path(values, wheres),
-                  "physical": _checked_physical}
+                  "physical": _checked_physical, INCLINE.name: _checked_incline}
 
 
 def _make_case(form, values, wheres, system=None):
@@ -411,13 +457,18 @@ def _make_case(form, values, wheres, system=None):
 
 
 def _parameters(form):
-    return PHYSICAL_PARAMETERS if form == "physical" else KINDS[form].parameters
+    """The keys a grid or a case of this form of spec gives."""
+    return {"physical": PHYSICAL_PARAMETERS, INCLINE.name: INCLINE_SPEC_PARAMETERS}.get(form, KINDS[form].parameters)
 
 
 def _check_parameter_keys(mapping, kind, prefix):
     names = _parameters(kind)
     for key in mapping:
         if key not in names:
+            if kind == INCLINE.name and key not in INCLINE.parameters:
+                raise InputError(f"{prefix}.{key}", "not a parameter of an incline sweep: give weight (N/m), side "
+                                                    "(on or under) and angle (degrees); lam, k, W and V0 follow "
+                                                    "from physical:, the weight and the angle")
             if kind == "physical" and key in POINT_PARAMETERS + PATH_PARAMETERS:
                 raise InputError(f"{prefix}.{key}", "not a parameter of a sweep in physical units: lam and k "
                                                     "follow from physical:; give w (N/m) and v (m/s)")

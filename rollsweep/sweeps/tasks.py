@@ -158,7 +158,7 @@ def _solve_case(case, settings, previous):
     options = kind.options(settings)
     if kind.warm_starts:
         options["initial"] = previous
-    material = material_from_settings(settings.material, case.values["k"])
+    material = material_from_settings(settings.material, settings.material_k(case.values))
     result = get_method(kind.method).solve(case.values, SolverSettings(**settings.solver), material=material,
                                            **options)
     status = "ok" if result.converged else "failed"
