@@ -198,8 +198,11 @@ def main():
 @click.option("--v", "v", type=float, default=None, help="[--si] rolling speed, m/s.")
 @click.option("--low-speed-limit", "limit", is_flag=True,
               help="Instead of a speed: c = lim F_T*/V0 as V0 -> 0 and the exact alpha of eq. 21 (no --V0).")
+@click.option("--asymptotic", is_flag=True,
+              help="No BEM solve: the Persson-Brener estimate with the alpha of the converged large-lam BEM, for "
+                   "lam beyond 100 (V0 <= 1, a load, not pull-off); its +- is the error measured against the BEM.")
 def solve_command(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path, adhesion, si, R, E0, Einf,
-                  nu, tau, dgamma, sigma0, w, v, limit):
+                  nu, tau, dgamma, sigma0, w, v, limit, asymptotic):
     """Solve one steady rolling case.
 
     Example: rollsweep solve --lam 3 --k 0.001 --W 0.1 --V0 1
@@ -213,8 +216,13 @@ def solve_command(lam, k, load, V0, tol, atol, n_elements, length, as_json, fiel
                                      param_hint="--low-speed-limit")
         return _solve_adhesionless(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path)
     if limit:
+        if asymptotic:
+            raise click.BadParameter("not with --asymptotic (the limit is a BEM solve)", param_hint="--low-speed-limit")
         return _low_speed_limit(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path, si)
     settings = SolverSettings(tol=tol, atol=atol, N=n_elements, L=length, names=SETTING_OPTIONS)
+    if asymptotic:
+        _refuse(((n_elements, "--N"), (length, "--L"), (fields_path, "--fields")),
+                "not with --asymptotic (no mesh, no fields: it is a closed-form estimate)")
 
     system = None
     if si:
@@ -222,6 +230,8 @@ def solve_command(lam, k, load, V0, tol, atol, n_elements, length, as_json, fiel
     elif any(x is not None for x in (R, E0, Einf, nu, tau, dgamma, sigma0, w, v)):
         raise click.UsageError("the SI options (--R, --E0, ..., --w, --v) need --si")
     _require(((lam, "--lam"), (k, "--k"), (load, "--W"), (V0, "--V0")))
+    if asymptotic:
+        return _asymptotic(lam, k, load, V0, as_json, system)
     checked = validate_problem(lam, k, load, V0, names=("--lam", "--k", "--W", "--V0"))
     values = dict(zip(("lam", "k", "W", "V0"), checked))
     result = get_method("rolling").solve(values, settings, fields=fields_path is not None)
@@ -240,6 +250,32 @@ def solve_command(lam, k, load, V0, tol, atol, n_elements, length, as_json, fiel
                        f"mu = f_T/|w| = {si['mu']:.6g}, contact (tensile peaks) {si['contact_width']:.6g} m, "
                        f"a0 = {si['a0']:.6g} m, beta = {si['beta']:.6g} m")
     return 0 if result.converged else 1
+
+
+def _asymptotic(lam, k, load, V0, as_json, system):
+    """``solve --asymptotic``: the Persson-Brener estimate (:mod:`rollsweep.solvers.asymptotic`)."""
+    from .model import parse_load
+    from .solvers.asymptotic import persson_brener_estimate
+
+    names = ("--lam", "--k", "--W", "--V0") if system is None else ("--sigma0", "--Einf", "--w", "--v")
+    result = persson_brener_estimate(lam, k, parse_load(load, names[2]), V0, names=names)
+    si = None
+    if system is not None:
+        si = {"lam": system.tabor, "k": system.k, "w": float(system.load_per_length(result.W)),
+              "v": float(system.velocity(result.V0, result.W)),
+              "f_T": float(system.friction_force(result.FT_star, result.W)),
+              "f_T_error": float(system.friction_force(result.error_estimate, result.W))}
+    if as_json:
+        data = result.to_json_dict()
+        if si is not None:
+            data["si"] = si
+        click.echo(json.dumps(data))
+    else:
+        click.echo(result.summary())
+        if si is not None:
+            click.echo(f"SI: w = {si['w']:.6g} N/m, v = {si['v']:.6g} m/s, f_T = {si['f_T']:.6g} +- "
+                       f"{si['f_T_error']:.2g} N/m")
+    return 0
 
 
 def _si_case(lam, k, load, V0, R, E0, Einf, nu, tau, dgamma, sigma0, w, v):
@@ -532,10 +568,13 @@ def _si_system(values, material_file):
               help="Worker processes for a sweep of angles.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (a list for several cases).")
 @click.option("--csv", "csv_path", type=OutputPath(), default=None, help="Write the results as a CSV table.")
+@click.option("--asymptotic", is_flag=True,
+              help="The Persson-Brener estimate with the large-lam alpha instead of BEM solves (for lam beyond "
+                   "100; the stable root only, below V0 = 1).")
 @click.option("--plot", "plot_path", type=OutputPath(make_parents=True), default=None,
               help="Draw v against theta (on and under the plane) to this image (.png, .pdf, .svg).")
 def incline(weight, angles, angle_range, under, both, R, E0, Einf, nu, tau, dgamma, sigma0, material_file, tol, jobs,
-            as_json, csv_path, plot_path):
+            as_json, csv_path, asymptotic, plot_path):
     """The steady speed of a cylinder rolling down an incline (Barquins' experiment).
 
     The stable (low-speed) root of f_T(v) = f sin(theta) is returned, the
@@ -567,10 +606,10 @@ def incline(weight, angles, angle_range, under, both, R, E0, Einf, nu, tau, dgam
                                   material_file)
     for side in (False, True) if both else (under,):
         for a in angle_list:
-            incline_case(system, weight, a, side)  # every input checked before any solve
+            incline_case(system, weight, a, side, asymptotic=asymptotic)  # every input checked before any solve
     sides = ("on", "under") if both else (("under",) if under else ("on",))
     results = incline_sweep(system, weight, angle_list, sides, tol, material, jobs,
-                            progress=sys.stderr.isatty() and len(angle_list) * len(sides) > 1)
+                            progress=sys.stderr.isatty() and len(angle_list) * len(sides) > 1, asymptotic=asymptotic)
     if as_json:
         rows = [r.to_json_dict() for r in results]
         click.echo(json.dumps(rows[0] if len(rows) == 1 else rows))

@@ -173,7 +173,8 @@ def check_tabor(value, where="lam"):
         raise InputError(where, f"lam must be > 0, got {tabor:g}")
     if tabor > TABOR_MAX:
         raise InputError(where, f"lam must be <= {TABOR_MAX:g} (the BEM's range: the cohesive zones narrow as "
-                                f"1/lam^2), got {tabor:g}")
+                                f"1/lam^2), got {tabor:g}; beyond it the Persson-Brener estimate with the "
+                                "large-lam alpha is there when asked for (--asymptotic; incline.asymptotic in a spec)")
     return tabor
 
 

@@ -135,3 +135,27 @@ def test_a_crowded_panel_gets_a_note(tmp_path):
                           for c in spec.cases])
     notes = draw("fig3", path).notes
     assert len(notes) == 1 and f"up to {MAX_CURVES + 1} curves a panel on lam = 1 of fig3" in notes[0], notes
+
+
+def test_alpha_lam_draws_alpha_and_the_peak_and_prefers_the_stored_fit(tmp_path):
+    """alpha-lam from PB curves of a known alpha: without a stored table it fits (and says how to add the exact
+    alpha); with the table of fit-alpha it draws that, and the fitted alpha is the one that made the curves."""
+    from rollsweep.plotting.figures import stored_or_fitted_alphas
+
+    spec = parse_spec("grid: {lam: [3, 30, 100], k: 0.001, W: 0.1, V0: {logspace: [-4, 0, 17]}}\nstore: {fields: []}\n")
+    path = tmp_path / "alpha-lam.h5"
+    archive.create(path, spec)
+    archive.commit(path, [CaseRecord(c.key, "ok", "", {"FT_star": float(theory.friction_star(
+        c.params[3], c.params[0], 0.1, 0.001, 0.25)), "converged": True, "W": 0.1, "pulloff": False})
+        for c in spec.cases])
+    out = tmp_path / "alpha-lam.png"
+    first = CliRunner().invoke(main, ["plot", "alpha-lam", str(path), "-o", str(out)])
+    assert first.exit_code == 0, first.stderr
+    assert "run 'rollsweep fit-alpha" in first.stderr and out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert CliRunner().invoke(main, ["fit-alpha", str(path), "--no-exact"]).exit_code == 0
+    notes = []
+    stored = stored_or_fitted_alphas(path, "alpha-lam", notes)
+    assert not notes and sorted(f.lam for f in stored) == [3.0, 30.0, 100.0]
+    assert all(f.alpha_pb == pytest.approx(0.25, rel=1e-6) for f in stored)
+    second = CliRunner().invoke(main, ["plot", "alpha-lam", str(path), "-o", str(out)])
+    assert second.exit_code == 0 and "fit-alpha" not in second.stderr

@@ -295,7 +295,7 @@ def stored_or_fitted_alphas(path, figure, notes):
 def alpha_lam(path, notes=None):
     """alpha and the friction peak against lam up to the BEM's limit (issue 10, beyond the paper's Fig. 6).
 
-    Left: the exact alpha of eq. 21 (line), the fitted alphas of eqs. 21 and 22
+    Left: the exact alpha of eq. 21 (dashed), the fitted alphas of eqs. 21 and 22
     and of the full PB curve (markers), one colour per (k, W).  Right: the
     peak friction F_T* and the speed V0 where it is, against lam.
     """
@@ -314,7 +314,7 @@ def alpha_lam(path, notes=None):
         colour = COLOURS[n % len(COLOURS)]
         exact = [(f.lam, f.alpha_exact) for f in group if f.alpha_exact is not None]
         if exact:
-            left.plot(*zip(*exact), "-", color=colour, lw=1.2)
+            left.plot(*zip(*exact), "--", color=colour, lw=1.5)
         _plot_alpha(left, [f.lam for f in group], group, colour)
         peaks = [(f.lam, f.FT_peak, f.V0_peak) for f in group if f.FT_peak is not None]
         if peaks:
@@ -332,7 +332,7 @@ def alpha_lam(path, notes=None):
     left.set_ylabel(ALPHA_LABEL)
     from matplotlib.lines import Line2D
 
-    left.legend(handles=[Line2D([], [], color="0.3", ls="-", label="exact, eq. 21 (low-speed limit)")]
+    left.legend(handles=[Line2D([], [], color="0.3", ls="--", label="exact, eq. 21 (low-speed limit)")]
                 + [Line2D([], [], color="0.3", marker=m, ls=line, label=label) for _, m, line, label in ALPHA_METHODS]
                 + [Line2D([], [], color=c, ls="-", label=label) for label, c, _ in series], fontsize=7)
     right.set_xlabel(r"$\lambda$ (Maugis$-$Tabor)")

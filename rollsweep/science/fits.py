@@ -141,7 +141,7 @@ def fit_group(V0, FT, W, tabor, k, load_label=None):
         fit.slope_mid = _line_fit(np.log(V0[a:b]), np.log(FT[a:b]))
     else:
         notes.append("no intermediate regime of slope 1/2 below the peak")
-    fit.alpha_pb, fit.residual_pb = _fit_full_curve(V0[rising], FT[rising], W[rising], tabor, k)
+    fit.alpha_pb, fit.residual_pb = fit_full_curve(V0[rising], FT[rising], W[rising], tabor, k)
     fit.pb_V0_min, fit.pb_V0_max = float(V0[0]), float(V0[peak])
     if peak in (0, V0.size - 1):
         edge = "first" if peak == 0 else "last"
@@ -160,7 +160,8 @@ def _geometric_mean_and_residual(alphas, power):
     return math.exp(centre), float(np.sqrt(np.mean((power * (ln - centre)) ** 2)))
 
 
-def _fit_full_curve(V0, FT, W, tabor, k):
+def fit_full_curve(V0, FT, W, tabor, k):
+    """(alpha, rms residual of ln F_T*) of the full PB curve (eq. 17) fitted to F_T*(V0) by least squares in ln F_T*."""
     def misfit(ln_alpha):
         model = np.array([theory.friction_star(v, tabor, w, k, math.exp(ln_alpha)) for v, w in zip(V0, W)])
         return float(np.mean((np.log(FT) - np.log(model)) ** 2))

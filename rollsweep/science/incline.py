@@ -32,6 +32,7 @@ evaluation is a BEM solve to ``tol``, warm-started from the nearest solution.
 """
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import dataclass
@@ -40,8 +41,8 @@ from typing import ClassVar, Optional
 import numpy as np
 from scipy import optimize
 
-from ..errors import InputError, NumericalFailure, is_below_pulloff
-from ..model import PULLOFF, Problem, validate_problem
+from ..errors import InputError, NumericalFailure, below_pulloff_reason, is_below_pulloff
+from ..model import JKR_PULLOFF_LOAD, PULLOFF, TABOR_MAX, Problem, validate_problem
 from ..solvers.base import SolverResult
 
 #: step of the bracketing scan in log10 V0 (a factor of 2 in speed).
@@ -91,6 +92,8 @@ class InclineResult(SolverResult):
         Why it failed, which root is returned, or the caveats.
     solves : int
         BEM solves used (also ``iterations``, the method's unit of work).
+    method : str
+        ``"bem"``, or ``"persson-brener"`` for the asymptotic estimate (``asymptotic=True``).
     seconds : float
         Wall time.
     """
@@ -99,7 +102,7 @@ class InclineResult(SolverResult):
         "angle_deg", "weight_N_per_m", "under", "lam", "k", "W", "V0", "v_m_per_s", "f_T_N_per_m", "FT_star",
         "FT_target", "stable", "accelerates", "falls_off", "pulloff_W", "pulloff_f_N_per_m", "unstable_V0",
         "unstable_v_m_per_s", "peak_FT_star", "peak_V0", "peak_f_T_N_per_m", "v_error_estimate", "converged",
-        "reason", "solves", "iterations", "seconds")
+        "reason", "method", "solves", "iterations", "seconds")
 
     angle_deg: float
     weight_N_per_m: float
@@ -124,6 +127,7 @@ class InclineResult(SolverResult):
     peak_f_T_N_per_m: float = math.nan
     v_error_estimate: float = math.nan
     solves: int = 0
+    method: str = "bem"
     accuracy_met: Optional[bool] = None   # no estimate of its own beyond v_error_estimate
 
     def summary(self):
@@ -138,20 +142,28 @@ class InclineResult(SolverResult):
         if self.accelerates:
             return (f"{head}\nno steady rolling: the cylinder accelerates (f sin theta is above the peak friction "
                     f"{self.peak_f_T_N_per_m:.4g} N/m, F_T* = {self.peak_FT_star:.4g} at V0 = {self.peak_V0:.3g})")
+        root = (f"{head}\nv = {self.v_m_per_s:.5g} +- {self.v_error_estimate:.2g} m/s (stable, low-speed root; "
+                f"V0 = {self.V0:.5g}), f_T = {self.f_T_N_per_m:.5g} N/m")
+        if self.method != "bem":
+            return (f"{root}\nPersson-Brener estimate, not a BEM solve ({self.solves} evaluations): it has no "
+                    "friction peak, so no unstable root; the +- includes its measured error")
         other = ("not found" if math.isnan(self.unstable_v_m_per_s)
                  else f"{self.unstable_v_m_per_s:.4g} m/s (V0 = {self.unstable_V0:.4g})")
-        return (f"{head}\nv = {self.v_m_per_s:.5g} +- {self.v_error_estimate:.2g} m/s (stable, low-speed root; "
-                f"V0 = {self.V0:.5g}), f_T = {self.f_T_N_per_m:.5g} N/m\n"
-                f"unstable (high-speed) root: {other}; peak friction {self.peak_f_T_N_per_m:.4g} N/m "
+        return (f"{root}\nunstable (high-speed) root: {other}; peak friction {self.peak_f_T_N_per_m:.4g} N/m "
                 f"near V0 = {self.peak_V0:.3g}; {self.solves} BEM solves")
 
 
 class FrictionCurve:
-    """F_T*(V0) at fixed (lam, k, W) by BEM solves, cached and warm-started from the nearest one."""
+    """F_T*(V0) at fixed (lam, k, W) by BEM solves, cached and warm-started from the nearest one.
 
-    def __init__(self, lam, k, W, tol, material=None):
+    With ``asymptotic`` the Persson-Brener estimate of
+    :mod:`rollsweep.solvers.asymptotic` stands in for the BEM (lam beyond 100).
+    """
+
+    def __init__(self, lam, k, W, tol, material=None, asymptotic=False):
         self.lam, self.k, self.W, self.tol, self.material = lam, k, W, tol, material
-        self.solved = {}   # log10 V0 -> SolveResult
+        self.asymptotic = asymptotic
+        self.solved = {}   # log10 V0 -> SolveResult (or AsymptoticResult)
 
     def __call__(self, x):
         """The SolveResult at log10 V0 = x (NumericalFailure when it does not converge)."""
@@ -159,6 +171,9 @@ class FrictionCurve:
 
         x = float(x)
         if x in self.solved:
+            return self.solved[x]
+        if self.asymptotic:
+            self.solved[x] = self._estimate(x)
             return self.solved[x]
         near = min(self.solved, key=lambda y: abs(y - x), default=None)
         initial = self.solved[near] if near is not None and abs(near - x) <= 1.0 else None
@@ -168,6 +183,27 @@ class FrictionCurve:
             raise NumericalFailure(f"the BEM did not converge at V0 = {10.0 ** x:.4g}: {result.reason}")
         self.solved[x] = result
         return result
+
+    def _estimate(self, x):
+        from ..solvers.asymptotic import V0_MAX, persson_brener_estimate
+
+        if 10.0 ** x > V0_MAX:
+            raise NumericalFailure(f"the root lies above V0 = {V0_MAX:g}, beyond the Persson-Brener estimate's "
+                                   "range (near the friction peak)")
+        return persson_brener_estimate(self.lam, self.k, self.W, 10.0 ** x, self.material)
+
+    def low_speed_slope(self):
+        """c = lim F_T*/V0: one relaxed BEM solve, or the estimate's own low-speed line."""
+        from ..solvers.lowspeed import low_speed_limit
+
+        if self.asymptotic:
+            from ..solvers.asymptotic import persson_brener_estimate
+
+            return persson_brener_estimate(self.lam, self.k, self.W, 1e-9, self.material).FT_star / 1e-9
+        limit = low_speed_limit(self.lam, self.k, self.W, material=self.material, tol=self.tol)
+        if not limit.converged:
+            raise NumericalFailure(f"low-speed limit: {limit.reason}")
+        return limit.FT_star_over_V0
 
     def friction(self, x):
         return self(x).FT_star
@@ -181,11 +217,12 @@ class FrictionCurve:
 CLI_NAMES = ("--weight", "--angle", "--sigma0", "--Einf")
 
 
-def incline_case(system, weight, angle_deg, under=False, where=CLI_NAMES):
+def incline_case(system, weight, angle_deg, under=False, where=CLI_NAMES, asymptotic=False):
     """(lam, k, W, F_target) of a cylinder of weight ``weight`` [N/m] on an incline of ``angle_deg``.
 
     ``where`` names the weight, the angle and what sets lam and k, as the caller
-    spells them (:data:`CLI_NAMES`, or a spec's keys).
+    spells them (:data:`CLI_NAMES`, or a spec's keys).  With ``asymptotic`` lam
+    may exceed the BEM's range.
     """
     weight = _positive_finite(weight, where[0])
     angle = _finite(angle_deg, where[1])
@@ -194,12 +231,15 @@ def incline_case(system, weight, angle_deg, under=False, where=CLI_NAMES):
     theta = math.radians(angle)
     w = (-1.0 if under else 1.0) * weight * math.cos(theta)
     W = system.load(w)
-    lam, k, W, _ = validate_problem(system.tabor, system.k, W, 1.0, names=(where[2], where[3], where[0], "V0"))
+    tabor = min(system.tabor, TABOR_MAX) if asymptotic else system.tabor   # only the BEM is limited in lam
+    _, k, W, _ = validate_problem(tabor, system.k, W, 1.0, names=(where[2], where[3], where[0], "V0"))
+    lam = system.tabor
     target = weight * math.sin(theta) / system.friction_force(1.0, W)   # f_T = F_T* L a0/R
     return lam, k, W, float(target)
 
 
-def incline_speed(system, weight, angle_deg, under=False, tol=1e-3, material=None, guess_V0=None, unstable=True):
+def incline_speed(system, weight, angle_deg, under=False, tol=1e-3, material=None, guess_V0=None, unstable=True,
+                  asymptotic=False):
     """The steady speed of a cylinder rolling down an incline (module docstring).
 
     Parameters
@@ -221,22 +261,30 @@ def incline_speed(system, weight, angle_deg, under=False, tol=1e-3, material=Non
         starts there instead of at the low-speed line.
     unstable : bool
         Also find the peak and the unstable root (False: the stable root only, as a fit needs).
+    asymptotic : bool
+        The Persson-Brener estimate of :mod:`rollsweep.solvers.asymptotic` instead of the BEM
+        (lam may exceed 100; the estimate has no peak, so no unstable root; the pull-off at
+        rest is JKR's).
 
     Returns
     -------
     InclineResult
     """
     started = time.perf_counter()
-    lam, k, W, target = incline_case(system, weight, angle_deg, under)
+    lam, k, W, target = incline_case(system, weight, angle_deg, under, asymptotic=asymptotic)
     result = InclineResult(angle_deg=float(angle_deg), weight_N_per_m=float(weight), under=bool(under), lam=lam,
-                           k=k, W=W, FT_target=target)
-    curve = FrictionCurve(lam, k, W, tol, material)
+                           k=k, W=W, FT_target=target, method="persson-brener" if asymptotic else "bem")
+    curve = FrictionCurve(lam, k, W, tol, material, asymptotic)
     try:
-        _find_roots(curve, target, result, ROOT_XTOL_PER_TOL * tol, guess_V0, unstable)
+        if asymptotic and W < JKR_PULLOFF_LOAD:
+            raise NumericalFailure(below_pulloff_reason(W, JKR_PULLOFF_LOAD))
+        _find_roots(curve, target, result, ROOT_XTOL_PER_TOL * tol, guess_V0, unstable and not asymptotic)
     except NumericalFailure as exc:
         result.converged, result.reason = False, str(exc)
         if under and is_below_pulloff(exc):
-            _falls_off(system, result, tol)
+            _falls_off(system, result, tol, JKR_PULLOFF_LOAD if asymptotic else None)
+    if asymptotic and result.converged:
+        result.reason = f"Persson-Brener estimate (not a BEM solve): {result.reason}"
     result.solves = result.iterations = curve.solves
     if result.converged:
         _to_si(system, result)
@@ -246,17 +294,12 @@ def incline_speed(system, weight, angle_deg, under=False, tol=1e-3, material=Non
 
 def _find_roots(curve, target, result, xtol, guess_V0=None, unstable=True):
     """Bracket and refine the stable root, the peak and the unstable root of F_T*(V0) = target."""
-    from ..solvers.lowspeed import low_speed_limit
-
     lo, hi = LOG_V0_RANGE
     if guess_V0 is not None:
         x = min(max(math.log10(guess_V0) - 0.25 * SCAN_STEP, lo), hi)
     else:
-        limit = low_speed_limit(curve.lam, curve.k, curve.W, material=curve.material, tol=curve.tol)
-        if not limit.converged:
-            raise NumericalFailure(f"low-speed limit: {limit.reason}")
         # F_T* <= c V0 on the rising side (it bends down from the low-speed line): the root is at or above target/c
-        x = min(max(math.log10(target / limit.FT_star_over_V0) - SCAN_STEP, lo), hi)
+        x = min(max(math.log10(target / curve.low_speed_slope()) - SCAN_STEP, lo), hi)
     g = _log_gap(curve, target)
     scan = [(x, g(x))]
     while scan[-1][1] < 0:                                           # below the target: go faster
@@ -327,28 +370,31 @@ def _no_steady_rolling(target, peak_x, peak_F, result):
                      f"F_T* = {peak_F:.4g} at V0 = {result.peak_V0:.3g}; the cylinder accelerates")
 
 
-def _falls_off(system, result, tol):
+def _falls_off(system, result, tol, rest_load=None):
     """Mark ``result`` as falling off when its load is below the pull-off at rest (module docstring).
 
     The scan failed because some state at the load is not attached; the
-    elastic pull-off of E0 decides whether that is the cylinder falling off
-    (the load beyond it) or a numerical failure (left as it is).
+    elastic pull-off of E0 (``rest_load``, or solved for) decides whether that
+    is the cylinder falling off (the load beyond it) or a numerical failure
+    (left as it is).
     """
     from ..solvers.rolling import solve
 
-    rest = solve(Problem(result.lam, 1.0, PULLOFF, 1.0), tol=tol)
-    if not rest.converged:
-        result.reason += f"; the pull-off at rest did not converge either: {rest.reason}"
-        return
-    if result.W >= rest.W:
-        result.reason += f" (the load is above the pull-off at rest, W = {rest.W:.5g}: a numerical failure)"
+    if rest_load is None:
+        rest = solve(Problem(result.lam, 1.0, PULLOFF, 1.0), tol=tol)
+        if not rest.converged:
+            result.reason += f"; the pull-off at rest did not converge either: {rest.reason}"
+            return
+        rest_load = rest.W
+    if result.W >= rest_load:
+        result.reason += f" (the load is above the pull-off at rest, W = {rest_load:.5g}: a numerical failure)"
         return
     result.falls_off, result.stable, result.converged = True, False, True
-    result.pulloff_W = float(rest.W)
-    result.pulloff_f_N_per_m = float(-system.load_per_length(rest.W))
+    result.pulloff_W = float(rest_load)
+    result.pulloff_f_N_per_m = float(-system.load_per_length(rest_load))
     result.reason = (f"the cylinder falls off: f cos theta = {-system.load_per_length(result.W):.4g} N/m exceeds "
                      f"the pull-off force at rest {result.pulloff_f_N_per_m:.4g} N/m "
-                     f"(W = {result.W:.4g} against W_po = {rest.W:.5g}); no steady rolling under the plane")
+                     f"(W = {result.W:.4g} against W_po = {rest_load:.5g}); no steady rolling under the plane")
 
 
 def _log_gap(curve, target):
@@ -371,19 +417,21 @@ def _to_si(system, result):
     result.unstable_v_m_per_s = float(system.velocity(result.unstable_V0, result.W))
 
 
-def incline_sweep(system, weight, angles, sides=("on", "under"), tol=1e-3, material=None, jobs=1, progress=False):
+def incline_sweep(system, weight, angles, sides=("on", "under"), tol=1e-3, material=None, jobs=1, progress=False,
+                  asymptotic=False):
     """InclineResults for every angle and side, solved on ``jobs`` worker processes (theta sweep, Fig. 1b)."""
     cases = [(float(a), side == "under") for side in sides for a in angles]
+    speed = functools.partial(incline_speed, asymptotic=asymptotic)
     if jobs == 1:
         from tqdm import tqdm
 
-        return [incline_speed(system, weight, a, u, tol, material)
+        return [speed(system, weight, a, u, tol, material)
                 for a, u in tqdm(cases, disable=not progress, desc="incline")]
     from ..sweeps.executors import ProcessPool
 
     pool = ProcessPool(jobs)
     try:
-        futures = [pool.submit(incline_speed, system, weight, a, u, tol, material) for a, u in cases]
+        futures = [pool.submit(speed, system, weight, a, u, tol, material) for a, u in cases]
         results = [f.result() for f in futures]
     except BaseException:
         pool.abort()

@@ -90,12 +90,12 @@ def _run_load_curve(values, settings, material=None, load_max=1.0, max_points=10
                       max_points=max_points, settings=settings)
 
 
-def _run_incline(values, settings, system, material=None, initial=None, unstable=True):
+def _run_incline(values, settings, system, material=None, initial=None, unstable=True, asymptotic=False):
     from ..science.incline import incline_speed
 
     guess = initial.V0 if initial is not None and initial.stable else None
     return incline_speed(system, values["weight"], values["angle"], bool(values["under"]), settings.tol, material,
-                         guess_V0=guess, unstable=unstable)
+                         guess_V0=guess, unstable=unstable, asymptotic=asymptotic)
 
 
 #: the solvers by name.

@@ -61,7 +61,7 @@ FORMAT = "rollsweep-archive"
 FORMAT_VERSION = 1
 BOOL_COLUMNS = frozenset({"converged", "accuracy_met", "pulloff", "stable", "accelerates", "falls_off"})
 INT_COLUMNS = frozenset({"iterations", "N", "points", "run", "solves"})
-STR_COLUMNS = frozenset({"status", "reason", "key", "host"})
+STR_COLUMNS = frozenset({"status", "reason", "key", "host", "method"})
 #: bookkeeping columns after the results.
 META_COLUMNS = ("key", "host", "finished", "run")
 COMPRESSION = {"compression": "gzip", "compression_opts": 4, "shuffle": True}

@@ -113,7 +113,8 @@ def _path_options(settings):
 def _incline_options(settings):
     from ..science.physical import PhysicalSystem
 
-    return {"system": PhysicalSystem(**settings.physical), "unstable": settings.incline["unstable"]}
+    return {"system": PhysicalSystem(**settings.physical), "unstable": settings.incline["unstable"],
+            "asymptotic": settings.incline["asymptotic"]}
 
 
 def _no_arrays(result, settings):

@@ -43,6 +43,7 @@ and checks YAML.
 from __future__ import annotations
 
 import difflib
+import functools
 import itertools
 import math
 from pathlib import Path
@@ -71,7 +72,9 @@ from .kinds import INCLINE, KINDS, PATH, POINT
 PHYSICAL_PARAMETERS = ("w", "v")
 #: an incline sweep gives the weight per length [N/m], the side ("on" or "under") and the angle [degrees].
 INCLINE_SPEC_PARAMETERS = ("weight", "side", "angle")
-INCLINE_KEYS = ("unstable",)
+INCLINE_KEYS = ("unstable", "asymptotic")
+#: the form of an incline spec whose cases the Persson-Brener estimate solves (lam may exceed 100).
+INCLINE_ASYMPTOTIC = "incline-asymptotic"
 TOP_KEYS = ("name", "description", "grid", "cases", "path", "solver", "store", "output", "dask", "physical",
             "material", "incline")
 DASK_KEYS = ("scheduler", "jobqueue")
@@ -141,7 +144,7 @@ def parse_spec(text, source="<spec>", default_name="sweep"):
         if kind is PATH:
             raise InputError("physical", "a path sweep is dimensionless (lam, k, V); remove physical: or path:")
         system = system_from_mapping(data["physical"])
-        form = "physical" if kind is POINT else kind.name
+        form = "physical" if kind is POINT else INCLINE_ASYMPTOTIC if incline_settings["asymptotic"] else kind.name
     elif kind is INCLINE:
         raise InputError("incline", "an incline sweep needs a physical: block (R, E0, Einf, nu, tau, dgamma, "
                                     "sigma0 in SI units)")
@@ -278,14 +281,17 @@ def _path_settings(value):
 
 
 def _incline_settings(value):
-    """The ``incline:`` block (may be empty): ``unstable`` (default true) also finds the unstable root and the peak."""
+    """The ``incline:`` block (may be empty): ``unstable`` (default true) also finds the unstable root and the
+    peak; ``asymptotic`` (default false) uses the Persson-Brener estimate instead of the BEM (lam beyond 100)."""
     value = {} if value is None else value
     _mapping(value, "incline")
     _reject_unknown(value, INCLINE_KEYS, "incline")
-    unstable = value.get("unstable", True)
-    if not isinstance(unstable, bool):
-        raise InputError("incline.unstable", f"expected true or false, got {_kind(unstable)}")
-    return {"unstable": unstable}
+    out = {}
+    for key, default in (("unstable", True), ("asymptotic", False)):
+        out[key] = value.get(key, default)
+        if not isinstance(out[key], bool):
+            raise InputError(f"incline.{key}", f"expected true or false, got {_kind(out[key])}")
+    return out
 
 
 def _material_settings(value):
@@ -431,7 +437,7 @@ def _checked_physical(values, wheres, system):
                           {"lam": "physical", "k": "physical", "W": wheres["w"], "V0": wheres["v"]})
 
 
-def _checked_incline(values, wheres, system):
+def _checked_incline(values, wheres, system, asymptotic=False):
     """An incline case from the weight [N/m], the side ("on" or "under") and the angle [degrees]."""
     from ..science.incline import incline_case as dimensionless_incline
 
@@ -442,14 +448,16 @@ def _checked_incline(values, wheres, system):
         raise InputError(wheres["side"], f"expected 'on' or 'under', got {_kind(side)}")
     weight, angle = _number(values["weight"], wheres["weight"]), _number(values["angle"], wheres["angle"])
     dimensionless_incline(system, weight, angle, side == "under",
-                          where=(wheres["weight"], wheres["angle"], "physical.sigma0", "physical.Einf"))
+                          where=(wheres["weight"], wheres["angle"], "physical.sigma0", "physical.Einf"),
+                          asymptotic=asymptotic)
     return incline_case(weight, side == "under", angle)
 
 
 #: how a case of each form of spec is checked and built: the sweep kinds, and a point sweep in SI units.
 _CASE_BUILDERS = {POINT.name: lambda values, wheres, system: _checked_point(values, wheres),
                   PATH.name: lambda values, wheres, system: _checked_path(values, wheres),
-                  "physical": _checked_physical, INCLINE.name: _checked_incline}
+                  "physical": _checked_physical, INCLINE.name: _checked_incline,
+                  INCLINE_ASYMPTOTIC: functools.partial(_checked_incline, asymptotic=True)}
 
 
 def _make_case(form, values, wheres, system=None):
@@ -458,14 +466,16 @@ def _make_case(form, values, wheres, system=None):
 
 def _parameters(form):
     """The keys a grid or a case of this form of spec gives."""
-    return {"physical": PHYSICAL_PARAMETERS, INCLINE.name: INCLINE_SPEC_PARAMETERS}.get(form, KINDS[form].parameters)
+    if form in (INCLINE.name, INCLINE_ASYMPTOTIC):
+        return INCLINE_SPEC_PARAMETERS
+    return PHYSICAL_PARAMETERS if form == "physical" else KINDS[form].parameters
 
 
 def _check_parameter_keys(mapping, kind, prefix):
     names = _parameters(kind)
     for key in mapping:
         if key not in names:
-            if kind == INCLINE.name and key not in INCLINE.parameters:
+            if kind in (INCLINE.name, INCLINE_ASYMPTOTIC):
                 raise InputError(f"{prefix}.{key}", "not a parameter of an incline sweep: give weight (N/m), side "
                                                     "(on or under) and angle (degrees); lam, k, W and V0 follow "
                                                     "from physical:, the weight and the angle")
