@@ -33,9 +33,10 @@ MIN_LAM = 30.0
 
 
 def archive_cases(path):
-    """(lam, W, V0, F_T*, estimate) of the converged loaded cases at lam >= MIN_LAM and V0 <= V0_MAX."""
+    """(lam, W, V0, F_T*, estimate) of the loaded cases at lam >= MIN_LAM and V0 <= V0_MAX that met the tolerance."""
     t = read_table(path, "point")
-    ok = (t["status"] == "ok") & ~t["pulloff"].astype(bool) & (t["lam"] >= MIN_LAM) & (t["V0"] <= V0_MAX * (1 + 1e-9))
+    ok = ((t["status"] == "ok") & t["accuracy_met"] & ~t["pulloff"].astype(bool) & (t["lam"] >= MIN_LAM)
+          & (t["V0"] <= V0_MAX * (1 + 1e-9)))
     return [(float(t["lam"][i]), float(t["W"][i]), float(t["V0"][i]), float(t["FT_star"][i]),
              float(t["error_estimate"][i])) for i in np.flatnonzero(ok)]
 
@@ -49,7 +50,7 @@ def extra_cases(lams, load, speeds, k):
             status = "ok" if r.converged else f"failed: {r.reason}"
             print(f"  BEM lam = {lam:g}, W = {load:g}, V0 = {V0:g}: {r.FT_star:.6g} +- {r.error_estimate:.2g} "
                   f"({status}, {r.seconds:.1f} s)", flush=True)
-            if r.converged:
+            if r.converged and r.accuracy_met:
                 out.append((lam, load, V0, r.FT_star, r.error_estimate))
                 previous = r
     return out
@@ -88,13 +89,13 @@ def main():
             pb = persson_brener_estimate(lam, args.k, load, 1e-9, alpha=alpha).FT_star / 1e-9
             print(f"  lam = {lam:g}, W = {load:g}: c = {limit.FT_star_over_V0:.6g} +- {limit.error_estimate:.2g} "
                   f"(alpha_exact {limit.alpha_low:.4f}), PB {pb:.6g}: {pb / limit.FT_star_over_V0 - 1:+.3f}")
-    print("\nerror envelope against u (largest |PB/BEM - 1| with u at or below each decade), by lam:")
-    decades = range(int(math.floor(math.log10(min(r[0] for r in rows)))),
-                    int(math.ceil(math.log10(max(r[0] for r in rows)))) + 1)
-    for lam in sorted({r[2] for r in rows}):
-        env = [max([e for u, e, m in rows if m == lam and u <= 10.0 ** d], default=math.nan) for d in decades]
-        print(f"  lam = {lam:g}: " + ", ".join(f"u <= 1e{d}: {e:.3f}" for d, e in zip(decades, env)))
-
+    print("\nthe largest |PB/BEM - 1| per decade of u, over every lam and W (RELATIVE_ERROR_BY_U):")
+    for d in range(int(math.floor(math.log10(min(r[0] for r in rows)))),
+                   int(math.floor(math.log10(max(r[0] for r in rows)))) + 1):
+        inside = [(e, lam) for u, e, lam in rows if 10.0 ** d <= u < 10.0 ** (d + 1)]
+        if inside:
+            worst = max(inside)
+            print(f"  1e{d} <= u < 1e{d + 1}: {worst[0]:.3f} (at lam = {worst[1]:g}; {len(inside)} cases)")
 
 if __name__ == "__main__":
     main()

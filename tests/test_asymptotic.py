@@ -85,11 +85,12 @@ def test_incline_asymptotic_balances_the_drive_with_the_estimate():
 
 
 @pytest.mark.slow
-def test_the_estimate_agrees_with_the_bem_at_lam_50_within_its_error():
-    """Where both run: the BEM at lam = 50, W = 1, V0 = 0.1 lies within the estimate's measured error."""
-    bem = solve(Problem(50.0, 1e-3, 1.0, 0.1))
+@pytest.mark.parametrize("lam, load, V0", [(30.0, 0.1, 0.0316), (50.0, 1.0, 0.1)])
+def test_the_estimate_agrees_with_the_bem_within_its_error(lam, load, V0):
+    """Where both run (scripts/check_asymptotic.py: -1.0 % at both): the BEM lies within the estimate's error."""
+    bem = solve(Problem(lam, 1e-3, load, V0))
     assert bem.converged and bem.accuracy_met
-    pb = persson_brener_estimate(50.0, 1e-3, 1.0, 0.1)
+    pb = persson_brener_estimate(lam, 1e-3, load, V0)
     assert abs(pb.FT_star - bem.FT_star) <= pb.error_estimate
 
 

@@ -52,7 +52,7 @@ def test_shards_partition_the_segments_deterministically_and_in_balance(count):
 
 
 def test_sweep_kinds_describe_their_cases():
-    assert set(KINDS) == {"point", "path"}
+    assert set(KINDS) == {"point", "path", "incline"}
     case = point_case(3.0, 0.001, "pulloff", 0.5)
     assert case.sweep_kind is POINT and case_from_key(case.key) == case
     assert case_cost(case) > case_cost(point_case(3.0, 0.001, 0.1, 0.5)) > 0
@@ -63,6 +63,13 @@ def test_sweep_kinds_describe_their_cases():
     assert "x_trailing" in POINT.result_keys and "W_pulloff" in PATH.result_keys
     path = parse_spec("path: {W_max: 1}\ngrid: {lam: 1, k: 0.1, V: [0.1, 1]}\n")
     assert path.settings.sweep_kind is PATH and path.settings.solver == {"N": None, "L": None}
+    incline = parse_spec("incline: {}\nphysical: {R: 0.01, E0: 1e6, Einf: 1e9, nu: 0.5, tau: 0.01, dgamma: 0.05, "
+                         "sigma0: 6e4}\ngrid: {weight: 2, side: [on, under], angle: [1, 2]}\n")
+    assert incline.settings.sweep_kind.name == "incline" and len(incline.cases) == 4
+    under = [c for c in incline.cases if c.values["under"]]
+    assert len(under) == 2 and all(case_from_key(c.key) == c for c in incline.cases)
+    assert incline.settings.material_k(under[0].values) == pytest.approx(1e-3)
+    assert {c.chain for c in incline.cases} == {(2.0, 0.0), (2.0, 1.0)}  # warm starts run along the angle
 
 
 def test_the_journal_returns_what_was_staged_and_cleans_up(tmp_path):

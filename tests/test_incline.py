@@ -164,7 +164,7 @@ def test_an_incline_spec_sweeps_the_angle_into_an_archive_that_plots_fig1b(on_pl
     at_2 = rows[(WEIGHT, False, 2.0)]
     assert table["stable"][at_2] and table["v_m_per_s"][at_2] == pytest.approx(on_plane.v_m_per_s, rel=1e-3)
     assert table["accelerates"][rows[(WEIGHT, False, 30.0)]] and table["falls_off"][rows[(8.0, True, 0.5)]]
-    assert set(table["status"]) == {"ok"}
+    assert set(table["status"]) == {"ok"} and set(table["method"]) == {"bem"}
     csv = tmp_path / "incline.csv"
     assert invoke(["export", str(tmp_path / "incline.h5"), "--csv", str(csv)]).exit_code == 0
     assert csv.read_text().splitlines()[0].startswith("weight,under,angle,status,")

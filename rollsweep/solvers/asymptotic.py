@@ -12,7 +12,7 @@ and evaluates
 
 (:func:`rollsweep.science.theory.friction_star`).  It is an estimate, not a
 solve: its ``error_estimate`` is the largest deviation from the BEM measured
-at the largest lam over the same range of u (:data:`RELATIVE_ERROR_BY_U`,
+at lam = 30 to 100 over the same range of u (:data:`RELATIVE_ERROR_BY_U`,
 ``scripts/check_asymptotic.py``), and ``accuracy_met`` is None.  It is only
 used when asked for (``rollsweep solve --asymptotic``, ``incline --asymptotic``).
 
@@ -32,15 +32,20 @@ from ..errors import InputError
 from ..model import PULLOFF, check_k, check_V0, require_finite
 from .base import SolverResult, guarded
 
-#: alpha of the full Persson-Brener curve fitted to the BEM at lam = 100, W = 0.1, k = 1e-3, V0 <= V0_MAX
-#: (configs/alpha-lam.yaml; rollsweep fit-alpha gives the same fit over the rising side).
-LARGE_LAM_ALPHA = 0.2366
+#: alpha of the full Persson-Brener curve fitted (least squares in ln F_T*) to the BEM at lam = 100,
+#: W = 0.1, k = 1e-3, over the 7 cases with 0.018 <= V0 <= V0_MAX that met the tolerance (rms 0.004;
+#: configs/alpha-lam.yaml and scripts/check_asymptotic.py).  The exact alpha of the low-speed line is
+#: 0.2580 there: one alpha cannot fit both regimes, which is most of the error below.
+LARGE_LAM_ALPHA = 0.2362
 #: the estimate refuses speeds above this: the BEM's friction peaks at V0 ~ 10-100 (the bulk
 #: hysteresis of the contact), which the crack theory does not describe.
 V0_MAX = 1.0
-#: (u, relative error): the largest |PB/BEM - 1| measured at lam = 50 and 100, W = 0.1 and 1, k = 1e-3,
-#: with u up to each u (scripts/check_asymptotic.py); interpolated in ln u, the last value beyond.
-RELATIVE_ERROR_BY_U = ((1.0, 0.2), (1e6, 0.2))
+#: (u, relative error of F_T*), interpolated in ln u and constant beyond the ends: the largest |PB/BEM - 1|
+#: measured per decade of u at lam = 30, 50 and 100, W = 0.1 and 1, k = 1e-3, V0 <= 1 (scripts/check_asymptotic.py:
+#: 0.094 for u in [0.1, 1), 0.059 in [1, 10), at most 0.020 from 10 to 2.5e4), and at u -> 0 the measured
+#: 0.163 of the low-speed slope against the relaxed solves' exact one.  The error at a fixed u falls as lam
+#: grows (at u ~ 10: 0.013 at lam = 30, 0.009 at lam = 50), so above lam = 100 these bound it.
+RELATIVE_ERROR_BY_U = ((0.1, 0.165), (1.0, 0.095), (10.0, 0.06), (100.0, 0.025))
 
 
 @dataclass(kw_only=True)
@@ -132,6 +137,6 @@ def persson_brener_estimate(tabor, k, load, V0, material=None, alpha=LARGE_LAM_A
         result.error_estimate = relative_error(result.u) * result.FT_star
         result.iterations = 1
         result.converged = True
-        result.reason = (f"an asymptotic estimate: error about {relative_error(result.u):.0%} of F_T*, measured "
-                         "against the BEM at lam = 50 and 100")
+        result.reason = (f"an asymptotic estimate: error up to {relative_error(result.u):.1%} of F_T* at this u, "
+                         "measured against the BEM at lam = 30 to 100")
     return result
