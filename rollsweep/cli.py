@@ -253,9 +253,9 @@ def solve_command(lam, k, load, V0, tol, atol, n_elements, length, as_json, fiel
 
 
 def _asymptotic(lam, k, load, V0, as_json, system):
-    """``solve --asymptotic``: the Persson-Brener estimate (:mod:`rollsweep.solvers.asymptotic`)."""
+    """``solve --asymptotic``: the Persson-Brener estimate (:mod:`rollsweep.science.asymptotic`)."""
     from .model import parse_load
-    from .solvers.asymptotic import persson_brener_estimate
+    from .science.asymptotic import persson_brener_estimate
 
     names = ("--lam", "--k", "--W", "--V0") if system is None else ("--sigma0", "--Einf", "--w", "--v")
     result = persson_brener_estimate(lam, k, parse_load(load, names[2]), V0, names=names)

@@ -2,7 +2,7 @@
 
 Fits alpha of the full PB curve to the BEM at the largest lam of an alpha-lam
 archive (configs/alpha-lam.yaml: W = 0.1, k = 1e-3) over V0 <= V0_MAX, then
-compares the estimate of rollsweep.solvers.asymptotic (with that alpha) with
+compares the estimate of rollsweep.science.asymptotic (with that alpha) with
 every converged BEM case of the archive at lam >= 30 and V0 <= V0_MAX, and
 with extra BEM solves at another load (W = 1 by default).  Prints the table
 (lam, W, V0, u, BEM, PB, relative error) and the error envelope against u
@@ -24,8 +24,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from rollsweep import Problem, solve  # noqa: E402
+from rollsweep.science.asymptotic import LARGE_LAM_ALPHA, V0_MAX, persson_brener_estimate  # noqa: E402
 from rollsweep.science.fits import fit_full_curve  # noqa: E402
-from rollsweep.solvers.asymptotic import LARGE_LAM_ALPHA, V0_MAX, persson_brener_estimate  # noqa: E402
 from rollsweep.solvers.lowspeed import low_speed_limit  # noqa: E402
 from rollsweep.sweeps.archive import read_table  # noqa: E402
 

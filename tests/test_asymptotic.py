@@ -1,4 +1,4 @@
-"""The Persson-Brener estimate beyond the BEM's lam (rollsweep.solvers.asymptotic), and where it refuses."""
+"""The Persson-Brener estimate beyond the BEM's lam (rollsweep.science.asymptotic), and where it refuses."""
 import json
 import math
 
@@ -8,7 +8,7 @@ from conftest import invoke
 from rollsweep import Problem, solve
 from rollsweep.errors import InputError
 from rollsweep.science import theory
-from rollsweep.solvers.asymptotic import (
+from rollsweep.science.asymptotic import (
     LARGE_LAM_ALPHA,
     RELATIVE_ERROR_BY_U,
     V0_MAX,

@@ -56,13 +56,15 @@ def test_settings_accept_what_they_should_and_judge_accuracy():
 
 
 def test_the_registry_names_each_method_and_its_parameters():
-    assert set(METHODS) == {"rolling", "adhesionless", "load_curve", "low_speed_limit", "incline"}
+    assert set(METHODS) == {"rolling", "adhesionless", "load_curve", "low_speed_limit"}
     assert get_method("rolling").parameters == ("lam", "k", "W", "V0")
     with pytest.raises(InputError, match="unknown solver 'fem' \\(expected one of rolling, adhesionless"):
         get_method("fem")
     with pytest.raises(InputError, match="missing V0"):
         get_method("adhesionless").solve({"k": 0.1})
-    for method in METHODS.values():
+    from rollsweep.science.incline import INCLINE_METHOD  # the science layer's method, on the same contract
+
+    for method in (*METHODS.values(), INCLINE_METHOD):
         assert issubclass(method.result_type, SolverResult)
         assert {"converged", "reason", "iterations", "seconds"} <= set(method.result_type.JSON_KEYS)
     # a traced curve has no error estimate: its accuracy_met is None and not a column

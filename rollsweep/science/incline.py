@@ -43,6 +43,7 @@ from scipy import optimize
 
 from ..errors import InputError, NumericalFailure, below_pulloff_reason, is_below_pulloff
 from ..model import JKR_PULLOFF_LOAD, PULLOFF, TABOR_MAX, Problem, validate_problem
+from ..solvers import Method
 from ..solvers.base import SolverResult
 
 #: step of the bracketing scan in log10 V0 (a factor of 2 in speed).
@@ -157,7 +158,7 @@ class FrictionCurve:
     """F_T*(V0) at fixed (lam, k, W) by BEM solves, cached and warm-started from the nearest one.
 
     With ``asymptotic`` the Persson-Brener estimate of
-    :mod:`rollsweep.solvers.asymptotic` stands in for the BEM (lam beyond 100).
+    :mod:`rollsweep.science.asymptotic` stands in for the BEM (lam beyond 100).
     """
 
     def __init__(self, lam, k, W, tol, material=None, asymptotic=False):
@@ -185,7 +186,7 @@ class FrictionCurve:
         return result
 
     def _estimate(self, x):
-        from ..solvers.asymptotic import V0_MAX, persson_brener_estimate
+        from .asymptotic import V0_MAX, persson_brener_estimate
 
         if 10.0 ** x > V0_MAX:
             raise NumericalFailure(f"the root lies above V0 = {V0_MAX:g}, beyond the Persson-Brener estimate's "
@@ -197,7 +198,7 @@ class FrictionCurve:
         from ..solvers.lowspeed import low_speed_limit
 
         if self.asymptotic:
-            from ..solvers.asymptotic import persson_brener_estimate
+            from .asymptotic import persson_brener_estimate
 
             return persson_brener_estimate(self.lam, self.k, self.W, 1e-9, self.material).FT_star / 1e-9
         limit = low_speed_limit(self.lam, self.k, self.W, material=self.material, tol=self.tol)
@@ -262,7 +263,7 @@ def incline_speed(system, weight, angle_deg, under=False, tol=1e-3, material=Non
     unstable : bool
         Also find the peak and the unstable root (False: the stable root only, as a fit needs).
     asymptotic : bool
-        The Persson-Brener estimate of :mod:`rollsweep.solvers.asymptotic` instead of the BEM
+        The Persson-Brener estimate of :mod:`rollsweep.science.asymptotic` instead of the BEM
         (lam may exceed 100; the estimate has no peak, so no unstable root; the pull-off at
         rest is JKR's).
 
@@ -290,6 +291,18 @@ def incline_speed(system, weight, angle_deg, under=False, tol=1e-3, material=Non
         _to_si(system, result)
     result.seconds = time.perf_counter() - started
     return result
+
+
+def _run_incline(values, settings, system, material=None, initial=None, unstable=True, asymptotic=False):
+    """:class:`rollsweep.solvers.Method` entry: one case of an incline sweep, warm-started from ``initial``'s root."""
+    guess = initial.V0 if initial is not None and initial.stable else None
+    return incline_speed(system, values["weight"], values["angle"], bool(values["under"]), settings.tol, material,
+                         guess_V0=guess, unstable=unstable, asymptotic=asymptotic)
+
+
+#: the method an incline sweep runs (:data:`rollsweep.sweeps.kinds.INCLINE`), on the solvers' contract.
+INCLINE_METHOD = Method("incline", ("weight", "under", "angle"), InclineResult, _run_incline,
+                        "the steady speed of a cylinder rolling down an incline (a physical system's)")
 
 
 def _find_roots(curve, target, result, xtol, guess_V0=None, unstable=True):

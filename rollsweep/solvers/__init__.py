@@ -5,6 +5,8 @@ validated once, a :class:`~rollsweep.solvers.base.SolverResult`, its own
 error estimate, numerical failure as an answer).  :data:`METHODS` maps a
 method's name to a :class:`Method`, which calls it from a case's parameters;
 the CLI (``rollsweep solve``) and the sweep workers both go through it.
+(The science layer builds methods of its own on the same :class:`Method`:
+``rollsweep.science.incline.INCLINE_METHOD``, which an incline sweep runs.)
 
 ========================  =====================================  =====================================
 name                      parameters                             result
@@ -13,7 +15,6 @@ name                      parameters                             result
 ``adhesionless``          k, V0                                  :class:`~.adhesionless.AdhesionlessResult`
 ``load_curve``            lam, k, V                              :class:`~.load_curve.LoadCurve`
 ``low_speed_limit``       lam, k, W (or "pulloff")               :class:`~.lowspeed.LowSpeedLimit`
-``incline``               weight, under, angle (+ a system)      :class:`~rollsweep.science.incline.InclineResult`
 ========================  =====================================  =====================================
 """
 from __future__ import annotations
@@ -23,7 +24,6 @@ from typing import Callable
 
 from ..errors import InputError
 from ..model import Problem
-from ..science.incline import InclineResult
 from .adhesionless import AdhesionlessResult
 from .base import SolverResult, SolverSettings
 from .load_curve import LoadCurve
@@ -90,14 +90,6 @@ def _run_load_curve(values, settings, material=None, load_max=1.0, max_points=10
                       max_points=max_points, settings=settings)
 
 
-def _run_incline(values, settings, system, material=None, initial=None, unstable=True, asymptotic=False):
-    from ..science.incline import incline_speed
-
-    guess = initial.V0 if initial is not None and initial.stable else None
-    return incline_speed(system, values["weight"], values["angle"], bool(values["under"]), settings.tol, material,
-                         guess_V0=guess, unstable=unstable, asymptotic=asymptotic)
-
-
 #: the solvers by name.
 METHODS = {
     "rolling": Method("rolling", ("lam", "k", "W", "V0"), SolveResult, _run_rolling,
@@ -108,8 +100,6 @@ METHODS = {
                          "the load-approach curve W(Delta) at fixed V, through its folds"),
     "low_speed_limit": Method("low_speed_limit", ("lam", "k", "W"), LowSpeedLimit, _run_low_speed_limit,
                               "c = lim F_T*/V0 and the exact alpha of eq. 21, from one relaxed solve"),
-    "incline": Method("incline", ("weight", "under", "angle"), InclineResult, _run_incline,
-                      "the steady speed of a cylinder rolling down an incline (a physical system's)"),
 }
 
 

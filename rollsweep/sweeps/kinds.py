@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from ..model import PULLOFF
+from ..science.incline import INCLINE_METHOD
 from ..solvers import get_method
 
 #: relative cost of a pull-off case, of a load-approach path and of an incline case, for load balancing.
@@ -37,8 +38,9 @@ class SweepKind:
     parameters : tuple of str
         A case's parameters, in order; the last is the speed along which
         warm-start chains run.
-    method : str
-        The solver (:data:`rollsweep.solvers.METHODS`) that runs a case.
+    method : str or rollsweep.solvers.Method
+        The solver that runs a case: a name in :data:`rollsweep.solvers.METHODS`, or a
+        method of the science layer (the incline's).
     solver_keys : tuple of str
         The keys a spec's ``solver:`` block may give.
     arrays_group, arrays_dimension : str
@@ -59,7 +61,7 @@ class SweepKind:
     name: str
     description: str
     parameters: tuple
-    method: str
+    method: object
     solver_keys: tuple
     arrays_group: str
     arrays_dimension: str
@@ -70,9 +72,14 @@ class SweepKind:
     arrays: Callable
 
     @property
+    def solver(self):
+        """The :class:`rollsweep.solvers.Method` that runs a case."""
+        return get_method(self.method) if isinstance(self.method, str) else self.method
+
+    @property
     def result_keys(self):
         """The scalars of the method's result (its ``JSON_KEYS``)."""
-        return get_method(self.method).result_type.JSON_KEYS
+        return self.solver.result_type.JSON_KEYS
 
     def table_values(self, values, scalars):
         """The parameter columns of a case's row: a pull-off case shows its computed load and ``pulloff``."""
@@ -138,7 +145,7 @@ PATH = SweepKind("path", "load-approach (path) sweep", ("lam", "k", "V"), "load_
                  solver_keys=("N", "L"), arrays_group="paths", arrays_dimension="point",
                  stores_fields=False, warm_starts=False, cost=_path_cost, options=_path_options, arrays=_path_arrays)
 INCLINE = SweepKind("incline", "inclined-plane sweep (steady rolling speeds)", ("weight", "under", "angle"),
-                    "incline", solver_keys=("tol",), arrays_group="fields", arrays_dimension="X",
+                    INCLINE_METHOD, solver_keys=("tol",), arrays_group="fields", arrays_dimension="X",
                     stores_fields=False, warm_starts=True, cost=lambda params: INCLINE_COST,
                     options=_incline_options, arrays=_no_arrays)
 #: the sweep kinds by name.

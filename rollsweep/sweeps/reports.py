@@ -186,10 +186,10 @@ def format_summary(info):
              f"sweep     {info['name']} ({info['kind']} sweep){' shard ' + info['shard'] if info['shard'] else ''}; "
              f"spec {info['spec_source']} sha256 {info['spec_sha256'][:12]}",
              "settings  " + ", ".join(f"{k}={v}" for k, v in info["settings"]["solver"].items() if v is not None)
-             + (f"; fields {','.join(info['settings']['fields']) or 'none'}" if KINDS[info["kind"]].stores_fields else
-                f"; path {info['settings']['path']}"),
+             + (f"; fields {','.join(info['settings']['fields']) or 'none'}" if KINDS[info["kind"]].stores_fields
+                else f"; path {info['settings']['path']}" if info["kind"] == "path" else ""),
              f"created   {info['created']}, updated {info['updated']} (rollsweep {info['rollsweep_version']})"]
-    for extra in ("material", "physical"):
+    for extra in ("material", "physical", "incline"):
         if info["settings"].get(extra):
             lines.append(f"{extra:<10}{info['settings'][extra]}")
     status = ", ".join(f"{n} {s}" for s, n in info["status"].items()) or "none yet"

@@ -152,14 +152,14 @@ def run_segment(segment, settings, skip=frozenset(), should_stop=None):
 def _solve_case(case, settings, previous):
     """(record, warm start for the next case) of one case, by the method of its sweep kind."""
     from ..bem.materials import material_from_settings
-    from ..solvers import SolverSettings, get_method
+    from ..solvers import SolverSettings
 
     kind = case.sweep_kind
     options = kind.options(settings)
     if kind.warm_starts:
         options["initial"] = previous
     material = material_from_settings(settings.material, settings.material_k(case.values))
-    result = get_method(kind.method).solve(case.values, SolverSettings(**settings.solver), material=material,
+    result = kind.solver.solve(case.values, SolverSettings(**settings.solver), material=material,
                                            **options)
     status = "ok" if result.converged else "failed"
     record = CaseRecord(case.key, status, result.reason, result.to_json_dict(), kind.arrays(result, settings),

@@ -30,7 +30,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..model import PULLOFF, check_k, check_V0, require_finite
-from .base import SolverResult, guarded
+from ..solvers.base import SolverResult, guarded
+from . import theory
 
 #: alpha of the full Persson-Brener curve fitted (least squares in ln F_T*) to the BEM at lam = 100,
 #: W = 0.1, k = 1e-3, over the 7 cases with 0.018 <= V0 <= V0_MAX that met the tolerance (rms 0.004;
@@ -115,8 +116,6 @@ def persson_brener_estimate(tabor, k, load, V0, material=None, alpha=LARGE_LAM_A
     -------
     AsymptoticResult
     """
-    from ..science import theory
-
     tabor = require_finite(names[0], tabor)
     if tabor <= 0:
         raise InputError(names[0], f"lam must be > 0, got {tabor:g}")
