@@ -192,3 +192,20 @@ def test_tensile_load_close_to_pull_off_at_large_lam():
     assert near.W == pytest.approx(-1.72, abs=1e-9)
     beyond = solve(Problem(3.0, 1e-3, -1.74, 1e-3))
     assert not beyond.converged and "load below pull-off" in beyond.reason
+
+
+def test_of_two_solves_that_both_miss_tol_the_smaller_relative_estimate_is_kept():
+    """rolling._better: a met estimate wins; when neither meets tol, the smaller relative estimate does
+    (lam = 100, V0 = 0.56: the warm start's 147.6 +- 1.0 on N = 300 against the cold start's 180.8 +- 0.9)."""
+    from rollsweep.solvers.result import SolveResult
+    from rollsweep.solvers.rolling import _better
+
+    def result(F, err, met, reason=""):
+        return SolveResult(lam=100.0, k=1e-3, W=0.1, V0=0.56, V=0.2, FT_star=F, error_estimate=err, converged=True,
+                           accuracy_met=met, reason=reason, iterations=10, seconds=1.0)
+
+    kept = _better(result(147.6, 1.0, False), result(180.8, 0.9, False), "warm start fell short", "cold start")
+    assert kept.FT_star == 180.8 and kept.reason.startswith("warm start fell short (error estimate 1.00e+00)")
+    assert kept.iterations == 20 and kept.seconds == 2.0
+    assert _better(result(180.8, 0.9, False), result(147.6, 1.0, False), "x", "y").FT_star == 180.8
+    assert _better(result(180.8, 0.9, False), result(150.0, 0.1, True), "x", "y").FT_star == 150.0

@@ -544,16 +544,26 @@ def solve(problem, tol=None, atol=None, N=None, L=None, initial=None, fields=Fal
 
 
 def _better(first, second, failed, instead):
-    """``second`` if it converged and met the accuracy ``first`` did not (or ``first`` failed), else ``first``;
-    the work of both is counted in the one returned, and the reason says what happened."""
+    """``second`` if it converged and met the accuracy ``first`` did not (or ``first`` failed, or neither met it
+    and ``second``'s relative error estimate is the smaller), else ``first``; the work of both is counted in the
+    one returned, and the reason says what happened.
+
+    Neither meeting the accuracy happens at lam = 100: a warm start from V0 = 0.32 put V0 = 0.56 on a family
+    of N = 300 that gave F_T* = 147.6 +- 1.0, the cold start 180.8 +- 0.9 on N = 2293 (its neighbours say ~180).
+    """
     second.iterations += first.iterations
     second.seconds += first.seconds
-    if second.converged and (second.accuracy_met or not first.converged):
+    if second.converged and (second.accuracy_met or not first.converged
+                             or (not first.accuracy_met and _relative_error(second) < _relative_error(first))):
         why = first.reason if not first.converged else f"error estimate {first.error_estimate:.2e}"
         second.reason = "; ".join(filter(None, [f"{failed} ({why}): {instead}", second.reason]))
         return second
     first.iterations, first.seconds = second.iterations, second.seconds
     return first
+
+
+def _relative_error(result):
+    return result.error_estimate / max(abs(result.FT_star), 1e-300)
 
 
 def _solve_by_either_path(problem, settings, initial, fields, material):
