@@ -256,15 +256,16 @@ def _asymptotic(lam, k, load, V0, as_json, system):
     """``solve --asymptotic``: the Persson-Brener estimate (:mod:`rollsweep.science.asymptotic`)."""
     from .model import parse_load
     from .science.asymptotic import persson_brener_estimate
+    from .science.physical import results_per_length
 
     names = ("--lam", "--k", "--W", "--V0") if system is None else ("--sigma0", "--Einf", "--w", "--v")
     result = persson_brener_estimate(lam, k, parse_load(load, names[2]), V0, names=names)
     si = None
-    if system is not None:
-        si = {"lam": system.tabor, "k": system.k, "w": float(system.load_per_length(result.W)),
-              "v": float(system.velocity(result.V0, result.W)),
-              "f_T": float(system.friction_force(result.FT_star, result.W)),
-              "f_T_error": float(system.friction_force(result.error_estimate, result.W))}
+    if system is not None:   # as solve --si reports it, but with no contact width (no pressure field)
+        si = {"lam": system.tabor, "k": system.k, "f_T_error": float(system.friction_force(result.error_estimate,
+                                                                                          result.W))}
+        per_length = results_per_length(system, result.W, result.V0, result.FT_star, math.nan)
+        si.update({name: float(value) for name, value in per_length.items() if name != "contact_width"})
     if as_json:
         data = result.to_json_dict()
         if si is not None:

@@ -166,12 +166,12 @@ def parse_load(value, where="W"):
 TABOR_MAX = 100.0
 
 
-def check_tabor(value, where="lam"):
-    """lam as a float; :class:`InputError` unless finite, > 0 and at most TABOR_MAX."""
+def check_tabor(value, where="lam", bem=True):
+    """lam as a float; :class:`InputError` unless finite, > 0 and (for the BEM, ``bem``) at most TABOR_MAX."""
     tabor = require_finite(where, value)
     if tabor <= 0:
         raise InputError(where, f"lam must be > 0, got {tabor:g}")
-    if tabor > TABOR_MAX:
+    if bem and tabor > TABOR_MAX:
         raise InputError(where, f"lam must be <= {TABOR_MAX:g} (the BEM's range: the cohesive zones narrow as "
                                 f"1/lam^2), got {tabor:g}; beyond it the Persson-Brener estimate with the "
                                 "large-lam alpha is there when asked for (--asymptotic; incline.asymptotic in a spec)")

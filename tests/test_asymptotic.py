@@ -46,7 +46,7 @@ def test_the_error_estimate_is_the_measured_error_at_its_u():
 @pytest.mark.parametrize("args, says", [
     ((200.0, 1e-3, "pulloff", 0.1), "W: the Persson-Brener estimate has no pull-off load"),
     ((200.0, 1e-3, 0.1, 10 * V0_MAX), f"V0: the Persson-Brener estimate holds below the friction peak, V0 <= {V0_MAX:g}"),
-    ((200.0, 1e-3, 0.0, 0.1), "W: W must be nonzero"),
+    ((200.0, 1e-3, 0.0, 0.1), "W: W must be non-zero"),
     ((-1.0, 1e-3, 0.1, 0.1), "lam: lam must be > 0"),
     ((200.0, 2.0, 0.1, 0.1), "k: k must be in (0, 1]"),
 ])

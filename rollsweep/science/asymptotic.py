@@ -29,7 +29,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..errors import InputError
-from ..model import PULLOFF, check_k, check_V0, require_finite
+from ..model import PULLOFF, check_k, check_load, check_tabor, check_V0
 from ..solvers.base import SolverResult, guarded
 from . import theory
 
@@ -116,16 +116,10 @@ def persson_brener_estimate(tabor, k, load, V0, material=None, alpha=LARGE_LAM_A
     -------
     AsymptoticResult
     """
-    tabor = require_finite(names[0], tabor)
-    if tabor <= 0:
-        raise InputError(names[0], f"lam must be > 0, got {tabor:g}")
-    k = check_k(k, names[1])
+    tabor, k, load, V0 = (check_tabor(tabor, names[0], bem=False), check_k(k, names[1]), check_load(load, names[2]),
+                          check_V0(V0, names[3]))
     if load == PULLOFF:
         raise InputError(names[2], "the Persson-Brener estimate has no pull-off load of its own; give a load")
-    load = require_finite(names[2], load)
-    if load == 0:
-        raise InputError(names[2], "W must be nonzero")
-    V0 = check_V0(V0, names[3])
     if V0 > V0_MAX:
         raise InputError(names[3], f"the Persson-Brener estimate holds below the friction peak, V0 <= {V0_MAX:g}; "
                                    f"got {V0:g} (the BEM solves larger V0 up to lam = 100)")

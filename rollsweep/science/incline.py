@@ -41,8 +41,8 @@ from typing import ClassVar, Optional
 import numpy as np
 from scipy import optimize
 
-from ..errors import InputError, NumericalFailure, below_pulloff_reason, is_below_pulloff
-from ..model import JKR_PULLOFF_LOAD, PULLOFF, TABOR_MAX, Problem, validate_problem
+from ..errors import InputError, NumericalFailure, is_below_pulloff
+from ..model import JKR_PULLOFF_LOAD, PULLOFF, Problem, check_k, check_load, check_tabor
 from ..solvers import Method
 from ..solvers.base import SolverResult
 
@@ -232,9 +232,8 @@ def incline_case(system, weight, angle_deg, under=False, where=CLI_NAMES, asympt
     theta = math.radians(angle)
     w = (-1.0 if under else 1.0) * weight * math.cos(theta)
     W = system.load(w)
-    tabor = min(system.tabor, TABOR_MAX) if asymptotic else system.tabor   # only the BEM is limited in lam
-    _, k, W, _ = validate_problem(tabor, system.k, W, 1.0, names=(where[2], where[3], where[0], "V0"))
-    lam = system.tabor
+    lam = check_tabor(system.tabor, where[2], bem=not asymptotic)   # only the BEM is limited in lam
+    k, W = check_k(system.k, where[3]), check_load(W, where[0])
     target = weight * math.sin(theta) / system.friction_force(1.0, W)   # f_T = F_T* L a0/R
     return lam, k, W, float(target)
 
@@ -276,14 +275,15 @@ def incline_speed(system, weight, angle_deg, under=False, tol=1e-3, material=Non
     result = InclineResult(angle_deg=float(angle_deg), weight_N_per_m=float(weight), under=bool(under), lam=lam,
                            k=k, W=W, FT_target=target, method="persson-brener" if asymptotic else "bem")
     curve = FrictionCurve(lam, k, W, tol, material, asymptotic)
-    try:
-        if asymptotic and W < JKR_PULLOFF_LOAD:
-            raise NumericalFailure(below_pulloff_reason(W, JKR_PULLOFF_LOAD))
-        _find_roots(curve, target, result, ROOT_XTOL_PER_TOL * tol, guess_V0, unstable and not asymptotic)
-    except NumericalFailure as exc:
-        result.converged, result.reason = False, str(exc)
-        if under and is_below_pulloff(exc):
-            _falls_off(system, result, tol, JKR_PULLOFF_LOAD if asymptotic else None)
+    if asymptotic and W < JKR_PULLOFF_LOAD:   # the estimate has no pull-off: the one at rest is JKR's
+        _falls_off(system, result, tol, JKR_PULLOFF_LOAD)
+    else:
+        try:
+            _find_roots(curve, target, result, ROOT_XTOL_PER_TOL * tol, guess_V0, unstable and not asymptotic)
+        except NumericalFailure as exc:
+            result.converged, result.reason = False, str(exc)
+            if under and is_below_pulloff(exc):
+                _falls_off(system, result, tol)
     if asymptotic and result.converged:
         result.reason = f"Persson-Brener estimate (not a BEM solve): {result.reason}"
     result.solves = result.iterations = curve.solves

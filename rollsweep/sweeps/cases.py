@@ -130,13 +130,16 @@ class Settings:
     def fingerprint(self):
         return sha256(self.as_dict())
 
-    def material_k(self, values):
-        """k of a case's material: its own parameter, or the ``physical:`` block's (an incline sweep)."""
-        if "k" in values:
-            return values["k"]
+    @property
+    def system(self):
+        """The :class:`rollsweep.science.physical.PhysicalSystem` of the ``physical:`` block (None without one)."""
         from ..science.physical import PhysicalSystem
 
-        return PhysicalSystem(**self.physical).k
+        return None if self.physical is None else PhysicalSystem(**self.physical)
+
+    def material_k(self, values):
+        """k of a case's material: its own parameter, or the ``physical:`` block's (an incline sweep)."""
+        return values["k"] if "k" in values else self.system.k
 
     def differences(self, other):
         """Human-readable list of the settings that differ from ``other`` (a dict)."""

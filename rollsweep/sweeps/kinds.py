@@ -6,7 +6,7 @@ load-approach curves (lam, k, V) with the ``load_curve`` method and stores
 the arrays along the curve's points; an *incline* sweep finds the steady
 speed of a cylinder (weight f, on or under the plane, inclination theta)
 with the ``incline`` method and stores its scalars only.  Everything that differs between the
-two lives in one :class:`SweepKind` of :data:`KINDS`; the spec, the workers,
+kinds lives in one :class:`SweepKind` of :data:`KINDS`; the spec, the workers,
 the archive and the reports ask it instead of branching on the kind's name.
 """
 from __future__ import annotations
@@ -118,10 +118,7 @@ def _path_options(settings):
 
 
 def _incline_options(settings):
-    from ..science.physical import PhysicalSystem
-
-    return {"system": PhysicalSystem(**settings.physical), "unstable": settings.incline["unstable"],
-            "asymptotic": settings.incline["asymptotic"]}
+    return {"system": settings.system, **settings.incline}
 
 
 def _no_arrays(result, settings):
