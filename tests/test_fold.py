@@ -81,3 +81,21 @@ def test_fold_near_starts_from_a_guess_off_the_equations(system, near_minimum):
     out = fold.fold_near(system, noisy, near_minimum.approach + 0.02)
     assert out.converged, out.reason
     assert out.load == pytest.approx(exact.load, abs=1e-10)
+
+
+def test_tabor_tangent_is_the_derivative_of_the_fold_in_ln_lam(system, near_minimum):
+    """(ds, dDelta)/d ln lam at the fold against a central difference of the folds at lam e^(+-h)."""
+    exact = fold.solve_fold(system, near_minimum.s, near_minimum.approach)
+    ds, dD = fold.fold_tabor_tangent(system, exact.s, exact.approach)
+    h = 1e-4
+    folds = []
+    for t in (-h, h):
+        other = BemSystem(system.mesh, system.tabor * np.exp(t), system.material, system.speed,
+                          (system.G, system.D))
+        out = fold.solve_fold(other, exact.s + t * ds, exact.approach + t * dD)
+        assert out.converged, out.reason
+        folds.append(out)
+    numeric_s = (folds[1].s - folds[0].s) / (2 * h)
+    numeric_D = (folds[1].approach - folds[0].approach) / (2 * h)
+    assert dD == pytest.approx(numeric_D, rel=1e-5, abs=1e-8)
+    assert np.allclose(ds, numeric_s, rtol=1e-5, atol=1e-5 * np.max(np.abs(numeric_s)))

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import linalg
 
-from ..model import lj_pressure_d2logy
+from ..model import gap_from_logy, lj_pressure_d2logy
 from .equations import STEP_TOL, Constraint
 
 #: Newton iterations on the extended system before it gives up (from a state on F = 0 near the fold it
@@ -108,23 +108,14 @@ def solve_fold(system, s0, approach0, max_iter=FOLD_MAX_ITER, tol=STEP_TOL):
     step = math.inf
     for it in range(1, max_iter + 1):
         F, P, dP, dH = system.residual(s, approach)
-        d2P = lj_pressure_d2logy(np.exp(s))
-        q = system.weights * dP
-        r = system.weights * d2P * phi
         try:
-            J = system.gap_jacobian(dP, dH)
-            lu = linalg.lu_factor(J, check_finite=False)
-            J_phi = J @ phi
-            a, b = linalg.lu_solve(lu, -np.column_stack([F, ones]), check_finite=False).T
-            M = _hessian_action(system, phi, dH, d2P)
-            e, f = linalg.lu_solve(lu, -np.column_stack([J_phi + ones + M @ a, M @ b]), check_finite=False).T
+            linear = _Linearisation(system, s, phi, dP, dH)
+            J_phi = linear.J @ phi
+            ds, dD, dphi, curvature = linear.solve(F, J_phi + ones, float(linear.q @ phi))
         except (linalg.LinAlgError, ValueError):
             return _failed(system, s, approach, phi, curvature, it, "singular gap Jacobian")
-        curvature = float(r @ b + q @ f)
-        if curvature == 0.0 or not math.isfinite(curvature):
+        except ZeroDivisionError:
             return _failed(system, s, approach, phi, curvature, it, "degenerate fold (d2W/dDelta2 = 0)")
-        dD = -float(q @ phi + r @ a + q @ e) / curvature
-        ds, dphi = a + dD * b, e + dD * f
         if not (np.all(np.isfinite(ds)) and np.all(np.isfinite(dphi))):
             return _failed(system, s, approach, phi, curvature, it, "non-finite Newton step")
         step = float(np.max(np.abs(ds)))
@@ -138,6 +129,78 @@ def solve_fold(system, s0, approach0, max_iter=FOLD_MAX_ITER, tol=STEP_TOL):
             return FoldOutcome(s, approach, system.load(s), phi, curvature, True, it)
     return _failed(system, s, approach, phi, curvature, max_iter,
                    f"fold Newton did not converge in {max_iter} iterations (last |ds| = {step:.2e})")
+
+
+class _Linearisation:
+    """The extended system linearised at (s, phi): its Jacobian applied by block elimination (module docstring).
+
+    For residuals (rF, rJ, rq) of the three blocks, :meth:`solve` returns the
+    (ds, dDelta, dphi) of
+
+        J ds + dDelta 1 = -rF,    M ds + J dphi = -rJ,    r.ds + q.dphi = -rq,
+
+    with M = d(J phi)/ds and r = d(q.phi)/ds, and the pivot r.b + q.f
+    (d^2W/dDelta^2 at a fold): ds = a + dDelta b, dphi = e + dDelta f.
+    """
+
+    def __init__(self, system, s, phi, dP, dH):
+        d2P = lj_pressure_d2logy(np.exp(s))
+        self.q = system.weights * dP
+        self.r = system.weights * d2P * phi
+        self.J = system.gap_jacobian(dP, dH)
+        self.M = _hessian_action(system, phi, dH, d2P)
+        self.lu = linalg.lu_factor(self.J, check_finite=False)
+        self.b = linalg.lu_solve(self.lu, -np.ones(system.size), check_finite=False)
+        self.f = linalg.lu_solve(self.lu, -(self.M @ self.b), check_finite=False)
+        self.pivot = float(self.r @ self.b + self.q @ self.f)
+
+    def solve(self, rF, rJ, rq):
+        """(ds, dDelta, dphi, pivot) for the residuals; ZeroDivisionError on a degenerate pivot."""
+        if self.pivot == 0.0 or not math.isfinite(self.pivot):
+            raise ZeroDivisionError("degenerate fold")
+        a = linalg.lu_solve(self.lu, -rF, check_finite=False)
+        e = linalg.lu_solve(self.lu, -(rJ + self.M @ a), check_finite=False)
+        dD = -float(rq + self.r @ a + self.q @ e) / self.pivot
+        return a + dD * self.b, dD, e + dD * self.f, self.pivot
+
+
+def fold_tabor_tangent(system, s, approach):
+    """(ds/d ln lam, dDelta/d ln lam) along the fold of W at fixed V: the predictor of a continuation in lam.
+
+    Differentiating the extended system in lam at a fold (F = 0, J phi + 1 = 0,
+    q.phi = 0) gives the same linear system as a Newton step, with the
+    residuals replaced by lam times their lam-derivatives.  With
+    H = (e^s - 1)/(zeta lam), H' = e^s/(zeta lam), the coupling 2 lam/pi and
+    q = lam w P' (G and V do not depend on lam):
+
+        lam dF/dlam        = -H - U,
+        lam d(J phi)/dlam  = -H' phi - (2 lam/pi) G (P' phi),
+        lam d(q.phi)/dlam  = q.phi (= 0 at the fold).
+
+    Parameters
+    ----------
+    system : BemSystem
+    s, approach : ndarray, float
+        A fold on this system (:func:`solve_fold`).
+
+    Returns
+    -------
+    (ndarray, float)
+        The tangent; a state at lam e^t is predicted as (s + t ds, Delta + t dDelta).
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError, ZeroDivisionError
+        A singular J or a degenerate fold.
+    """
+    _, P, dP, dH = system.residual(s, approach)
+    H, _ = gap_from_logy(s, system.tabor)
+    phi = system.displacement_tangent(dP, dH)
+    linear = _Linearisation(system, s, phi, dP, dH)
+    rF = -H - system.coupling * (system.G @ P)
+    rJ = -dH * phi - system.coupling * (system.G @ (dP * phi))
+    ds, dD, _, _ = linear.solve(rF, rJ, float(linear.q @ phi))
+    return ds, dD
 
 
 def fold_near(system, s0, approach0, max_iter=FOLD_MAX_ITER):

@@ -1,0 +1,146 @@
+"""Two routes to the viscoelastic pull-off at lam ~ 10: where they agree, and the two folds where they do not.
+
+The default solve continues the pull-off from lam = 1 by searching for each
+next fold from the last one (bracketing, unloading).  The route here follows
+the fold itself by its tangent in ln lam (:func:`rollsweep.bem.fold.fold_tabor_tangent`),
+factor FOLD_STEP per step, on the solver's adapted meshes, at the V of each
+last fold, and then refines the fold it reaches with ``rollsweep.solve``
+started from it.  Where the two pull-offs differ, each fold is continued in
+V at fixed lam on its finest mesh (the extended system, V = V0 a0/beta no
+longer tied to W), to show whether both folds exist at the same V.
+
+    python scripts/pulloff_branches.py --lam 7 --lam 9 --lam 10 --k 1e-3 --V0 1
+
+One line per lam and route: W_po +- estimate, V, seconds; then the folds at fixed V.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import click
+import numpy as np
+
+from rollsweep.bem.adapt import domain_half_length, initial_features
+from rollsweep.bem.equations import BemSystem
+from rollsweep.bem.fold import fold_tabor_tangent, solve_fold
+from rollsweep.bem.materials import Material
+from rollsweep.bem.mesh import Mesh, graded_mesh
+from rollsweep.model import Problem, gap_from_logy, logy_from_gap
+from rollsweep.solvers.base import settings_from
+from rollsweep.solvers.level import Level
+from rollsweep.solvers.result import Fields, SolveResult
+from rollsweep.solvers.rolling import PULLOFF_TARGET, CaseSolver, Stage, solve
+
+#: factor on lam per step of the fold followed by its tangent (the extended system converges in 3-6 iterations
+#: from the tangent's prediction up to 1.25 at lam = 1, k = 1e-3, V0 = 1, not at 1.6)
+FOLD_STEP = 1.25
+#: ... and the smallest factor tried after failures
+MIN_FOLD_STEP = 1.005
+
+
+def fitted_approach(system, s):
+    """The Delta that fits F(s, Delta) = F(s, 0) + Delta = 0 best in least squares (the datum of Delta moves with V)."""
+    return -float(np.mean(system.residual(s, 0.0)[0]))
+
+
+def fold_by_tangent(problem, settings):
+    """The fold at problem.tabor followed from lam = 1 by its tangent; (Level, CaseSolver)."""
+    material = Material(problem.k)
+    cs = CaseSolver(problem, material, settings)
+    half = domain_half_length(problem.tabor, cs.speed_load, settings.tol)
+    tabor = 1.0
+    stage = Stage(tabor, PULLOFF_TARGET)
+    level = cs.solve_level(stage, graded_mesh(initial_features(None), half, 1.0))
+    level, _ = cs.adapt(stage, level, half, rounds=2)
+    factor = FOLD_STEP
+    while tabor < problem.tabor:
+        new = min(problem.tabor, tabor * factor)
+        ds, _ = fold_tabor_tangent(level.system, level.s, level.approach)
+        system = cs.system(new, level.mesh)  # at the V of the last fold's load
+        s0 = level.s + math.log(new / tabor) * ds
+        out = solve_fold(system, s0, fitted_approach(system, s0))
+        if not out.converged:
+            factor = math.sqrt(factor)
+            if factor < MIN_FOLD_STEP:
+                raise click.ClickException(f"the fold by its tangent failed at lam = {new:.4g}: {out.reason}")
+            continue
+        factor = min(FOLD_STEP, factor * 1.2)
+        cs.pulloff.estimate = out.load
+        stage = Stage(new, PULLOFF_TARGET)
+        level, _ = cs.adapt(stage, Level(system, out.s, out.approach, out.load, out.iterations), half,
+                            rounds=1, step=True)
+        tabor = new
+    return level
+
+
+def as_initial(level, problem):
+    """A converged SolveResult with the fields of ``level``, to start ``rollsweep.solve`` from."""
+    system = level.system
+    H, _ = gap_from_logy(level.s, system.tabor)
+    return SolveResult(lam=problem.tabor, k=problem.k, W=level.load, V0=problem.V0, V=system.speed, pulloff=True,
+                       Delta=level.approach, converged=True,
+                       fields=Fields(system.mesh.nodes.copy(), system.pressure(level.s), system.deflection(level.s),
+                                     H, system.mesh.widths.copy()))
+
+
+def system_of(result, problem, speed=None):
+    """The BemSystem of a result's finest mesh (at V = ``speed``, default the result's), and its state s."""
+    X, widths = result.fields.X, result.fields.widths
+    mesh = Mesh(np.r_[X - 0.5 * widths, X[-1] + 0.5 * widths[-1]])
+    system = BemSystem(mesh, problem.tabor, Material(problem.k), result.V if speed is None else speed)
+    return system, logy_from_gap(result.fields.H, problem.tabor)
+
+
+def folds_against_speed(result, problem, speeds):
+    """{V: W of the fold} on the result's finest mesh, continued in V from the result's own V both ways."""
+    out = {}
+    for side in (speeds[speeds >= result.V], speeds[speeds < result.V][::-1]):
+        system, s = system_of(result, problem)
+        for speed in side:
+            system = BemSystem(system.mesh, problem.tabor, system.material, speed, None)
+            fold = solve_fold(system, s, fitted_approach(system, s))
+            if not fold.converged:
+                break
+            s, out[float(speed)] = fold.s, fold.load
+    return out
+
+
+def line(route, res, seconds, problem):
+    if not res.converged:
+        return f"lam = {problem.tabor:g}, {route}: failed ({res.reason})"
+    return (f"lam = {problem.tabor:g}, {route}: W_po = {res.W:.6f} +- {res.W_error_estimate:.1e}, V = {res.V:.4f}, "
+            f"{seconds:.1f} s" + (f" [{res.reason}]" if res.reason else ""))
+
+
+@click.command()
+@click.option("--lam", type=float, multiple=True, default=(7.0, 9.0, 10.0), show_default=True)
+@click.option("--k", type=float, default=1e-3, show_default=True)
+@click.option("--V0", "V0", type=float, default=1.0, show_default=True)
+@click.option("--tol", type=float, default=1e-3, show_default=True)
+def main(lam, k, V0, tol):
+    """Pull-off by the default solve and by the fold followed by its tangent, with the reachability check."""
+    settings = settings_from(None, tol=tol)
+    for tabor in lam:
+        problem = Problem(tabor, k, "pulloff", V0)
+        t0 = time.perf_counter()
+        default = solve(problem, settings=settings, fields=True)
+        click.echo(line("default", default, time.perf_counter() - t0, problem))
+        t0 = time.perf_counter()
+        try:
+            level = fold_by_tangent(problem, settings)
+        except click.ClickException as exc:
+            click.echo(f"lam = {tabor:g}, tangent: {exc.message}")
+            continue
+        refined = solve(problem, settings=settings, fields=True, initial=as_initial(level, problem))
+        click.echo(line("tangent", refined, time.perf_counter() - t0, problem))
+        if default.converged and refined.converged and abs(default.W - refined.W) > 1e-3 * abs(default.W):
+            speeds = np.linspace(min(default.V, refined.V) - 0.05, max(default.V, refined.V) + 0.05, 9)
+            for route, res in (("default", default), ("tangent", refined)):
+                folds = folds_against_speed(res, problem, speeds)
+                click.echo(f"  folds of the {route} route at fixed V: " +
+                           ", ".join(f"V = {V:.3f}: {W:.4f}" for V, W in sorted(folds.items())))
+
+
+if __name__ == "__main__":
+    main()
