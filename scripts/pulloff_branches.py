@@ -5,13 +5,14 @@ next fold from the last one (bracketing, unloading).  The route here follows
 the fold itself by its tangent in ln lam (:func:`rollsweep.bem.fold.fold_tabor_tangent`),
 factor FOLD_STEP per step, on the solver's adapted meshes, at the V of each
 last fold, and then refines the fold it reaches with ``rollsweep.solve``
-started from it.  Where the two pull-offs differ, each fold is continued in
-V at fixed lam on its finest mesh (the extended system, V = V0 a0/beta no
-longer tied to W), to show whether both folds exist at the same V.
+started from it.  Where the two pull-offs differ, the pull-off at a fixed V
+(not tied to W) is found for V between theirs, by unloading from compression
+at the target lam (:func:`pulloff_at_speed`): where W_po(V) jumps, the
+condition V = V0 a0(W_po(V))/beta has two solutions.
 
     python scripts/pulloff_branches.py --lam 7 --lam 9 --lam 10 --k 1e-3 --V0 1
 
-One line per lam and route: W_po +- estimate, V, seconds; then the folds at fixed V.
+One line per lam and route: W_po +- estimate, V, seconds; then the fixed-V pull-offs.
 """
 from __future__ import annotations
 
@@ -92,18 +93,22 @@ def system_of(result, problem, speed=None):
     return system, logy_from_gap(result.fields.H, problem.tabor)
 
 
-def folds_against_speed(result, problem, speeds):
-    """{V: W of the fold} on the result's finest mesh, continued in V from the result's own V both ways."""
-    out = {}
-    for side in (speeds[speeds >= result.V], speeds[speeds < result.V][::-1]):
-        system, s = system_of(result, problem)
-        for speed in side:
-            system = BemSystem(system.mesh, problem.tabor, system.material, speed, None)
-            fold = solve_fold(system, s, fitted_approach(system, s))
-            if not fold.converged:
-                break
-            s, out[float(speed)] = fold.s, fold.load
-    return out
+def pulloff_at_speed(tabor, k, speed, tol):
+    """The first fold met unloading from compression at a fixed V: continued in lam at W = 0, then unloaded.
+
+    The case is solved at V = ``speed`` throughout (V0 = 1 with the pull-off
+    estimate that gives it), so V is not tied to the answer; unloading
+    re-meshes as the edges move (:meth:`rollsweep.solvers.pulloff.PulloffSearch.unload`).
+    """
+    estimate = -math.pi * (0.5 * speed) ** 2  # V = V0 a0(|W|)/beta = 2 sqrt(|W|/pi) at V0 = 1
+    cs = CaseSolver(Problem(tabor, k, "pulloff", 1.0), Material(k), settings_from(None, tol=tol),
+                    pulloff_estimate=estimate)
+    half = domain_half_length(tabor, abs(estimate), tol)
+    stage = Stage(1.0, 0.0)
+    level = cs.solve_level(stage, graded_mesh(initial_features(0.0), half, 1.0))
+    level, _ = cs.adapt(stage, level, half, rounds=2)
+    level = cs.continue_in_tabor(stage, level, tabor, half)
+    return cs.pulloff.unload(level, remesh=True).load
 
 
 def line(route, res, seconds, problem):
@@ -135,11 +140,12 @@ def main(lam, k, V0, tol):
         refined = solve(problem, settings=settings, fields=True, initial=as_initial(level, problem))
         click.echo(line("tangent", refined, time.perf_counter() - t0, problem))
         if default.converged and refined.converged and abs(default.W - refined.W) > 1e-3 * abs(default.W):
-            speeds = np.linspace(min(default.V, refined.V) - 0.05, max(default.V, refined.V) + 0.05, 9)
-            for route, res in (("default", default), ("tangent", refined)):
-                folds = folds_against_speed(res, problem, speeds)
-                click.echo(f"  folds of the {route} route at fixed V: " +
-                           ", ".join(f"V = {V:.3f}: {W:.4f}" for V, W in sorted(folds.items())))
+            speeds = np.linspace(min(default.V, refined.V), max(default.V, refined.V), 8)
+            click.echo("  pull-off unloading from compression at fixed V (and 2 sqrt(|W|/pi), the V it implies "
+                       "at V0 = 1):")
+            for speed in speeds:
+                load = pulloff_at_speed(tabor, k, speed, tol)
+                click.echo(f"    V = {speed:.4f}: W = {load:.5f} ({2.0 * math.sqrt(abs(load) / math.pi):.4f})")
 
 
 if __name__ == "__main__":
