@@ -23,11 +23,10 @@ import click
 import numpy as np
 
 from rollsweep.bem.adapt import domain_half_length, initial_features
-from rollsweep.bem.equations import BemSystem
 from rollsweep.bem.fold import fold_tabor_tangent, solve_fold
 from rollsweep.bem.materials import Material
-from rollsweep.bem.mesh import Mesh, graded_mesh
-from rollsweep.model import Problem, gap_from_logy, logy_from_gap
+from rollsweep.bem.mesh import graded_mesh
+from rollsweep.model import Problem, gap_from_logy, speed_from_V0
 from rollsweep.solvers.base import settings_from
 from rollsweep.solvers.level import Level
 from rollsweep.solvers.result import Fields, SolveResult
@@ -46,7 +45,7 @@ def fitted_approach(system, s):
 
 
 def fold_by_tangent(problem, settings):
-    """The fold at problem.tabor followed from lam = 1 by its tangent; (Level, CaseSolver)."""
+    """The fold at problem.tabor followed from lam = 1 by its tangent, as a Level."""
     material = Material(problem.k)
     cs = CaseSolver(problem, material, settings)
     half = domain_half_length(problem.tabor, cs.speed_load, settings.tol)
@@ -85,14 +84,6 @@ def as_initial(level, problem):
                                      H, system.mesh.widths.copy()))
 
 
-def system_of(result, problem, speed=None):
-    """The BemSystem of a result's finest mesh (at V = ``speed``, default the result's), and its state s."""
-    X, widths = result.fields.X, result.fields.widths
-    mesh = Mesh(np.r_[X - 0.5 * widths, X[-1] + 0.5 * widths[-1]])
-    system = BemSystem(mesh, problem.tabor, Material(problem.k), result.V if speed is None else speed)
-    return system, logy_from_gap(result.fields.H, problem.tabor)
-
-
 def pulloff_at_speed(tabor, k, speed, tol):
     """The first fold met unloading from compression at a fixed V: continued in lam at W = 0, then unloaded.
 
@@ -124,7 +115,7 @@ def line(route, res, seconds, problem):
 @click.option("--V0", "V0", type=float, default=1.0, show_default=True)
 @click.option("--tol", type=float, default=1e-3, show_default=True)
 def main(lam, k, V0, tol):
-    """Pull-off by the default solve and by the fold followed by its tangent, with the reachability check."""
+    """Pull-off by the default solve and by the fold followed by its tangent, and the fixed-V pull-offs between."""
     settings = settings_from(None, tol=tol)
     for tabor in lam:
         problem = Problem(tabor, k, "pulloff", V0)
@@ -141,11 +132,11 @@ def main(lam, k, V0, tol):
         click.echo(line("tangent", refined, time.perf_counter() - t0, problem))
         if default.converged and refined.converged and abs(default.W - refined.W) > 1e-3 * abs(default.W):
             speeds = np.linspace(min(default.V, refined.V), max(default.V, refined.V), 8)
-            click.echo("  pull-off unloading from compression at fixed V (and 2 sqrt(|W|/pi), the V it implies "
-                       "at V0 = 1):")
+            click.echo(f"  pull-off unloading from compression at fixed V (and V0 a0(W)/beta, the V it implies "
+                       f"at V0 = {V0:g}):")
             for speed in speeds:
                 load = pulloff_at_speed(tabor, k, speed, tol)
-                click.echo(f"    V = {speed:.4f}: W = {load:.5f} ({2.0 * math.sqrt(abs(load) / math.pi):.4f})")
+                click.echo(f"    V = {speed:.4f}: W = {load:.5f} ({speed_from_V0(V0, load):.4f})")
 
 
 if __name__ == "__main__":

@@ -193,11 +193,11 @@ def fold_tabor_tangent(system, s, approach):
     numpy.linalg.LinAlgError, ZeroDivisionError
         A singular J or a degenerate fold.
     """
-    _, P, dP, dH = system.residual(s, approach)
+    _, _, dP, dH = system.residual(s, approach)
     H, _ = gap_from_logy(s, system.tabor)
     phi = system.displacement_tangent(dP, dH)
     linear = _Linearisation(system, s, phi, dP, dH)
-    rF = -H - system.coupling * (system.G @ P)
+    rF = -H - system.deflection(s)
     rJ = -dH * phi - system.coupling * (system.G @ (dP * phi))
     ds, dD, _, _ = linear.solve(rF, rJ, float(linear.q @ phi))
     return ds, dD
