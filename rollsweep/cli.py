@@ -17,7 +17,16 @@ import numpy as np
 
 from . import __version__
 from .errors import InputError, RollsweepError
-from .model import check_k, check_V0, validate_problem
+from .model import (
+    PULLOFF,
+    V0_from_speed,
+    check_held_speed,
+    check_k,
+    check_load,
+    check_tabor,
+    check_V0,
+    validate_problem,
+)
 
 #: how ``rollsweep solve`` spells the solver settings in its errors.
 SETTING_OPTIONS = {"tol": "--tol", "atol": "--atol", "N": "--N", "L": "--L"}
@@ -172,6 +181,9 @@ def main():
               help="Dimensionless load W (> 0 on, < 0 under the plane), or 'pulloff'.")
 @click.option("--V0", "V0", type=float, default=None, callback=_finite("--V0"),
               help="Dimensionless speed V0 = v tau / a0 > 0.")
+@click.option("--V", "V", type=float, default=None, callback=_finite("--V"),
+              help="Instead of --V0: the speed as V = v tau / beta > 0, held fixed (with --W pulloff, the pull-off "
+                   "at a given speed; V0 is then found with the load).")
 @click.option("--tol", type=float, default=1e-3, show_default=True, help="Relative accuracy asked of F_T*, in (0, 1).")
 @click.option("--atol", type=float, default=1e-6, show_default=True,
               help="Absolute accuracy floor on F_T* (for F_T* near 0), > 0.")
@@ -201,8 +213,8 @@ def main():
 @click.option("--asymptotic", is_flag=True,
               help="No BEM solve: the Persson-Brener estimate with the alpha of the converged large-lam BEM, for "
                    "lam beyond 100 (V0 <= 1, a load, not pull-off); its +- is the error measured against the BEM.")
-def solve_command(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path, adhesion, si, R, E0, Einf,
-                  nu, tau, dgamma, sigma0, w, v, limit, asymptotic):
+def solve_command(lam, k, load, V0, V, tol, atol, n_elements, length, as_json, fields_path, adhesion, si, R, E0,
+                  Einf, nu, tau, dgamma, sigma0, w, v, limit, asymptotic):
     """Solve one steady rolling case.
 
     Example: rollsweep solve --lam 3 --k 0.001 --W 0.1 --V0 1
@@ -214,10 +226,12 @@ def solve_command(lam, k, load, V0, tol, atol, n_elements, length, as_json, fiel
         if limit:
             raise click.BadParameter("not with --adhesion none (the limit is of the adhesive friction)",
                                      param_hint="--low-speed-limit")
+        _refuse(((V, "--V"),), "not used with --adhesion none (give --V0)")
         return _solve_adhesionless(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path)
     if limit:
         if asymptotic:
             raise click.BadParameter("not with --asymptotic (the limit is a BEM solve)", param_hint="--low-speed-limit")
+        _refuse(((V, "--V"),), "not used with --low-speed-limit (the limit V0 -> 0 of the dimensionless case)")
         return _low_speed_limit(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path, si)
     settings = SolverSettings(tol=tol, atol=atol, N=n_elements, L=length, names=SETTING_OPTIONS)
     if asymptotic:
@@ -226,14 +240,13 @@ def solve_command(lam, k, load, V0, tol, atol, n_elements, length, as_json, fiel
 
     system = None
     if si:
-        system, (lam, k, load, V0) = _si_case(lam, k, load, V0, R, E0, Einf, nu, tau, dgamma, sigma0, w, v)
+        system, values = _si_case(lam, k, load, V0, V, R, E0, Einf, nu, tau, dgamma, sigma0, w, v)
     elif any(x is not None for x in (R, E0, Einf, nu, tau, dgamma, sigma0, w, v)):
         raise click.UsageError("the SI options (--R, --E0, ..., --w, --v) need --si")
-    _require(((lam, "--lam"), (k, "--k"), (load, "--W"), (V0, "--V0")))
+    else:
+        values = _dimensionless_case(lam, k, load, V0, V, bem=not asymptotic)
     if asymptotic:
-        return _asymptotic(lam, k, load, V0, as_json, system)
-    checked = validate_problem(lam, k, load, V0, names=("--lam", "--k", "--W", "--V0"))
-    values = dict(zip(("lam", "k", "W", "V0"), checked))
+        return _asymptotic(values, as_json, system)
     result = get_method("rolling").solve(values, settings, fields=fields_path is not None)
     if fields_path is not None and result.converged:
         _write_npz(fields_path, result)
@@ -252,14 +265,30 @@ def solve_command(lam, k, load, V0, tol, atol, n_elements, length, as_json, fiel
     return 0 if result.converged else 1
 
 
-def _asymptotic(lam, k, load, V0, as_json, system):
+def _dimensionless_case(lam, k, load, V0, V, bem=True):
+    """The rolling method's parameters from --lam, --k, --W and one of --V0 and --V, checked (lam within the
+    BEM's range when ``bem``)."""
+    _require(((lam, "--lam"), (k, "--k"), (load, "--W")))
+    if V0 is not None and V is not None:
+        raise click.BadParameter("give the speed as --V0 or as --V, not both", param_hint="--V")
+    if V0 is None and V is None:
+        raise click.MissingParameter(param_hint=["--V0", "--V"], param_type="option", message="give one speed")
+    values = {"lam": check_tabor(lam, "--lam", bem=bem), "k": check_k(k, "--k"), "W": check_load(load, "--W")}
+    if V is None:
+        return {**values, "V0": check_V0(V0, "--V0")}
+    return {**values, "V": check_held_speed(V, "--V")}
+
+
+def _asymptotic(values, as_json, system):
     """``solve --asymptotic``: the Persson-Brener estimate (:mod:`rollsweep.science.asymptotic`)."""
-    from .model import parse_load
     from .science.asymptotic import persson_brener_estimate
     from .science.physical import results_per_length
 
     names = ("--lam", "--k", "--W", "--V0") if system is None else ("--sigma0", "--Einf", "--w", "--v")
-    result = persson_brener_estimate(lam, k, parse_load(load, names[2]), V0, names=names)
+    load, V0 = values["W"], values.get("V0")
+    if V0 is None and load != PULLOFF:  # --V at a load
+        V0 = V0_from_speed(values["V"], load)
+    result = persson_brener_estimate(values["lam"], values["k"], load, V0, names=names)
     si = None
     if system is not None:   # as solve --si reports it, but with no contact width (no pressure field)
         si = {"lam": system.tabor, "k": system.k, "f_T_error": float(system.friction_force(result.error_estimate,
@@ -279,11 +308,12 @@ def _asymptotic(lam, k, load, V0, as_json, system):
     return 0
 
 
-def _si_case(lam, k, load, V0, R, E0, Einf, nu, tau, dgamma, sigma0, w, v):
-    """(system, (lam, k, W, V0)) from the SI options of ``solve --si``."""
+def _si_case(lam, k, load, V0, V, R, E0, Einf, nu, tau, dgamma, sigma0, w, v):
+    """(system, the rolling method's parameters) from the SI options of ``solve --si``
+    (:func:`rollsweep.science.physical.dimensionless_case`: a pull-off holds the speed v)."""
     from .science.physical import dimensionless_case
 
-    _refuse(((lam, "--lam"), (k, "--k"), (load, "--W"), (V0, "--V0")),
+    _refuse(((lam, "--lam"), (k, "--k"), (load, "--W"), (V0, "--V0"), (V, "--V")),
             "give the case either in SI units (--si) or dimensionless, not both")
     values = {"--R": R, "--E0": E0, "--Einf": Einf, "--nu": nu, "--tau": tau, "--dgamma": dgamma,
               "--sigma0": sigma0, "--w": w, "--v": v}

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Union
+from typing import Optional, Union
 
 import numpy as np
 
@@ -114,24 +114,43 @@ class Problem:
     W : float or "pulloff"
         Dimensionless load W = lam int P dX (> 0 rolling on, < 0 rolling under),
         or ``"pulloff"`` for the minimum load of the stable branch.
-    V0 : float
-        Dimensionless speed v tau / a0 (eq. 16), a0 from |W|, > 0.
+    V0 : float, optional
+        Dimensionless speed v tau / a0 (eq. 16), a0 from |W|, > 0.  For a
+        pull-off case a0 is that of the pull-off load, so V = V0 a0/beta is
+        found with it.
+    V : float, optional
+        Instead of V0: the speed V = v tau / beta > 0, held fixed.  This is the
+        pull-off at a given speed v; V0 is then known only with the answer
+        (:meth:`V0_at`).  With a numeric W, V0 = V beta/a0(W) is set here.
 
     Raises
     ------
     InputError
-        A parameter out of its domain, named as the CLI names it.
+        A parameter out of its domain, or both or neither of V0 and V, named
+        as the CLI names it.
     """
 
     lam: float
     k: float
     W: Load
-    V0: float
+    V0: Optional[float] = None
+    V: Optional[float] = None
 
     def __post_init__(self):
-        values = validate_problem(self.lam, self.k, self.W, self.V0)
-        for name, value in zip(("lam", "k", "W", "V0"), values):
+        if (self.V0 is None) == (self.V is None):
+            raise InputError("V0", "give the speed as V0 or as V, not " + ("neither" if self.V0 is None else "both"))
+        lam, k, W = check_tabor(self.lam), check_k(self.k), check_load(self.W)
+        if self.V is None:
+            V0, V = check_V0(self.V0), None
+        else:
+            V = check_held_speed(self.V)
+            V0 = None if W == PULLOFF else V0_from_speed(V, W)
+        for name, value in zip(("lam", "k", "W", "V0", "V"), (lam, k, W, V0, V)):
             object.__setattr__(self, name, value)
+
+    def __repr__(self):
+        speed = f"V0={self.V0!r}" if self.V is None else f"V={self.V!r}"
+        return f"Problem(lam={self.lam!r}, k={self.k!r}, W={self.W!r}, {speed})"
 
     @property
     def tabor(self) -> float:
@@ -147,6 +166,19 @@ class Problem:
     def pulloff(self) -> bool:
         """True when the load is the pull-off load, to be found."""
         return isinstance(self.W, str)
+
+    @property
+    def fixed_speed(self) -> bool:
+        """True when V is given and held (a pull-off at a given speed)."""
+        return self.V is not None
+
+    def speed(self, load):
+        """V = v tau/beta of the case when it carries ``load``: the V given, else V0 a0(load)/beta (eq. 16)."""
+        return self.V if self.V is not None else speed_from_V0(self.V0, load)
+
+    def V0_at(self, load):
+        """V0 = v tau/a0 of the case when it carries ``load``: the V0 given, else V beta/a0(load)."""
+        return self.V0 if self.V is None else V0_from_speed(self.V, load)
 
 
 def is_pulloff(value):
@@ -208,6 +240,14 @@ def check_speed(value, where="V"):
     V = require_finite(where, value)
     if V < 0:
         raise InputError(where, f"V must be >= 0, got {V:g}")
+    return V
+
+
+def check_held_speed(value, where="V"):
+    """V = v tau/beta of a case given by its speed, as a float; :class:`InputError` unless finite and > 0."""
+    V = require_finite(where, value)
+    if V <= 0:
+        raise InputError(where, f"V must be > 0, got {V:g} (V -> 0 is the relaxed solid: the elastic k = 1)")
     return V
 
 

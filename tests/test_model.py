@@ -76,6 +76,29 @@ def test_problem_accepts_pulloff():
     assert Problem(1.0, 0.5, "pulloff", 1.0).pulloff
 
 
+def test_problem_given_by_its_speed_V():
+    """V = v tau/beta instead of V0: held for a pull-off (V0 only with the answer), converted at a load."""
+    from rollsweep.model import hertz_half_width
+
+    held = Problem(1.0, 0.5, "pulloff", V=2.0)
+    assert held.fixed_speed and held.V0 is None and held.speed(-1.7) == 2.0
+    assert held.V0_at(-1.7) == pytest.approx(2.0 / hertz_half_width(-1.7), rel=1e-15)
+    assert repr(held) == "Problem(lam=1.0, k=0.5, W='pulloff', V=2.0)"
+    loaded = Problem(1.0, 0.5, 0.3, V=2.0)
+    assert loaded.V0 == pytest.approx(2.0 / hertz_half_width(0.3), rel=1e-15) and loaded.speed(0.3) == 2.0
+    given_V0 = Problem(1.0, 0.5, "pulloff", 1.0)
+    assert not given_V0.fixed_speed and given_V0.V0_at(-1.7) == 1.0
+
+
+@pytest.mark.parametrize("speeds, message", [
+    ({}, "not neither"), ({"V0": 1.0, "V": 2.0}, "not both"), ({"V": 0.0}, "V must be > 0"),
+    ({"V": math.nan}, "must be finite")])
+def test_problem_takes_one_speed(speeds, message):
+    with pytest.raises(InputError, match=message) as info:
+        Problem(1.0, 0.5, "pulloff", **speeds)
+    assert info.value.where in ("V0", "V")
+
+
 def test_jkr_half_width_solves_the_jkr_relation_and_starts_at_pulloff():
     from rollsweep.model import JKR_PULLOFF_LOAD, jkr_half_width
 

@@ -73,6 +73,29 @@ def test_solve_si_reports_both_unit_systems():
     assert missing.exit_code == 2 and "--si needs --E0" in missing.stderr
 
 
+def test_solve_si_pulloff_rolls_at_the_speed_asked():
+    """A pull-off in SI units holds v: V = v tau/beta, and the V0 found with the load gives back v."""
+    result = CliRunner().invoke(main, ["solve", *SI_ARGS, "--w", "pulloff", "--v", "1e-3", "--json"])
+    assert result.exit_code == 0, result.stderr
+    data = json.loads(result.output)
+    s = PhysicalSystem(**RUBBER)
+    assert data["pulloff"] and data["W"] < 0 and data["V"] == pytest.approx(1e-3 * s.tau / s.beta, rel=1e-14)
+    assert data["V0"] == pytest.approx(s.speed(1e-3, s.load_per_length(data["W"])), rel=1e-12)
+    assert data["si"]["v"] == pytest.approx(1e-3, rel=1e-12)
+
+
+def test_sweep_in_physical_units_pulloff_rolls_at_the_speeds_asked(tmp_path):
+    spec = parse_spec("physical: {R: 0.01, E0: 1e6, Einf: 1e9, nu: 0.5, tau: 0.01, dgamma: 0.05, sigma0: 6e4}\n"
+                      "grid: {w: pulloff, v: [1e-4, 1e-3]}\nstore: {fields: []}\n")
+    path = tmp_path / "si.h5"
+    assert run_sweep(spec, path, jobs=1, progress=False).exit_code == 0
+    buffer = io.StringIO()
+    write_csv(path, buffer)
+    rows = list(csv.DictReader(io.StringIO(buffer.getvalue())))
+    assert sorted(float(r["v_m_per_s"]) for r in rows) == pytest.approx([1e-4, 1e-3], rel=1e-12)
+    assert all(float(r["w_N_per_m"]) < 0 and r["status"] == "ok" for r in rows)
+
+
 def test_sweep_in_physical_units(tmp_path):
     spec = parse_spec("physical: {R: 0.01, E0: 1e6, Einf: 1e9, nu: 0.5, tau: 0.01, dgamma: 0.05, sigma0: 6e4}\n"
                       "grid: {w: [1, -0.5], v: [1e-4, 1e-3]}\nstore: {fields: []}\n")

@@ -80,6 +80,19 @@ def test_viscoelastic_pulloff_at_lam_5_converges_along_its_fold():
     assert -5.5483 < res.W < -3.3043 and res.W_error_estimate <= 1e-3 * abs(res.W)
 
 
+def test_pulloff_at_a_given_speed_is_the_pulloff_at_the_V0_it_implies():
+    """Round trip lam = 3, k = 1e-3: the pull-off at V0 = 1 gives (W, V); held at that V, the pull-off is the same
+    load to the two error estimates, every Richardson level at that V exactly, and V0 comes back as 1 (relative
+    error half that of W, as V0 = V beta/a0(W) and a0 ~ sqrt|W|)."""
+    at_V0 = solve(Problem(3.0, 1e-3, "pulloff", 1.0))
+    held = solve(Problem(3.0, 1e-3, "pulloff", V=at_V0.V))
+    assert at_V0.accuracy_met and held.converged and held.accuracy_met, held.reason
+    assert held.V == at_V0.V
+    assert abs(held.W - at_V0.W) <= at_V0.W_error_estimate + held.W_error_estimate
+    assert abs(held.V0 - 1.0) <= 0.5 * (at_V0.W_error_estimate + held.W_error_estimate) / abs(at_V0.W) + 1e-7
+    assert abs(held.FT_star - at_V0.FT_star) <= held.error_estimate + at_V0.error_estimate
+
+
 def test_a_pulloff_whose_load_estimate_misses_tol_is_not_accurate(monkeypatch):
     """accuracy_met counts the pull-off load's estimate, not only F_T*'s (zero for an elastic solid)."""
     from rollsweep.solvers import rolling

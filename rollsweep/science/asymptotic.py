@@ -116,10 +116,10 @@ def persson_brener_estimate(tabor, k, load, V0, material=None, alpha=LARGE_LAM_A
     -------
     AsymptoticResult
     """
-    tabor, k, load, V0 = (check_tabor(tabor, names[0], bem=False), check_k(k, names[1]), check_load(load, names[2]),
-                          check_V0(V0, names[3]))
+    tabor, k, load = check_tabor(tabor, names[0], bem=False), check_k(k, names[1]), check_load(load, names[2])
     if load == PULLOFF:
         raise InputError(names[2], "the Persson-Brener estimate has no pull-off load of its own; give a load")
+    V0 = check_V0(V0, names[3])
     if V0 > V0_MAX:
         raise InputError(names[3], f"the Persson-Brener estimate holds below the friction peak, V0 <= {V0_MAX:g}; "
                                    f"got {V0:g} (the BEM solves larger V0 up to lam = 100)")

@@ -11,6 +11,7 @@ load scale             (E* R Delta_gamma^2)^(1/3)                         [N/m]
 W                      w / load scale                                      [-]
 a0                     sqrt(4 |w| R / (pi E*)) = (2/sqrt pi) beta sqrt|W|   [m]
 V0                     v tau / a0                                          [-]
+V                      v tau / beta = V0 a0/beta                           [-]
 f_T                    F_T* load scale a0/R                                 [N/m]
 epsilon                Delta_gamma / (zeta sigma0)                          [m]
 =====================  ==========================================================
@@ -25,7 +26,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..errors import InputError
-from ..model import JKR_PULLOFF_LOAD, PULLOFF, ZETA, parse_load
+from ..model import PULLOFF, ZETA, parse_load
 
 #: the parameters of a physical system, with units, in the order of the CLI.
 PARAMETERS = {"R": "m", "E0": "Pa", "Einf": "Pa", "nu": "-", "tau": "s", "dgamma": "J/m^2", "sigma0": "Pa"}
@@ -115,6 +116,11 @@ class PhysicalSystem:
         """V0 = v tau/a0 from the speed v [m/s] at the load w [N/m]."""
         return v * self.tau / self.hertz_half_width(w)
 
+    def retardation_length(self, v):
+        """V = v tau/beta [-] from the speed v [m/s]: the distance rolled in one retardation time, in units of
+        beta (the V of a pull-off at a given speed)."""
+        return v * self.tau / self.beta
+
     def velocity(self, V0, W):
         """v [m/s] from V0 at the load W."""
         return V0 * self.hertz_half_width(self.load_per_length(W)) / self.tau
@@ -136,10 +142,18 @@ class PhysicalSystem:
 
 
 def dimensionless_case(system, w, v, where=("w", "v")):
-    """(lam, k, W, V0) of a case given as the load per length w [N/m] (or "pulloff") and the speed v [m/s].
+    """The rolling method's parameters of a case given as the load per length w [N/m] (or "pulloff") and the
+    speed v [m/s].
 
-    A pull-off case scales V0 with a0 of the pull-off load, unknown before
-    solving: the relaxed JKR pull-off load's a0 is used.  Errors name ``where``.
+    A loaded case is (lam, k, W, V0).  A pull-off case holds the speed v: its
+    a0, and so its V0, depend on the pull-off load still to be found, so it
+    is given as (lam, k, "pulloff", V = v tau/beta) and the solver finds V0
+    with the load.  Errors name ``where``.
+
+    Returns
+    -------
+    dict
+        ``lam``, ``k``, ``W`` and either ``V0`` or ``V``.
     """
     load = parse_load(w, where[0])
     if load != PULLOFF and load == 0:
@@ -149,8 +163,8 @@ def dimensionless_case(system, w, v, where=("w", "v")):
     if v <= 0:
         raise InputError(where[1], f"the speed must be > 0, got {v:g}")
     if load == PULLOFF:
-        return system.tabor, system.k, PULLOFF, float(system.speed(v, system.load_per_length(JKR_PULLOFF_LOAD)))
-    return system.tabor, system.k, system.load(load), float(system.speed(v, load))
+        return {"lam": system.tabor, "k": system.k, "W": PULLOFF, "V": float(system.retardation_length(v))}
+    return {"lam": system.tabor, "k": system.k, "W": system.load(load), "V0": float(system.speed(v, load))}
 
 
 def results_per_length(system, W, V0, FT_star, contact_width):

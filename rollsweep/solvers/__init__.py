@@ -11,7 +11,7 @@ the CLI (``rollsweep solve``) and the sweep workers both go through it.
 ========================  =====================================  =====================================
 name                      parameters                             result
 ========================  =====================================  =====================================
-``rolling``               lam, k, W (or "pulloff"), V0           :class:`~.result.SolveResult`
+``rolling``               lam, k, W (or "pulloff"), V0 (or V)    :class:`~.result.SolveResult`
 ``adhesionless``          k, V0                                  :class:`~.adhesionless.AdhesionlessResult`
 ``load_curve``            lam, k, V                              :class:`~.load_curve.LoadCurve`
 ``low_speed_limit``       lam, k, W (or "pulloff")               :class:`~.lowspeed.LowSpeedLimit`
@@ -19,7 +19,7 @@ name                      parameters                             result
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 from ..errors import InputError
@@ -48,6 +48,9 @@ class Method:
         method's own (``material``, ``initial``, ``fields``, ``load_max``,
         ``max_points``), each optional.
     summary : str
+    alternatives : dict
+        Parameters that another one can stand in for (``{"V0": "V"}``: the
+        speed as V0 or as V); exactly one of the two is given.
     """
 
     name: str
@@ -55,10 +58,11 @@ class Method:
     result_type: type
     run: Callable
     summary: str
+    alternatives: dict = field(default_factory=dict)
 
     def solve(self, values, settings=None, **options):
         """Run the method on one case (``values`` by parameter name); returns its result."""
-        missing = [p for p in self.parameters if p not in values]
+        missing = [p for p in self.parameters if p not in values and self.alternatives.get(p) not in values]
         if missing:
             raise InputError(self.name, f"missing {', '.join(missing)}")
         return self.run(values, settings or SolverSettings(), **options)
@@ -67,7 +71,7 @@ class Method:
 def _run_rolling(values, settings, material=None, initial=None, fields=False):
     from .rolling import solve
 
-    problem = Problem(values["lam"], values["k"], values["W"], values["V0"])
+    problem = Problem(values["lam"], values["k"], values["W"], values.get("V0"), values.get("V"))
     return solve(problem, settings=settings, initial=initial, fields=fields, material=material)
 
 
@@ -93,7 +97,8 @@ def _run_load_curve(values, settings, material=None, load_max=1.0, max_points=10
 #: the solvers by name.
 METHODS = {
     "rolling": Method("rolling", ("lam", "k", "W", "V0"), SolveResult, _run_rolling,
-                      "adhesive rolling at a load or at pull-off (BEM, Richardson over graded meshes)"),
+                      "adhesive rolling at a load or at pull-off (BEM, Richardson over graded meshes)",
+                      alternatives={"V0": "V"}),
     "adhesionless": Method("adhesionless", ("k", "V0"), AdhesionlessResult, _run_adhesionless,
                            "hard contact without adhesion (Hunter's problem)"),
     "load_curve": Method("load_curve", ("lam", "k", "V"), LoadCurve, _run_load_curve,

@@ -9,7 +9,13 @@ a step fails, and then directly from the last state.  Where the direct solve
 is not used (``direct=False``) or fails, a bracketing search on the slope of
 W(Delta) refines it (:func:`rollsweep.bem.continuation.refine_pulloff`).
 V = V0 a0(W_po)/beta depends on the answer and is made consistent with it by
-a secant on ln V.
+a secant on ln V; a case given by V itself (a pull-off at a given speed, as
+the SI entry points ask) holds it.
+
+V0 a0(W_po(V))/beta = V need not have one root: at lam = 9, k = 1e-3 the
+pull-off at fixed V jumps from -5.21 to -5.89 between V = 2.60 and 2.62, and
+V0 = 1 is met on both sides of the jump (docs/model.md §4, "Two pull-offs at
+one V0").  The pull-off at a given V has no such ambiguity.
 
 :class:`PulloffSearch` is a part of the rolling solver
 (:class:`rollsweep.solvers.rolling.CaseSolver` owns one); it uses only the
@@ -233,7 +239,8 @@ class PulloffSearch:
         return out
 
     def solve(self, tabor, mesh, guess, cold=True):
-        """Pull-off at lam = ``tabor`` with V consistent with it: V = V0 a0(W_po(V))/beta, secant on ln V.
+        """Pull-off at lam = ``tabor`` with V consistent with it: V = V0 a0(W_po(V))/beta, secant on ln V
+        (at the V of a case given by V, :attr:`rollsweep.model.Problem.V`, held fixed).
 
         ``guess`` = (X, s, Delta) of a neighbouring solution or None; with
         ``cold`` the physical branch is traced from separation when there is
@@ -243,7 +250,12 @@ class PulloffSearch:
         on a mesh with slight lattice trapping the same local minimum of W is
         followed from one V to the next and W_po(V) stays smooth.
         """
-        V0 = self.owner.problem.V0
+        problem = self.owner.problem
+        if problem.fixed_speed:  # the pull-off at the V given: one search, no secant
+            out = self._pulloff_on(self.owner.system(tabor, mesh, problem.V), guess, cold)
+            self.estimate = out.load
+            return out
+        V0 = problem.V0
         lnV = [math.log(speed_from_V0(V0, self.estimate))]
         resid = []
         best = best_resid = None

@@ -49,7 +49,7 @@ from ..bem.materials import Material
 from ..bem.mesh import graded_mesh, uniform_mesh
 from ..bem.tracking import EdgePath, half_length_for, misplacement, tracking_features, travel, warp_nodes
 from ..errors import NumericalFailure
-from ..model import JKR_PULLOFF_LOAD, gap_from_logy, lj_pressure, logy_from_gap, speed_from_V0
+from ..model import JKR_PULLOFF_LOAD, gap_from_logy, lj_pressure, logy_from_gap
 from .base import guarded, settings_from
 from .level import Level, SolveFailure, measure
 from .lowspeed import spectral_friction
@@ -198,6 +198,11 @@ class CaseSolver:
         """The |W| that turns V0 into V: the load, or the current pull-off estimate."""
         return self.pulloff.estimate if self.problem.pulloff else self.problem.load
 
+    @property
+    def speed(self):
+        """V = v tau/beta of the current solve: the V held fixed, else V0 a0/beta at the speed load."""
+        return self.problem.speed(self.speed_load)
+
     def count(self, iterations):
         self.iterations += iterations
 
@@ -207,7 +212,7 @@ class CaseSolver:
         The influence matrices do not depend on lam, so the last few are
         cached by (mesh, V) and reused along the continuation in lam.
         """
-        speed = speed_from_V0(self.problem.V0, self.speed_load) if speed is None else speed
+        speed = self.speed if speed is None else speed
         key = (mesh.boundaries.tobytes(), speed)
         system = BemSystem(mesh, tabor, self.material, speed, self._matrices.get(key))
         if key not in self._matrices:
@@ -423,7 +428,7 @@ class CaseSolver:
         if guess is not None:
             H_old, _ = gap_from_logy(guess[1], self.stage.tabor)
             measures = contact_measures(guess[0], lj_pressure(np.exp(guess[1])), H_old)
-            feats = self.features(measures, speed_from_V0(self.problem.V0, self.speed_load))
+            feats = self.features(measures, self.speed)
             half = half_length_for(half, measures)
             try:
                 level = self.solve_level(self.stage, graded_mesh(feats, half, 1.0), guess, cold=False)
@@ -470,7 +475,7 @@ def is_low_speed(problem, material, speed_load, settings):
     friction loses its order.  Not on a user's uniform mesh, nor for an
     elastic solid (no friction).
     """
-    terms = material.terms(speed_from_V0(problem.V0, speed_load))
+    terms = material.terms(problem.speed(speed_load))
     if settings.uniform or not terms:
         return False
     peak_element = min(PEAK_WIDTH / problem.tabor ** 2, 1.0) / 20.0
@@ -601,9 +606,9 @@ def _solve_once(problem, settings, initial, fields, material, low_speed):
     cs = CaseSolver(problem, material, settings, low_speed=low_speed,
                     pulloff_estimate=load_guess if problem.pulloff else None)
     numeric_load = None if problem.pulloff else problem.load
-    res = SolveResult(lam=problem.tabor, k=problem.k, W=numeric_load, V0=problem.V0,
-                      V=None if numeric_load is None else speed_from_V0(problem.V0, numeric_load),
-                      pulloff=problem.pulloff)
+    res = SolveResult(lam=problem.tabor, k=problem.k, W=numeric_load,
+                      V0=math.nan if problem.V0 is None else problem.V0,
+                      V=problem.V if numeric_load is None else problem.speed(numeric_load), pulloff=problem.pulloff)
     with guarded(res):
         half = 0.5 * settings.L if settings.L is not None else domain_half_length(problem.tabor, cs.speed_load,
                                                                                    settings.tol)
@@ -639,7 +644,9 @@ def _fill(res, cs, levels, fields):
     res.W = finest.load
     if cs.problem.pulloff and not explicit:
         res.W, res.W_error_estimate, _ = extrapolate([lvl.load for lvl in levels], LEVEL_RATIO)
-    res.V = system.speed
+    # at the load found (a pull-off's is extrapolated over levels each at the V of its own load): the V0 given
+    # and its V, or the V held and its V0
+    res.V, res.V0 = cs.problem.speed(res.W), cs.problem.V0_at(res.W)
     res.FT_star, res.FT_star_moment = est.value, moment
     res.error_estimate = est.error
     res.order = est.order

@@ -15,7 +15,7 @@ import json
 from dataclasses import dataclass, field
 from typing import Optional
 
-from ..model import PULLOFF
+from ..model import JKR_PULLOFF_LOAD, PULLOFF, V0_from_speed, speed_from_V0
 from .kinds import INCLINE, KINDS, PATH, POINT
 
 #: the parameters of a case, by sweep kind.
@@ -87,6 +87,16 @@ def incline_case(weight, under, angle):
     return Case((weight, under, angle), INCLINE.name, (weight, under, angle))
 
 
+def held_speed_key(V):
+    """The V0 a pull-off case at the held speed V is keyed under in a sweep in physical units.
+
+    Its true V0 depends on the pull-off load still to be found, so the key
+    carries V beta/a0 of the relaxed JKR pull-off load: a fixed label of the
+    speed v, ordered as v is (:meth:`Settings.solver_values` inverts it).
+    """
+    return V0_from_speed(V, JKR_PULLOFF_LOAD)
+
+
 def case_from_key(key):
     """Inverse of :attr:`Case.key`."""
     values = dict(item.split("=", 1) for item in key.split(";"))
@@ -136,6 +146,17 @@ class Settings:
         from ..science.physical import PhysicalSystem
 
         return None if self.physical is None else PhysicalSystem(**self.physical)
+
+    def solver_values(self, values):
+        """The parameters the sweep's method is called with for a case of ``values``.
+
+        A case's own, except for a pull-off in physical units: it holds the
+        speed v, V = v tau/beta, keyed as :func:`held_speed_key`.
+        """
+        if self.physical is None or values.get("W") != PULLOFF:
+            return values
+        return {"lam": values["lam"], "k": values["k"], "W": PULLOFF,
+                "V": speed_from_V0(values["V0"], JKR_PULLOFF_LOAD)}
 
     def material_k(self, values):
         """k of a case's material: its own parameter, or the ``physical:`` block's (an incline sweep)."""

@@ -82,11 +82,15 @@ class SweepKind:
         return self.solver.result_type.JSON_KEYS
 
     def table_values(self, values, scalars):
-        """The parameter columns of a case's row: a pull-off case shows its computed load and ``pulloff``."""
+        """The parameter columns of a case's row: a pull-off case shows its computed load and ``pulloff``, and
+        the V0 it was solved at (which a pull-off at a held speed finds with the load)."""
         row = dict(values)
         if values.get("W") == PULLOFF:
             row["W"] = scalars.get("W")
             row["pulloff"] = True
+            V0 = scalars.get("V0")
+            if isinstance(V0, float) and math.isfinite(V0):
+                row["V0"] = V0
         return row
 
     def failed_scalars(self, values):

@@ -21,6 +21,8 @@ form::
 A ``physical:`` block (R, E0, Einf, nu, tau, dgamma, sigma0 in SI units,
 :mod:`rollsweep.science.physical`) fixes lam and k; the grid then gives the load per
 length ``w`` [N/m] (or "pulloff") and the speed ``v`` [m/s], converted to W and V0.
+A pull-off case there is solved at the speed v itself (V = v tau/beta held; its
+V0 follows from the pull-off load found, and the table shows that V0).
 
 A load-approach sweep replaces W and V0 by the fixed speed V and traces the
 curve W(Delta) by continuation in Delta (:func:`rollsweep.solvers.load_curve.load_curve`)::
@@ -53,7 +55,7 @@ import yaml
 
 from ..bem.materials import check_power_law, check_prony
 from ..errors import InputError
-from ..model import PULLOFF, check_k, check_speed, check_tabor, is_pulloff, validate_problem
+from ..model import PULLOFF, check_held_speed, check_k, check_speed, check_tabor, is_pulloff, validate_problem
 from ..solvers.base import SolverSettings
 from .cases import (
     DEFAULT_FIELDS,
@@ -62,6 +64,7 @@ from .cases import (
     POINT_PARAMETERS,
     Settings,
     SweepSpec,
+    held_speed_key,
     incline_case,
     path_case,
     point_case,
@@ -431,10 +434,12 @@ def _checked_physical(values, wheres, system):
     """A point case from the load per length w [N/m] (or 'pulloff') and the speed v [m/s]."""
     from ..science.physical import dimensionless_case
 
-    lam, k, load, V0 = dimensionless_case(system, _load(values["w"], wheres["w"]), _number(values["v"], wheres["v"]),
-                                          where=(wheres["w"], wheres["v"]))
-    return _checked_point({"lam": lam, "k": k, "W": load, "V0": V0},
-                          {"lam": "physical", "k": "physical", "W": wheres["w"], "V0": wheres["v"]})
+    case = dimensionless_case(system, _load(values["w"], wheres["w"]), _number(values["v"], wheres["v"]),
+                              where=(wheres["w"], wheres["v"]))
+    if "V" in case:   # a pull-off at the speed v
+        check_held_speed(case["V"], wheres["v"])
+        case = {"lam": case["lam"], "k": case["k"], "W": PULLOFF, "V0": held_speed_key(case["V"])}
+    return _checked_point(case, {"lam": "physical", "k": "physical", "W": wheres["w"], "V0": wheres["v"]})
 
 
 def _checked_incline(values, wheres, system, asymptotic=False):

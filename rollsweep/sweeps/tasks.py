@@ -159,8 +159,8 @@ def _solve_case(case, settings, previous):
     if kind.warm_starts:
         options["initial"] = previous
     material = material_from_settings(settings.material, settings.material_k(case.values))
-    result = kind.solver.solve(case.values, SolverSettings(**settings.solver), material=material,
-                                           **options)
+    result = kind.solver.solve(settings.solver_values(case.values), SolverSettings(**settings.solver),
+                               material=material, **options)
     status = "ok" if result.converged else "failed"
     record = CaseRecord(case.key, status, result.reason, result.to_json_dict(), kind.arrays(result, settings),
                         socket.gethostname(), time.time())
