@@ -93,6 +93,17 @@ def test_pulloff_at_a_given_speed_is_the_pulloff_at_the_V0_it_implies():
     assert abs(held.FT_star - at_V0.FT_star) <= held.error_estimate + at_V0.error_estimate
 
 
+@pytest.mark.slow
+def test_viscoelastic_pulloff_is_the_lowest_load_beyond_a_shallow_internal_fold():
+    """lam = 9, k = 1e-3 at the held V = 2.574: the branch from compression has a minimum of W at -5.2037 and a
+    maximum 9e-4 above it, then falls to -5.8667 (one mesh with elements of 0.004, a third of a peak width, over
+    all the edges cross: ``scripts/trace_branch.py``).  Unloaded under load control the cylinder snaps through the
+    internal fold, so the pull-off is the lowest load; the continuation along the fold alone stopped at -5.2038."""
+    res = solve(Problem(9.0, 1e-3, "pulloff", V=2.574))
+    assert res.converged and res.accuracy_met, res.reason
+    assert res.W == pytest.approx(-5.8667, rel=1e-3)
+
+
 def test_a_pulloff_whose_load_estimate_misses_tol_is_not_accurate(monkeypatch):
     """accuracy_met counts the pull-off load's estimate, not only F_T*'s (zero for an elastic solid)."""
     from rollsweep.solvers import rolling

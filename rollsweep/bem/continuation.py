@@ -77,11 +77,12 @@ def separated_state(system, gap_ratios=(6.0, 12.0, 30.0)):
 
 
 def follow_curve(system, start, trace, step=0.05, max_step=None, max_steps=2000, max_log_change=0.7,
-                 unload=False):
+                 unload=False, orientation=None):
     """Yield CurvePoints along W(Delta) from ``start``, recording them (and the Newton work) in ``trace``.
 
     The curve is followed towards increasing Delta (approach), or with
-    ``unload`` towards decreasing W.
+    ``unload`` towards decreasing W, or along ``orientation`` = (dDelta, dW)
+    (the direction it had when a walk resumes on another mesh).
 
     Step control: the step grows by 1.5 after an easy corrector (<= 4 Newton
     iterations), halves after a failed one; the predicted change of s = ln(h/eps)
@@ -91,9 +92,13 @@ def follow_curve(system, start, trace, step=0.05, max_step=None, max_steps=2000,
         max_step = 0.5
     s, approach = start.s, start.approach
     load = system.load(s)
-    direction = (1.0, 0.0)
+    direction = (1.0, 0.0) if orientation is None else orientation
     ds, tD, tW = system.tangent(s, approach, direction)
-    if (tW > 0) if unload else (tD < 0):
+    if orientation is not None:
+        flip = tD * orientation[0] + tW * orientation[1] < 0
+    else:
+        flip = (tW > 0) if unload else (tD < 0)
+    if flip:
         ds, tD, tW = -ds, -tD, -tW
     point = CurvePoint(s, approach, load, tD, tW)
     trace.points.append(point)

@@ -12,10 +12,12 @@ V = V0 a0(W_po)/beta depends on the answer and is made consistent with it by
 a secant on ln V; a case given by V itself (a pull-off at a given speed, as
 the SI entry points ask) holds it.
 
-V0 a0(W_po(V))/beta = V need not have one root: at lam = 9, k = 1e-3 the
-pull-off at fixed V jumps from -5.21 to -5.89 between V = 2.60 and 2.62, and
-V0 = 1 is met on both sides of the jump (docs/model.md §4, "Two pull-offs at
-one V0").  The pull-off at a given V has no such ambiguity.
+The fold reached by continuation is not always the branch's lowest load:
+a viscoelastic branch at lam >~ 8 has shallow internal folds (a minimum and
+a maximum of W 2e-4 |W| apart), through which a cylinder unloaded under load
+control snaps to go on to a deeper minimum.  The cold start therefore
+follows the branch past the fold it reached (:meth:`PulloffSearch.lowest_beyond`,
+docs/model.md §4, "Internal folds").
 
 :class:`PulloffSearch` is a part of the rolling solver
 (:class:`rollsweep.solvers.rolling.CaseSolver` owns one); it uses only the
@@ -30,12 +32,14 @@ from typing import Protocol
 import numpy as np
 
 from ..bem.adapt import interpolate_state, peaks_moved
-from ..bem.continuation import MAX_BRANCH_JUMP, ContinuationFailure, refine_pulloff
+from ..bem.contact import contact_measures
+from ..bem.continuation import MAX_BRANCH_JUMP, ContinuationFailure, Trace, follow_curve, refine_pulloff
 from ..bem.equations import BemSystem, Constraint
 from ..bem.fold import fold_near, solve_fold
 from ..bem.mesh import graded_mesh
+from ..bem.tracking import tracking_features
 from ..errors import below_pulloff_reason
-from ..model import speed_from_V0
+from ..model import gap_from_logy, speed_from_V0
 from .level import Level, SolveFailure, measure
 
 #: a pull-off case is prepared on the physical branch at this load, then unloaded.
@@ -50,6 +54,24 @@ PULLOFF_MARGIN = 0.05
 PULLOFF_XTOL = 1e-10
 #: ... and in the steps of a continuation along the fold, which only guide the way.
 FOLD_STEP_XTOL = 1e-5
+#: the descent along the branch past a fold (:meth:`PulloffSearch.lowest_beyond`) ends once the load has risen
+#: this fraction of |W| above the lowest load met: past the pull-off the branch rises towards separation, while
+#: the internal folds measured are shallow (lam = 9, k = 1e-3, V = 2.574: a minimum at -5.20369 and a maximum at
+#: -5.20281, 2e-4 |W| above it, then down to -5.867) ...
+DESCENT_RISE = 0.02
+#: ... and it starts on the stable branch next to the fold, this step in Delta (relative to 1 + |Delta|) away from it
+#: (or, where that fails, the next).
+DESCENT_STEPS = (0.001, 0.003, 0.01)
+#: ... and it re-meshes at most this many times: each mesh has a fine zone (elements of DESCENT_ZONE_ELEMENT peak
+#: widths) DESCENT_ZONE_WIDTHS peak widths either side of each tensile peak, and is rebuilt when a peak has
+#: travelled half of that.
+DESCENT_MAX_REMESH = 200
+#: the descent is made up to this lam.  Above it the peaks are narrower and the pull-off is continued along the
+#: fold with tracked edges, already at 230-1300 s a case at lam = 20-30; the descent there is not built yet, so a
+#: pull-off above lam = 10 can still stop at an internal fold.
+DESCENT_TABOR = 10.0
+DESCENT_ZONE_WIDTHS = 20.0
+DESCENT_ZONE_ELEMENT = 0.25
 
 
 class Owner(Protocol):
@@ -57,6 +79,7 @@ class Owner(Protocol):
 
     problem: object
     elastic: bool
+    settings: object
 
     def system(self, tabor, mesh, speed=None) -> BemSystem:
         """The discrete equations at lam = ``tabor`` on ``mesh`` at V = ``speed``."""
@@ -69,6 +92,18 @@ class Owner(Protocol):
 
     def count(self, iterations):
         """Add Newton iterations to the solve's work."""
+
+
+def _left_zone(anchor, measures):
+    """True when a tensile peak has travelled half the reach of the fine zone built about it at ``anchor``."""
+    return any(abs(measures[f"peak_{side}"] - anchor[f"peak_{side}"])
+               > 0.5 * DESCENT_ZONE_WIDTHS * anchor[f"width_{side}"] for side in ("left", "right"))
+
+
+def _point_measures(system, point):
+    """:func:`rollsweep.bem.contact.contact_measures` of a curve point."""
+    H, _ = gap_from_logy(point.s, system.tabor)
+    return contact_measures(system.mesh.nodes, system.pressure(point.s), H)
 
 
 class PulloffSearch:
@@ -123,7 +158,7 @@ class PulloffSearch:
             except (SolveFailure, ContinuationFailure):
                 pass
         start = self.owner.solve_load(system, PULLOFF_REFERENCE_LOAD, guess, cold)
-        return self.unload(start, remesh=True)
+        return self.lowest_beyond(self.unload(start, remesh=True))
 
     def unload(self, level, remesh=True, rtol=PULLOFF_RTOL, stop_at=None):
         """Lower the load under load control until the physical branch ends (the pull-off).
@@ -180,6 +215,115 @@ class PulloffSearch:
                 if moved is not None:  # else stay on this mesh and try again after the next step
                     level, feats = moved, new_feats
         raise SolveFailure("pull-off search did not converge")
+
+    def lowest_beyond(self, fold):
+        """The pull-off from a fold of W on the physical branch: the branch's lowest load beyond it.
+
+        A fold found by continuation (in lam, or by unloading) is a minimum of
+        W, but not always the branch's lowest: at lam >~ 8 (viscoelastic) the
+        branch has shallow internal folds, a minimum and a maximum 2e-4 |W|
+        apart, and a cylinder unloaded under load control snaps through them
+        to the stable state beyond, at the same load, and goes on to a deeper
+        minimum (lam = 9, k = 1e-3, V = 2.574: from -5.2037 to -5.8668).  So the
+        branch is followed from just above the fold, through it, until the
+        load has risen DESCENT_RISE |W| above the lowest it met
+        (:meth:`descend`); a fold deeper by more than the tolerance found on the
+        way replaces ``fold``.
+
+        Not for an elastic solid: where measured (lam = 2, 3, 5, 10, k = 1)
+        its branch has no internal folds, and the descent through the
+        lattice wiggles of W cost 72 s against 9 s for the whole solve at
+        lam = 10.  Nor above DESCENT_TABOR.
+        """
+        if self.owner.elastic or fold.system.tabor > DESCENT_TABOR:
+            return fold
+        above = self._stable_side(fold)
+        if above is None:
+            return fold
+        lowest = self.descend(above)
+        # the same fold found again on the descent's mesh differs by its discretisation error
+        return lowest if lowest.load < fold.load - self.owner.settings.tol * abs(fold.load) else fold
+
+    def _stable_side(self, fold):
+        """A state on the physical branch next to a fold: displacement control a step either side of its Delta
+        (regular there), the side where load control is stable (det B > 0); None when neither is."""
+        system = fold.system
+        for step in DESCENT_STEPS:
+            for sign in (1.0, -1.0):
+                D = fold.approach + sign * step * (1.0 + abs(fold.approach))
+                out = system.newton(fold.s, D, Constraint.displacement_control(D))
+                self.owner.count(out.iterations)
+                if not out.converged or np.max(np.abs(out.s - fold.s)) > MAX_BRANCH_JUMP:
+                    continue
+                check = system.newton(out.s, D, Constraint.load_control(out.load), max_iter=3)
+                self.owner.count(check.iterations)
+                if check.converged and check.det_sign > 0:
+                    return Level(system, check.s, check.approach, check.load, out.iterations + check.iterations)
+        return None
+
+    def descend(self, level):
+        """The lowest load of the branch from ``level`` on, followed towards decreasing W through internal folds.
+
+        The branch is followed by pseudo-arclength continuation in the
+        (Delta, W) plane (:func:`rollsweep.bem.continuation.follow_curve`),
+        on meshes with fine zones about the tensile peaks that are rebuilt as
+        the peaks move (the state is carried over on the hyperplane normal to
+        the curve, regular at the folds of W and of Delta; the first is built
+        at the first point, ``level``'s mesh having narrower zones), until W
+        has risen DESCENT_RISE |W| above the lowest load met; the fold is then
+        solved from the lowest point (directly, else by the bracketing search).
+        """
+        system, half = level.system, 0.5 * level.mesh.length
+        anchor = measure(level)
+        start, orientation, lowest = level, None, None
+        for _ in range(DESCENT_MAX_REMESH):
+            moved = None
+            trace = Trace()
+            try:
+                for point in follow_curve(system, start, trace, unload=orientation is None, orientation=orientation):
+                    if lowest is None or point.load < lowest[1].load:
+                        lowest = (system, point)
+                    low = lowest[1].load
+                    if low < 0 and point.load > low + DESCENT_RISE * abs(low):
+                        break
+                    measures = _point_measures(system, point)
+                    if _left_zone(anchor, measures) or start is level:
+                        moved = self._carry_point_over(system, point, measures, half)
+                        if moved is not None:
+                            break
+            except ContinuationFailure as exc:
+                raise SolveFailure(f"pull-off: the descent along the branch failed ({exc})") from None
+            finally:
+                self.owner.count(trace.newton_iterations)
+            if moved is None:
+                return self._fold_at_lowest(*lowest)
+            system, anchor, start, orientation = moved
+        raise SolveFailure("pull-off: the descent along the branch re-meshed too often")
+
+    def _carry_point_over(self, system, point, measures, half):
+        """(system, measures, state, orientation) of a curve point on a mesh with fine zones about its tensile
+        peaks, or None."""
+        feats = tracking_features(self.owner.features(measures, system.speed), measures, widths=DESCENT_ZONE_WIDTHS,
+                                  element=DESCENT_ZONE_ELEMENT)
+        new = self.owner.system(system.tabor, graded_mesh(feats, half, 1.0), system.speed)
+        s0 = interpolate_state(new.mesh, new.tabor, system.mesh.nodes, point.s, point.approach)
+        orientation = (point.t_approach, point.t_load)
+        out = new.newton(s0, point.approach, Constraint(point.t_load, point.t_approach, load=point.load,
+                                                        approach=point.approach))
+        self.owner.count(out.iterations)
+        return (new, measures, out, orientation) if out.converged else None
+
+    def _fold_at_lowest(self, system, point):
+        """The fold of W from the lowest point of a descent: directly, else by the bracketing search."""
+        fold = self._fold_from(system, point.s, point.approach, on_branch=True)
+        if fold is not None:
+            return fold
+        try:
+            out, its = refine_pulloff(system, point.s, point.approach)
+        except ContinuationFailure as exc:
+            raise SolveFailure(f"pull-off: no fold at the lowest load of the branch ({exc})") from None
+        self.owner.count(its)
+        return Level(system, out.s, out.approach, out.load, its)
 
     def _direct_fold(self, system, s0, guess):
         """The fold near a pull-off guess by the extended system, or None.

@@ -345,7 +345,10 @@ class CaseSolver:
         level, _ = self.adapt(stage, level, half, rounds=2)
         if stage.tabor < goal.tabor:
             level = self.continue_in_tabor(stage, level, goal.tabor, half)
-        if stage.target != goal.target:  # a tensile load traced at the reference load
+        if goal.pulloff:
+            level = self.pulloff.lowest_beyond(level)
+            self.pulloff.estimate = level.load
+        elif stage.target != goal.target:  # a tensile load traced at the reference load
             level = self.pulloff.unload(level, remesh=True, stop_at=goal.target)
         return level
 
