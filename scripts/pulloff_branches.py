@@ -1,18 +1,19 @@
-"""Two routes to the viscoelastic pull-off at lam ~ 10: where they agree, and the two folds where they do not.
+"""Two routes to the viscoelastic pull-off at lam ~ 10, and the pull-off at a held V between them.
 
 The default solve continues the pull-off from lam = 1 by searching for each
-next fold from the last one (bracketing, unloading).  The route here follows
-the fold itself by its tangent in ln lam (:func:`rollsweep.bem.fold.fold_tabor_tangent`),
-factor FOLD_STEP per step, on the solver's adapted meshes, at the V of each
-last fold, and then refines the fold it reaches with ``rollsweep.solve``
-started from it.  Where the two pull-offs differ, the pull-off at a fixed V
-(not tied to W) is found for V between theirs, by unloading from compression
-at the target lam (:func:`pulloff_at_speed`): where W_po(V) jumps, the
-condition V = V0 a0(W_po(V))/beta has two solutions.
+next fold from the last one (bracketing, unloading) and then follows the
+branch past that fold to its lowest load (docs/model.md §4, "Internal
+folds").  The route here follows the fold itself by its tangent in ln lam
+(:func:`rollsweep.bem.fold.fold_tabor_tangent`), factor FOLD_STEP per step, on
+the solver's adapted meshes, at the V of each last fold, and then refines the
+fold it reaches with ``rollsweep.solve`` started from it.  Where the two
+pull-offs differ, the pull-off at a held V (not tied to W) is solved for V
+between theirs (:func:`pulloff_at_speed`), to show which of them satisfies
+V = V0 a0(W_po(V))/beta.
 
     python scripts/pulloff_branches.py --lam 7 --lam 9 --lam 10 --k 1e-3 --V0 1
 
-One line per lam and route: W_po +- estimate, V, seconds; then the fixed-V pull-offs.
+One line per lam and route: W_po +- estimate, V, seconds; then the held-V pull-offs.
 """
 from __future__ import annotations
 
@@ -84,22 +85,9 @@ def as_initial(level, problem):
                                      H, system.mesh.widths.copy()))
 
 
-def pulloff_at_speed(tabor, k, speed, tol):
-    """The first fold met unloading from compression at a fixed V: continued in lam at W = 0, then unloaded.
-
-    The case is solved at V = ``speed`` throughout (V0 = 1 with the pull-off
-    estimate that gives it), so V is not tied to the answer; unloading
-    re-meshes as the edges move (:meth:`rollsweep.solvers.pulloff.PulloffSearch.unload`).
-    """
-    estimate = -math.pi * (0.5 * speed) ** 2  # V = V0 a0(|W|)/beta = 2 sqrt(|W|/pi) at V0 = 1
-    cs = CaseSolver(Problem(tabor, k, "pulloff", 1.0), Material(k), settings_from(None, tol=tol),
-                    pulloff_estimate=estimate)
-    half = domain_half_length(tabor, abs(estimate), tol)
-    stage = Stage(1.0, 0.0)
-    level = cs.solve_level(stage, graded_mesh(initial_features(0.0), half, 1.0))
-    level, _ = cs.adapt(stage, level, half, rounds=2)
-    level = cs.continue_in_tabor(stage, level, tabor, half)
-    return cs.pulloff.unload(level, remesh=True).load
+def pulloff_at_speed(tabor, k, speed, settings):
+    """The pull-off at a held V: the branch's lowest load (``Problem(..., V=speed)``, past internal folds)."""
+    return solve(Problem(tabor, k, "pulloff", V=speed), settings=settings)
 
 
 def line(route, res, seconds, problem):
@@ -115,7 +103,7 @@ def line(route, res, seconds, problem):
 @click.option("--V0", "V0", type=float, default=1.0, show_default=True)
 @click.option("--tol", type=float, default=1e-3, show_default=True)
 def main(lam, k, V0, tol):
-    """Pull-off by the default solve and by the fold followed by its tangent, and the fixed-V pull-offs between."""
+    """Pull-off by the default solve and by the fold followed by its tangent, and the held-V pull-offs between."""
     settings = settings_from(None, tol=tol)
     for tabor in lam:
         problem = Problem(tabor, k, "pulloff", V0)
@@ -132,11 +120,14 @@ def main(lam, k, V0, tol):
         click.echo(line("tangent", refined, time.perf_counter() - t0, problem))
         if default.converged and refined.converged and abs(default.W - refined.W) > 1e-3 * abs(default.W):
             speeds = np.linspace(min(default.V, refined.V), max(default.V, refined.V), 8)
-            click.echo(f"  pull-off unloading from compression at fixed V (and V0 a0(W)/beta, the V it implies "
-                       f"at V0 = {V0:g}):")
+            click.echo(f"  pull-off at a held V (and V0 a0(W)/beta, the V it implies at V0 = {V0:g}):")
             for speed in speeds:
-                load = pulloff_at_speed(tabor, k, speed, tol)
-                click.echo(f"    V = {speed:.4f}: W = {load:.5f} ({speed_from_V0(V0, load):.4f})")
+                held = pulloff_at_speed(tabor, k, speed, settings)
+                if not held.converged:
+                    click.echo(f"    V = {speed:.4f}: failed ({held.reason})")
+                    continue
+                click.echo(f"    V = {speed:.4f}: W = {held.W:.5f} +- {held.W_error_estimate:.1e} "
+                           f"({speed_from_V0(V0, held.W):.4f})")
 
 
 if __name__ == "__main__":

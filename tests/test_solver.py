@@ -74,10 +74,10 @@ def test_pulloff_at_lam_10_meets_tol_against_a_finer_reference():
 def test_viscoelastic_pulloff_at_lam_5_converges_along_its_fold():
     """lam = 5, k = 1e-3, V0 = 1: the previous path (continued at W = 0, unloaded) failed with "Newton did not
     converge"; along the fold with the folds found directly it meets tol, and the pull-off lies between those of
-    lam = 3 and 10 (-3.3043 and -5.5483)."""
+    lam = 3 and 10 (-3.3043 and -6.3520)."""
     res = solve(Problem(5.0, 1e-3, "pulloff", 1.0))
     assert res.converged and res.accuracy_met, res.reason
-    assert -5.5483 < res.W < -3.3043 and res.W_error_estimate <= 1e-3 * abs(res.W)
+    assert -6.3520 < res.W < -3.3043 and res.W_error_estimate <= 1e-3 * abs(res.W)
 
 
 def test_pulloff_at_a_given_speed_is_the_pulloff_at_the_V0_it_implies():

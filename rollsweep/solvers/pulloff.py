@@ -79,7 +79,6 @@ class Owner(Protocol):
 
     problem: object
     elastic: bool
-    settings: object
 
     def system(self, tabor, mesh, speed=None) -> BemSystem:
         """The discrete equations at lam = ``tabor`` on ``mesh`` at V = ``speed``."""
@@ -139,7 +138,7 @@ class PulloffSearch:
         singular; directly, else by the bracketing search), or else
         load-controlled unloading from just above the expected pull-off.
         Otherwise, and as the last resort: from the physical branch at the
-        reference load W = 0.
+        reference load W = 0, unloaded and descended past internal folds.
         """
         if guess is not None and self.estimate < 0:
             s0 = interpolate_state(system.mesh, system.tabor, *guess)
@@ -227,8 +226,9 @@ class PulloffSearch:
         minimum (lam = 9, k = 1e-3, V = 2.574: from -5.2037 to -5.8668).  So the
         branch is followed from just above the fold, through it, until the
         load has risen DESCENT_RISE |W| above the lowest it met
-        (:meth:`descend`); a fold deeper by more than the tolerance found on the
-        way replaces ``fold``.
+        (:meth:`descend`); a deeper fold found on the way replaces ``fold``
+        (also the same fold found a little lower on the descent's finer mesh:
+        keeping the first there failed the lam = 8 case, k = 1e-3, V0 = 1).
 
         Not for an elastic solid: where measured (lam = 2, 3, 5, 10, k = 1)
         its branch has no internal folds, and the descent through the
@@ -241,8 +241,7 @@ class PulloffSearch:
         if above is None:
             return fold
         lowest = self.descend(above)
-        # the same fold found again on the descent's mesh differs by its discretisation error
-        return lowest if lowest.load < fold.load - self.owner.settings.tol * abs(fold.load) else fold
+        return lowest if lowest.load < fold.load else fold
 
     def _stable_side(self, fold):
         """A state on the physical branch next to a fold: displacement control a step either side of its Delta
