@@ -329,7 +329,9 @@ class CaseSolver:
         of W itself (at large lam, unloading meets the spurious folds of a
         trapped edge first; with the folds found directly the fold path is
         also the cheaper one at small lam: lam = 3, k = 1e-3, V0 = 1 in 1.5 s
-        against 3.9 s continued at W = 0 and unloaded).
+        against 3.9 s continued at W = 0 and unloaded).  The fold it reaches is
+        then followed past, to the branch's lowest load
+        (:meth:`rollsweep.solvers.pulloff.PulloffSearch.lowest_beyond`).
         """
         goal = self.stage
         stage = replace(goal, tabor=min(goal.tabor, TRACE_TABOR))
