@@ -104,6 +104,17 @@ def test_viscoelastic_pulloff_is_the_lowest_load_beyond_a_shallow_internal_fold(
     assert res.W == pytest.approx(-5.8667, rel=1e-3)
 
 
+@pytest.mark.slow
+def test_a_tensile_load_beyond_an_internal_fold_is_carried_and_one_below_the_lowest_load_refused():
+    """Same branch (lam = 9, k = 1e-3, V = 2.574): unloading meets the internal fold at -5.20 first; W = -5.5 lies
+    on the stable part beyond it, and W = -6 below the branch's lowest load, -5.8667, which the refusal names."""
+    carried = solve(Problem(9.0, 1e-3, -5.5, V=2.574))
+    assert carried.converged and carried.accuracy_met, carried.reason
+    refused = solve(Problem(9.0, 1e-3, -6.0, V=2.574))
+    assert not refused.converged and "load below pull-off" in refused.reason
+    assert float(refused.reason.split("minimum load ")[1].split()[0]) == pytest.approx(-5.8667, rel=2e-3)
+
+
 def test_a_pulloff_whose_load_estimate_misses_tol_is_not_accurate(monkeypatch):
     """accuracy_met counts the pull-off load's estimate, not only F_T*'s (zero for an elastic solid)."""
     from rollsweep.solvers import rolling

@@ -162,8 +162,10 @@ class PulloffSearch:
     def unload(self, level, remesh=True, rtol=PULLOFF_RTOL, stop_at=None):
         """Lower the load under load control until the physical branch ends (the pull-off).
 
-        With ``stop_at`` the unloading ends at that load instead, and reaching
-        the fold before it is a failure ("load below pull-off").
+        With ``stop_at`` the unloading ends at that load instead; a fold met
+        before it is followed past, to the load beyond an internal fold, and
+        "load below pull-off" when the branch's lowest load is above it
+        (:meth:`descend_to`).
 
         The pull-off is the fold of W on the branch: load-controlled Newton
         converges (det B > 0, no jump of the state) above it and fails below.
@@ -192,7 +194,7 @@ class PulloffSearch:
             if step <= rtol * abs(level.load):
                 if stop_at is None:
                     return level
-                raise SolveFailure(below_pulloff_reason(stop_at, level.load))
+                return self._past_internal_fold(level, stop_at)
             load = level.load - step if stop_at is None else max(level.load - step, stop_at)
             trial = self._try_load(level, load)
             if trial is None:
@@ -243,6 +245,13 @@ class PulloffSearch:
         lowest = self.descend(above)
         return lowest if lowest.load < fold.load else fold
 
+    def _past_internal_fold(self, level, target):
+        """The state at ``target`` when unloading from ``level`` met a fold above it: if that fold is an internal
+        one (:meth:`lowest_beyond`), the branch goes on below it (:meth:`descend_to`); else "load below pull-off"."""
+        if self.owner.elastic or level.system.tabor > DESCENT_TABOR:
+            raise SolveFailure(below_pulloff_reason(target, level.load))
+        return self.descend_to(level, target)
+
     def _stable_side(self, fold):
         """A state on the physical branch next to a fold: displacement control a step either side of its Delta
         (regular there), the side where load control is stable (det B > 0); None when neither is."""
@@ -261,30 +270,57 @@ class PulloffSearch:
         return None
 
     def descend(self, level):
-        """The lowest load of the branch from ``level`` on, followed towards decreasing W through internal folds.
+        """The lowest load of the branch from ``level`` on, followed towards decreasing W through internal folds
+        (:meth:`_walk`) until W has risen DESCENT_RISE |W| above the lowest load met; the fold is then solved from
+        the lowest point (directly, else by the bracketing search)."""
+        lowest = None
+        for system, point in self._walk(level):
+            if lowest is None or point.load < lowest[1].load:
+                lowest = (system, point)
+            low = lowest[1].load
+            if low < 0 and point.load > low + DESCENT_RISE * abs(low):
+                break
+        return self._fold_at_lowest(*lowest)
+
+    def descend_to(self, level, target):
+        """The state at the tensile load ``target`` beyond an internal fold, reached from ``level`` by :meth:`_walk`
+        (load control from the first point at or below it); "load below pull-off" when the branch's lowest load
+        is above it."""
+        lowest = None
+        for system, point in self._walk(level):
+            if point.load <= target:
+                out = system.newton(point.s, point.approach, Constraint.load_control(target))
+                self.owner.count(out.iterations)
+                if out.converged and out.det_sign > 0:
+                    return Level(system, out.s, out.approach, out.load, out.iterations)
+                raise SolveFailure(f"load control at W = {target:g} past an internal fold: "
+                                   f"{out.reason or 'an unstable state'}")
+            if lowest is None or point.load < lowest:
+                lowest = point.load
+            if lowest < 0 and point.load > lowest + DESCENT_RISE * abs(lowest):
+                break
+        raise SolveFailure(below_pulloff_reason(target, lowest))
+
+    def _walk(self, level):
+        """Yield (system, CurvePoint) along the branch from ``level`` towards decreasing W, through its folds.
 
         The branch is followed by pseudo-arclength continuation in the
         (Delta, W) plane (:func:`rollsweep.bem.continuation.follow_curve`),
         on meshes with fine zones about the tensile peaks that are rebuilt as
         the peaks move (the state is carried over on the hyperplane normal to
         the curve, regular at the folds of W and of Delta; the first is built
-        at the first point, ``level``'s mesh having narrower zones), until W
-        has risen DESCENT_RISE |W| above the lowest load met; the fold is then
-        solved from the lowest point (directly, else by the bracketing search).
+        at the first point, ``level``'s mesh having narrower zones).  The
+        caller ends the walk.
         """
         system, half = level.system, 0.5 * level.mesh.length
         anchor = measure(level)
-        start, orientation, lowest = level, None, None
+        start, orientation = level, None
         for _ in range(DESCENT_MAX_REMESH):
             moved = None
             trace = Trace()
             try:
                 for point in follow_curve(system, start, trace, unload=orientation is None, orientation=orientation):
-                    if lowest is None or point.load < lowest[1].load:
-                        lowest = (system, point)
-                    low = lowest[1].load
-                    if low < 0 and point.load > low + DESCENT_RISE * abs(low):
-                        break
+                    yield system, point
                     measures = _point_measures(system, point)
                     if _left_zone(anchor, measures) or start is level:
                         moved = self._carry_point_over(system, point, measures, half)
@@ -294,8 +330,6 @@ class PulloffSearch:
                 raise SolveFailure(f"pull-off: the descent along the branch failed ({exc})") from None
             finally:
                 self.owner.count(trace.newton_iterations)
-            if moved is None:
-                return self._fold_at_lowest(*lowest)
             system, anchor, start, orientation = moved
         raise SolveFailure("pull-off: the descent along the branch re-meshed too often")
 
