@@ -330,6 +330,8 @@ class PulloffSearch:
                 raise SolveFailure(f"pull-off: the descent along the branch failed ({exc})") from None
             finally:
                 self.owner.count(trace.newton_iterations)
+            if moved is None:  # follow_curve raises before it runs out, so only a re-mesh ends its loop
+                return
             system, anchor, start, orientation = moved
         raise SolveFailure("pull-off: the descent along the branch re-meshed too often")
 
