@@ -50,9 +50,13 @@ class Level:
 
 def measure(level):
     """:func:`contact_measures` of a level."""
-    system = level.system
-    H, _ = gap_from_logy(level.s, system.tabor)
-    return contact_measures(system.mesh.nodes, system.pressure(level.s), H)
+    return measure_state(level.system, level.s)
+
+
+def measure_state(system, s):
+    """:func:`contact_measures` of the state ``s`` on ``system`` (a level's, or a point of a traced curve)."""
+    H, _ = gap_from_logy(s, system.tabor)
+    return contact_measures(system.mesh.nodes, system.pressure(s), H)
 
 
 def friction(level):

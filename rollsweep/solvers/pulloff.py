@@ -32,15 +32,14 @@ from typing import Protocol
 import numpy as np
 
 from ..bem.adapt import interpolate_state, peaks_moved
-from ..bem.contact import contact_measures
 from ..bem.continuation import MAX_BRANCH_JUMP, ContinuationFailure, Trace, follow_curve, refine_pulloff
 from ..bem.equations import BemSystem, Constraint
 from ..bem.fold import fold_near, solve_fold
 from ..bem.mesh import graded_mesh
 from ..bem.tracking import tracking_features
 from ..errors import below_pulloff_reason
-from ..model import gap_from_logy, speed_from_V0
-from .level import Level, SolveFailure, measure
+from ..model import speed_from_V0
+from .level import Level, SolveFailure, measure, measure_state
 
 #: a pull-off case is prepared on the physical branch at this load, then unloaded.
 PULLOFF_REFERENCE_LOAD = 0.0
@@ -99,10 +98,9 @@ def _left_zone(anchor, measures):
                > 0.5 * DESCENT_ZONE_WIDTHS * anchor[f"width_{side}"] for side in ("left", "right"))
 
 
-def _point_measures(system, point):
-    """:func:`rollsweep.bem.contact.contact_measures` of a curve point."""
-    H, _ = gap_from_logy(point.s, system.tabor)
-    return contact_measures(system.mesh.nodes, system.pressure(point.s), H)
+def _risen_past(lowest, load):
+    """True when the walk has risen DESCENT_RISE |W| above the lowest (tensile) load it met: past the pull-off."""
+    return lowest < 0 and load > lowest + DESCENT_RISE * abs(lowest)
 
 
 class PulloffSearch:
@@ -237,7 +235,7 @@ class PulloffSearch:
         lattice wiggles of W cost 72 s against 9 s for the whole solve at
         lam = 10.  Nor above DESCENT_TABOR.
         """
-        if self.owner.elastic or fold.system.tabor > DESCENT_TABOR:
+        if not self._descends(fold.system):
             return fold
         above = self._stable_side(fold)
         if above is None:
@@ -248,9 +246,13 @@ class PulloffSearch:
     def _past_internal_fold(self, level, target):
         """The state at ``target`` when unloading from ``level`` met a fold above it: if that fold is an internal
         one (:meth:`lowest_beyond`), the branch goes on below it (:meth:`descend_to`); else "load below pull-off"."""
-        if self.owner.elastic or level.system.tabor > DESCENT_TABOR:
+        if not self._descends(level.system):
             raise SolveFailure(below_pulloff_reason(target, level.load))
         return self.descend_to(level, target)
+
+    def _descends(self, system):
+        """True when the branch is followed past its folds: a viscoelastic solid, lam <= DESCENT_TABOR."""
+        return not self.owner.elastic and system.tabor <= DESCENT_TABOR
 
     def _stable_side(self, fold):
         """A state on the physical branch next to a fold: displacement control a step either side of its Delta
@@ -277,8 +279,7 @@ class PulloffSearch:
         for system, point in self._walk(level):
             if lowest is None or point.load < lowest[1].load:
                 lowest = (system, point)
-            low = lowest[1].load
-            if low < 0 and point.load > low + DESCENT_RISE * abs(low):
+            if _risen_past(lowest[1].load, point.load):
                 break
         return self._fold_at_lowest(*lowest)
 
@@ -297,7 +298,7 @@ class PulloffSearch:
                                    f"{out.reason or 'an unstable state'}")
             if lowest is None or point.load < lowest:
                 lowest = point.load
-            if lowest < 0 and point.load > lowest + DESCENT_RISE * abs(lowest):
+            if _risen_past(lowest, point.load):
                 break
         raise SolveFailure(below_pulloff_reason(target, lowest))
 
@@ -321,7 +322,7 @@ class PulloffSearch:
             try:
                 for point in follow_curve(system, start, trace, unload=orientation is None, orientation=orientation):
                     yield system, point
-                    measures = _point_measures(system, point)
+                    measures = measure_state(system, point.s)
                     if _left_zone(anchor, measures) or start is level:
                         moved = self._carry_point_over(system, point, measures, half)
                         if moved is not None:

@@ -69,7 +69,7 @@ class SolveResult(SolverResult):
     """
 
     def __repr__(self):
-        head = f"lam={self.lam:g}, k={self.k:g}, W={_load_text(self)}, {_speed_text(self, '=')}"
+        head = f"lam={self.lam:g}, k={self.k:g}, W={_load_text(self)}, {_speed_text(self, '=', with_V=False)}"
         if not self.converged:
             return f"SolveResult({head}: not converged: {self.reason})"
         met = "" if self.accuracy_met else ", accuracy not met"
@@ -77,7 +77,7 @@ class SolveResult(SolverResult):
 
     def summary(self):
         """The text ``rollsweep solve`` prints: parameters, F_T* and its estimate, the contact, the cost."""
-        head = f"lam = {self.lam:g}, k = {self.k:g}, W = {_load_text(self)}, {_speed_text(self, ' = ')}"
+        head = f"lam = {self.lam:g}, k = {self.k:g}, W = {_load_text(self)}, {_speed_text(self, ' = ', with_V=True)}"
         if not self.converged:
             return f"{head}\nnot converged: {self.reason}"
         lines = [
@@ -127,13 +127,13 @@ class SolveResult(SolverResult):
     fields: Optional[Fields] = field(default=None, repr=False)
 
 
-def _speed_text(result, eq):
-    """V0 and V as printed; a pull-off at a given V that was not found has V only."""
-    if result.V is None:
-        return f"V0{eq}{result.V0:g}"
-    if math.isnan(result.V0):
+def _speed_text(result, eq, with_V):
+    """V0 (and, ``with_V``, V) as printed; a pull-off at a given V that was not found has V only."""
+    if result.V is not None and math.isnan(result.V0):
         return f"V{eq}{result.V:.6g}"
-    return f"V0{eq}{result.V0:g} (V{eq}{result.V:.4g})" if eq == " = " else f"V0{eq}{result.V0:g}"
+    if with_V and result.V is not None:
+        return f"V0{eq}{result.V0:g} (V{eq}{result.V:.4g})"
+    return f"V0{eq}{result.V0:g}"
 
 
 def _load_text(result):

@@ -92,9 +92,14 @@ def held_speed_key(V):
 
     Its true V0 depends on the pull-off load still to be found, so the key
     carries V beta/a0 of the relaxed JKR pull-off load: a fixed label of the
-    speed v, ordered as v is (:meth:`Settings.solver_values` inverts it).
+    speed v, ordered as v is (:func:`held_speed_from_key` inverts it).
     """
     return V0_from_speed(V, JKR_PULLOFF_LOAD)
+
+
+def held_speed_from_key(V0):
+    """The held speed V of a pull-off case keyed as :func:`held_speed_key`."""
+    return speed_from_V0(V0, JKR_PULLOFF_LOAD)
 
 
 def case_from_key(key):
@@ -155,8 +160,7 @@ class Settings:
         """
         if self.physical is None or values.get("W") != PULLOFF:
             return values
-        return {"lam": values["lam"], "k": values["k"], "W": PULLOFF,
-                "V": speed_from_V0(values["V0"], JKR_PULLOFF_LOAD)}
+        return {"lam": values["lam"], "k": values["k"], "W": PULLOFF, "V": held_speed_from_key(values["V0"])}
 
     def material_k(self, values):
         """k of a case's material: its own parameter, or the ``physical:`` block's (an incline sweep)."""
