@@ -204,25 +204,34 @@ def fold_tabor_tangent(system, s, approach):
 
 
 def fold_near(system, s0, approach0, max_iter=FOLD_MAX_ITER):
-    """The fold of W nearest a guess: F = 0 at the guess's Delta first, then :func:`solve_fold` from there.
+    """The fold of W nearest a guess: the extended system from the guess itself, else from F = 0 at its Delta.
 
-    A guess carried over from another mesh or lam can be far from F = 0 (a
-    gap residual of order 10 at the first step of a continuation in lam), and
-    the extended system started there wanders before it converges; the
-    displacement-controlled solve at fixed Delta is robust, and from its
-    solution the extended system converges quadratically.
+    A guess carried over from a neighbouring mesh or V (a Richardson level, an
+    iterate of the secant on V) is close to the fold, and the extended system
+    converges from it in 2-7 iterations; the displacement-controlled solve at
+    the guess's Delta often fails there, because at a sharp fold (d^2W/dDelta^2
+    ~ 1e5 at lam = 8, k = 1e-3, V0 = 1) the new mesh's branch turns back in
+    Delta just short of it (measured on the 35 fold searches of that case: 20
+    failed from F = 0 at the guess's Delta, 5 from the guess itself, all of
+    them steps in lam by 1.6).  A guess far from F = 0 (a gap residual of order
+    10 at a step in lam without a predictor) makes the extended system wander;
+    the displacement-controlled solve is robust there, and from its solution
+    the extended system converges quadratically.
 
     Returns
     -------
     FoldOutcome
-        Its iterations count both solves.
+        Its iterations count every solve tried.
     """
+    direct = solve_fold(system, s0, approach0, max_iter=max_iter)
+    if direct.converged:
+        return direct
     start = system.newton(s0, approach0, Constraint.displacement_control(approach0))
     if not start.converged:
         return FoldOutcome(start.s, start.approach, start.load, np.zeros_like(start.s), math.nan, False,
-                           start.iterations, f"no state at the guess's approach: {start.reason}")
+                           direct.iterations + start.iterations, f"no state at the guess's approach: {start.reason}")
     out = solve_fold(system, start.s, start.approach, max_iter=max_iter)
-    out.iterations += start.iterations
+    out.iterations += direct.iterations + start.iterations
     return out
 
 

@@ -58,6 +58,13 @@ FOLD_STEP_XTOL = 1e-5
 #: the internal folds measured are shallow (lam = 9, k = 1e-3, V = 2.574: a minimum at -5.20369 and a maximum at
 #: -5.20281, 2e-4 |W| above it, then down to -5.867) ...
 DESCENT_RISE = 0.02
+#: ... and the lowest load it finds replaces the fold it started from when it is deeper by this fraction of |W|:
+#: the same fold met again on the descent's finer mesh is lower by its discretisation error (1.5e-4 to 5e-4 |W|
+#: measured at lam = 8 and 10, k = 1e-3), the pull-offs beyond the internal folds 12-13 % (lam = 9 and 10).
+#: Handing the descent's state of the same fold on to the Richardson levels, whose meshes are coarser, failed
+#: the lam = 10, k = 1e-3, V0 = 1e-3 case (W(Delta) is flat there, and lattice wiggles on the coarser mesh held
+#: the fold 0.09 in Delta away from the continuum one).
+DESCENT_DEEPER = 5e-3
 #: ... and it starts on the stable branch next to the fold, this step in Delta (relative to 1 + |Delta|) away from it
 #: (or, where that fails, the next).
 DESCENT_STEPS = (0.001, 0.003, 0.01)
@@ -226,9 +233,9 @@ class PulloffSearch:
         minimum (lam = 9, k = 1e-3, V = 2.574: from -5.2037 to -5.8668).  So the
         branch is followed from just above the fold, through it, until the
         load has risen DESCENT_RISE |W| above the lowest it met
-        (:meth:`descend`); a deeper fold found on the way replaces ``fold``
-        (also the same fold found a little lower on the descent's finer mesh:
-        keeping the first there failed the lam = 8 case, k = 1e-3, V0 = 1).
+        (:meth:`descend`); a fold found on the way deeper than ``fold`` by
+        DESCENT_DEEPER |W| replaces it (the same fold met again on the
+        descent's finer mesh does not).
 
         Not for an elastic solid: where measured (lam = 2, 3, 5, 10, k = 1)
         its branch has no internal folds, and the descent through the
@@ -241,7 +248,7 @@ class PulloffSearch:
         if above is None:
             return fold
         lowest = self.descend(above)
-        return lowest if lowest.load < fold.load else fold
+        return lowest if lowest.load < fold.load - DESCENT_DEEPER * abs(fold.load) else fold
 
     def _past_internal_fold(self, level, target):
         """The state at ``target`` when unloading from ``level`` met a fold above it: if that fold is an internal
