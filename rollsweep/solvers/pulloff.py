@@ -85,6 +85,7 @@ class Owner(Protocol):
 
     problem: object
     elastic: bool
+    low_speed: bool
 
     def system(self, tabor, mesh, speed=None) -> BemSystem:
         """The discrete equations at lam = ``tabor`` on ``mesh`` at V = ``speed``."""
@@ -240,7 +241,9 @@ class PulloffSearch:
         Not for an elastic solid: where measured (lam = 2, 3, 5, 10, k = 1)
         its branch has no internal folds, and the descent through the
         lattice wiggles of W cost 72 s against 9 s for the whole solve at
-        lam = 10.  Nor above DESCENT_TABOR.
+        lam = 10.  Nor on the low-speed path, where the solid is nearly the
+        relaxed elastic one (lam = 10, k = 1e-4, V0 = 1e-5: the descent found
+        nothing deeper, in 205 of the solve's 229 s).  Nor above DESCENT_TABOR.
         """
         if not self._descends(fold.system):
             return fold
@@ -258,8 +261,10 @@ class PulloffSearch:
         return self.descend_to(level, target)
 
     def _descends(self, system):
-        """True when the branch is followed past its folds: a viscoelastic solid, lam <= DESCENT_TABOR."""
-        return not self.owner.elastic and system.tabor <= DESCENT_TABOR
+        """True when the branch is followed past its folds: a viscoelastic solid off the low-speed path (whose
+        retardation lengths are below the elements at the edges: it is nearly the relaxed, elastic solid),
+        lam <= DESCENT_TABOR."""
+        return not (self.owner.elastic or self.owner.low_speed) and system.tabor <= DESCENT_TABOR
 
     def _stable_side(self, fold):
         """A state on the physical branch next to a fold: displacement control a step either side of its Delta
