@@ -3,6 +3,8 @@
 Every malformed spec must give one line ``rollsweep: error: <where>: <what>``,
 exit code 2, no traceback, and create or touch no archive.
 """
+import csv
+import io
 import re
 import textwrap
 
@@ -11,7 +13,10 @@ from click.testing import CliRunner
 
 from rollsweep.cli import main
 from rollsweep.errors import InputError
-from rollsweep.sweeps.cases import case_from_key
+from rollsweep.model import V0_from_speed
+from rollsweep.sweeps.cases import case_from_key, held_speed_key
+from rollsweep.sweeps.driver import run_sweep
+from rollsweep.sweeps.reports import write_csv
 from rollsweep.sweeps.spec import parse_spec
 
 GOOD = """
@@ -74,6 +79,34 @@ def test_path_sweep():
     assert spec.cases[0].key == "lam=1;k=0.001;V=0"
 
 
+def test_point_sweep_given_by_the_speed_held():
+    """V in place of V0: a numeric load is the case at V0 = V beta/a0(W); a pull-off holds V (keyed by it)."""
+    spec = parse_spec("grid: {lam: 2, k: 0.001, W: [0.1, pulloff], V: [0.5, 1.5]}")
+    assert spec.settings.held_speed is True and len(spec.cases) == 4
+    loaded = sorted(c.values["V0"] for c in spec.cases if c.values["W"] != "pulloff")
+    assert loaded == pytest.approx([V0_from_speed(0.5, 0.1), V0_from_speed(1.5, 0.1)], rel=1e-11)
+    pulloffs = [c.values for c in spec.cases if c.values["W"] == "pulloff"]
+    assert sorted(p["V0"] for p in pulloffs) == pytest.approx([held_speed_key(0.5), held_speed_key(1.5)], rel=1e-11)
+    held = [spec.settings.solver_values(p) for p in pulloffs]
+    assert sorted(h["V"] for h in held) == pytest.approx([0.5, 1.5], rel=1e-11) and all("V0" not in h for h in held)
+    assert parse_spec(GOOD).settings.held_speed is None  # a V0 sweep keeps its fingerprint
+    assert parse_spec("cases: [{lam: 2, k: 0.001, W: pulloff, V: 1}]").settings.held_speed is True
+
+
+def test_a_held_speed_pulloff_sweep_rolls_at_the_speed_given(tmp_path):
+    spec = parse_spec("grid: {lam: 2, k: 0.001, W: [0.1, pulloff], V: 1.5}\nstore: {fields: []}\n")
+    path = tmp_path / "held.h5"
+    assert run_sweep(spec, path, jobs=1, progress=False).exit_code == 0
+    buffer = io.StringIO()
+    write_csv(path, buffer)
+    rows = {r["pulloff"]: r for r in csv.DictReader(io.StringIO(buffer.getvalue()))}
+    assert sorted(rows) == ["false", "true"] and all(r["status"] == "ok" for r in rows.values())
+    pulloff, loaded = rows["true"], rows["false"]
+    assert float(pulloff["W"]) < 0 and float(pulloff["V"]) == pytest.approx(1.5, rel=1e-12)  # at the V given
+    assert float(pulloff["V0"]) == pytest.approx(V0_from_speed(1.5, float(pulloff["W"])), rel=1e-9)  # and the V0 found
+    assert float(loaded["V"]) == pytest.approx(1.5, rel=1e-9)
+
+
 POINT = "grid: {lam: 1, k: 0.1, W: 1, V0: 1}\n"
 
 MALFORMED = [
@@ -128,7 +161,13 @@ MALFORMED = [
     ("cases:\n  - 3\n", "cases[0]: expected a mapping, got 3"),
     ("path: {W_max: 1}\ngrid: {lam: 1, k: 0.1, V0: 1}\n",
      "grid.V0: not a parameter of this sweep; a path sweep traces W(Delta) at fixed V"),
-    ("grid: {lam: 1, k: 0.1, W: 1, V: 1}\n", "grid.V: not a parameter of this sweep; V is the speed of a path sweep"),
+    ("grid: {lam: 1, k: 0.1, W: 1, V0: 1, V: 1}\n", "grid.V: this sweep gives V0: give V0 in every grid and case"),
+    ("grid:\n  - {lam: 1, k: 0.1, W: 1, V: 1}\n  - {lam: 1, k: 0.1, W: 1, V0: 1}\n",
+     "grid[1].V0: this sweep gives the speed V (held) in place of V0"),
+    ("cases:\n  - {lam: 1, k: 0.1, W: 1, V0: 1}\n  - {lam: 1, k: 0.1, W: pulloff, V: 1}\n",
+     "cases[1].V: this sweep gives V0"),
+    ("grid: {lam: 1, k: 0.1, W: pulloff, V: 0}\n", "grid.V: V must be > 0, got 0"),
+    ("grid: {lam: 1, k: 0.1, W: 1, V: [1, x]}\n", "grid.V[1]: expected a number, got text 'x'"),
     ("path: {W_max: -1}\ngrid: {lam: 1, k: 0.1, V: 1}\n", "path.W_max: must be > 0"),
     ("path: {W_max: 1}\ngrid: {lam: 1, k: 0.1, V: -1}\n", "grid.V: V must be >= 0, got -1"),
     ("path: {W_max: 1}\nstore: {fields: [P]}\ngrid: {lam: 1, k: 0.1, V: 1}\n", "store.fields: a path sweep stores"),

@@ -127,6 +127,8 @@ class Settings:
     physical: Optional[dict] = None
     material: Optional[dict] = None
     incline: Optional[dict] = None
+    #: True for a point sweep given by the speed V in place of V0 (its pull-off cases hold V)
+    held_speed: Optional[bool] = None
 
     @property
     def sweep_kind(self):
@@ -136,9 +138,10 @@ class Settings:
     def as_dict(self):
         out = {"kind": self.kind, "solver": dict(self.solver), "fields": list(self.fields),
                "path": None if self.path is None else dict(self.path)}
-        for name in ("physical", "material", "incline"):  # only when given: older archives keep their fingerprint
-            if getattr(self, name) is not None:
-                out[name] = dict(getattr(self, name))
+        for name in ("physical", "material", "incline", "held_speed"):  # only when given: older archives keep
+            value = getattr(self, name)                                   # their fingerprint
+            if value is not None:
+                out[name] = dict(value) if isinstance(value, dict) else value
         return out
 
     @property
@@ -155,10 +158,11 @@ class Settings:
     def solver_values(self, values):
         """The parameters the sweep's method is called with for a case of ``values``.
 
-        A case's own, except for a pull-off in physical units: it holds the
-        speed v, V = v tau/beta, keyed as :func:`held_speed_key`.
+        A case's own, except for a pull-off in physical units or in a sweep
+        given by V (:attr:`held_speed`): it holds the speed, V = v tau/beta,
+        keyed as :func:`held_speed_key`.
         """
-        if self.physical is None or values.get("W") != PULLOFF:
+        if values.get("W") != PULLOFF or (self.physical is None and not self.held_speed):
             return values
         return {"lam": values["lam"], "k": values["k"], "W": PULLOFF, "V": held_speed_from_key(values["V0"])}
 

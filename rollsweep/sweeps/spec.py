@@ -24,6 +24,13 @@ length ``w`` [N/m] (or "pulloff") and the speed ``v`` [m/s], converted to W and 
 A pull-off case there is solved at the speed v itself (V = v tau/beta held; its
 V0 follows from the pull-off load found, and the table shows that V0).
 
+A point sweep may give the speed V = v tau/beta in place of V0 (every grid and
+case of the spec alike): a case at a numeric load is then the case at
+V0 = V beta/a0(W), and a pull-off case is solved at V itself, as in physical
+units (its V0 follows from the pull-off load found)::
+
+    grid: {lam: [3, 5], k: 0.001, W: pulloff, V: {logspace: [-1, 1, 5]}}
+
 A load-approach sweep replaces W and V0 by the fixed speed V and traces the
 curve W(Delta) by continuation in Delta (:func:`rollsweep.solvers.load_curve.load_curve`)::
 
@@ -55,7 +62,16 @@ import yaml
 
 from ..bem.materials import check_power_law, check_prony
 from ..errors import InputError
-from ..model import PULLOFF, check_held_speed, check_k, check_speed, check_tabor, is_pulloff, validate_problem
+from ..model import (
+    PULLOFF,
+    V0_from_speed,
+    check_held_speed,
+    check_k,
+    check_speed,
+    check_tabor,
+    is_pulloff,
+    validate_problem,
+)
 from ..solvers.base import SolverSettings
 from .cases import (
     DEFAULT_FIELDS,
@@ -73,6 +89,9 @@ from .kinds import INCLINE, KINDS, PATH, POINT
 
 #: a sweep with a ``physical:`` block gives the load per length w [N/m] and the speed v [m/s].
 PHYSICAL_PARAMETERS = ("w", "v")
+#: the form of a point spec that gives the speed V in place of V0, and its parameters.
+HELD_SPEED = "point-held-speed"
+HELD_SPEED_PARAMETERS = ("lam", "k", "W", "V")
 #: an incline sweep gives the weight per length [N/m], the side ("on" or "under") and the angle [degrees].
 INCLINE_SPEC_PARAMETERS = ("weight", "side", "angle")
 INCLINE_KEYS = ("unstable", "asymptotic")
@@ -151,6 +170,8 @@ def parse_spec(text, source="<spec>", default_name="sweep"):
     elif kind is INCLINE:
         raise InputError("incline", "an incline sweep needs a physical: block (R, E0, Einf, nu, tau, dgamma, "
                                     "sigma0 in SI units)")
+    elif kind is POINT and _gives_held_speed(data):
+        form = HELD_SPEED
     cases = []
     if isinstance(data.get("grid"), list):  # several grids: their union
         if not data["grid"]:
@@ -164,7 +185,8 @@ def parse_spec(text, source="<spec>", default_name="sweep"):
     cases = tuple(sorted(set(cases)))
     material = _material_settings(data["material"]) if "material" in data else None
     physical = None if system is None else system.as_dict()
-    settings = Settings(kind.name, solver, fields, path_settings, physical, material, incline_settings)
+    settings = Settings(kind.name, solver, fields, path_settings, physical, material, incline_settings,
+                        held_speed=True if form == HELD_SPEED else None)
     return SweepSpec(name, cases, settings, output, text, source, description, dask)
 
 
@@ -415,6 +437,26 @@ def _checked_point(values, wheres):
     return point_case(lam, k, W, V0)
 
 
+def _gives_held_speed(data):
+    """True when the first grid or case of a point spec gives V (the speed held) rather than V0."""
+    grid = data.get("grid")
+    first = grid[0] if isinstance(grid, list) and grid else grid
+    if first is None:
+        items = data.get("cases")
+        first = items[0] if isinstance(items, list) and items else None
+    return isinstance(first, dict) and "V" in first and "V0" not in first
+
+
+def _checked_held_speed(values, wheres):
+    """A point case from (lam, k, W, V): at V0 = V beta/a0(W), or a pull-off at V held (keyed as
+    :func:`~rollsweep.sweeps.cases.held_speed_key`)."""
+    load = _load(values["W"], wheres["W"])
+    speed = check_held_speed(_number(values["V"], wheres["V"]), wheres["V"])
+    V0 = held_speed_key(speed) if load == PULLOFF else V0_from_speed(speed, load)
+    case = {"lam": values["lam"], "k": values["k"], "W": load, "V0": V0}
+    return _checked_point(case, {"lam": wheres["lam"], "k": wheres["k"], "W": wheres["W"], "V0": wheres["V"]})
+
+
 def _load(value, where):
     """A number or the pull-off load (see :func:`rollsweep.model.is_pulloff`)."""
     if is_pulloff(value):
@@ -460,6 +502,7 @@ def _checked_incline(values, wheres, system, asymptotic=False):
 
 #: how a case of each form of spec is checked and built: the sweep kinds, and a point sweep in SI units.
 _CASE_BUILDERS = {POINT.name: lambda values, wheres, system: _checked_point(values, wheres),
+                  HELD_SPEED: lambda values, wheres, system: _checked_held_speed(values, wheres),
                   PATH.name: lambda values, wheres, system: _checked_path(values, wheres),
                   "physical": _checked_physical, INCLINE.name: _checked_incline,
                   INCLINE_ASYMPTOTIC: functools.partial(_checked_incline, asymptotic=True)}
@@ -473,6 +516,8 @@ def _parameters(form):
     """The keys a grid or a case of this form of spec gives."""
     if form in (INCLINE.name, INCLINE_ASYMPTOTIC):
         return INCLINE_SPEC_PARAMETERS
+    if form == HELD_SPEED:
+        return HELD_SPEED_PARAMETERS
     return PHYSICAL_PARAMETERS if form == "physical" else KINDS[form].parameters
 
 
@@ -487,6 +532,13 @@ def _check_parameter_keys(mapping, kind, prefix):
             if kind == "physical" and key in POINT_PARAMETERS + PATH_PARAMETERS:
                 raise InputError(f"{prefix}.{key}", "not a parameter of a sweep in physical units: lam and k "
                                                     "follow from physical:; give w (N/m) and v (m/s)")
+            if kind == HELD_SPEED and key == "V0":
+                raise InputError(f"{prefix}.{key}", "this sweep gives the speed V (held) in place of V0: give V "
+                                                    "in every grid and case, or V0 in all of them")
+            if kind == "point" and key == "V":
+                raise InputError(f"{prefix}.{key}", "this sweep gives V0: give V0 in every grid and case, or V "
+                                                    "(the speed held) in all of them; a path sweep (add "
+                                                    "'path:') takes lam, k, V")
             other = PATH_PARAMETERS if kind == "point" else POINT_PARAMETERS
             if key in other:
                 why = ("a path sweep traces W(Delta) at fixed V: give lam, k, V" if kind == "path"
