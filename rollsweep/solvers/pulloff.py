@@ -66,8 +66,10 @@ DESCENT_RISE = 0.02
 #: the fold 0.09 in Delta away from the continuum one).
 DESCENT_DEEPER = 5e-3
 #: ... and it starts on the stable branch next to the fold, this step in Delta (relative to 1 + |Delta|) away from it
-#: (or, where that fails, the next).
-DESCENT_STEPS = (0.001, 0.003, 0.01)
+#: (or, where that fails, the next).  The small ones are for sharp folds: at lam = 10, k = 1e-3, V0 = 1 the fold's
+#: d2W/dDelta2 is ~2e7, W changes by ~1e-3 |W| within 2.4e-5 of it, and with the steps from 0.001 on one of the
+#: case's four folds had no stable side found (so it was not followed past); with these, none.
+DESCENT_STEPS = (1e-5, 1e-4, 0.001, 0.003, 0.01)
 #: ... and it re-meshes at most this many times: each mesh has a fine zone (elements of DESCENT_ZONE_ELEMENT peak
 #: widths) DESCENT_ZONE_WIDTHS peak widths either side of each tensile peak, and is rebuilt when a peak has
 #: travelled half of that.
