@@ -167,6 +167,7 @@ MALFORMED = [
     ("cases:\n  - {lam: 1, k: 0.1, W: 1, V0: 1}\n  - {lam: 1, k: 0.1, W: pulloff, V: 1}\n",
      "cases[1].V: this sweep gives V0"),
     ("grid: {lam: 1, k: 0.1, W: pulloff, V: 0}\n", "grid.V: V must be > 0, got 0"),
+    ("grid: {lam: 1, k: 0.1, W: 0, V: 1}\n", "grid.W: W must be non-zero"),
     ("grid: {lam: 1, k: 0.1, W: 1, V: [1, x]}\n", "grid.V[1]: expected a number, got text 'x'"),
     ("path: {W_max: -1}\ngrid: {lam: 1, k: 0.1, V: 1}\n", "path.W_max: must be > 0"),
     ("path: {W_max: 1}\ngrid: {lam: 1, k: 0.1, V: -1}\n", "grid.V: V must be >= 0, got -1"),

@@ -67,6 +67,7 @@ from ..model import (
     V0_from_speed,
     check_held_speed,
     check_k,
+    check_load,
     check_speed,
     check_tabor,
     is_pulloff,
@@ -450,7 +451,7 @@ def _gives_held_speed(data):
 def _checked_held_speed(values, wheres):
     """A point case from (lam, k, W, V): at V0 = V beta/a0(W), or a pull-off at V held (keyed as
     :func:`~rollsweep.sweeps.cases.held_speed_key`)."""
-    load = _load(values["W"], wheres["W"])
+    load = check_load(_load(values["W"], wheres["W"]), wheres["W"])  # checked before a0(W) is taken of it
     speed = check_held_speed(_number(values["V"], wheres["V"]), wheres["V"])
     V0 = held_speed_key(speed) if load == PULLOFF else V0_from_speed(speed, load)
     case = {"lam": values["lam"], "k": values["k"], "W": load, "V0": V0}
