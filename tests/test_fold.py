@@ -99,3 +99,20 @@ def test_tabor_tangent_is_the_derivative_of_the_fold_in_ln_lam(system, near_mini
     numeric_D = (folds[1].approach - folds[0].approach) / (2 * h)
     assert dD == pytest.approx(numeric_D, rel=1e-5, abs=1e-8)
     assert np.allclose(ds, numeric_s, rtol=1e-5, atol=1e-5 * np.max(np.abs(numeric_s)))
+
+
+def test_fold_near_solves_from_a_guess_on_another_mesh_without_the_displacement_controlled_start(system,
+                                                                                                   near_minimum):
+    """A fold carried over to a finer mesh is close to the new fold: the extended system converges from it as it
+    is, and F = 0 at the guess's Delta (which fails at sharp folds) is not solved."""
+    from rollsweep.bem.adapt import interpolate_state
+
+    exact = fold.solve_fold(system, near_minimum.s, near_minimum.approach)
+    finer = BemSystem(uniform_mesh(128, 12.0), system.tabor, system.material, system.speed)
+    s0 = interpolate_state(finer.mesh, finer.tabor, system.mesh.nodes, exact.s, exact.approach)
+    calls = []
+    finer.newton = lambda *a, **k: calls.append(a) or BemSystem.newton(finer, *a, **k)
+    out = fold.fold_near(finer, s0, exact.approach)
+    assert out.converged, out.reason
+    assert calls == [] and out.iterations <= 7
+    assert out.load == pytest.approx(exact.load, rel=1e-2)  # the same fold, on the finer mesh

@@ -58,6 +58,10 @@ FOLD_STEP_XTOL = 1e-5
 #: the internal folds measured are shallow (lam = 9, k = 1e-3, V = 2.574: a minimum at -5.20369 and a maximum at
 #: -5.20281, 2e-4 |W| above it, then down to -5.867) ...
 DESCENT_RISE = 0.02
+#: ... or, when its continuation fails on the way, this fraction (25 times the depth of the internal pairs
+#: measured): at lam = 10, k = 1e-3, V0 = 1 a descent started at the lowest load (-6.352) collapsed at -6.275,
+#: 1.2 % above it ...
+DESCENT_MIN_RISE = 0.005
 #: ... and the lowest load it finds replaces the fold it started from when it is deeper by this fraction of |W|:
 #: the same fold met again on the descent's finer mesh is lower by its discretisation error (1.5e-4 to 5e-4 |W|
 #: measured at lam = 8 and 10, k = 1e-3), the pull-offs beyond the internal folds 12-13 % (lam = 9 and 10).
@@ -80,6 +84,9 @@ DESCENT_MAX_REMESH = 200
 DESCENT_TABOR = 10.0
 DESCENT_ZONE_WIDTHS = 20.0
 DESCENT_ZONE_ELEMENT = 0.25
+#: ... and where the continuation collapses on a mesh, the walk goes on from its last point on zones with elements
+#: half the size, down to this.
+DESCENT_FINEST_ELEMENT = 0.0625
 
 
 class Owner(Protocol):
@@ -108,9 +115,9 @@ def _left_zone(anchor, measures):
                > 0.5 * DESCENT_ZONE_WIDTHS * anchor[f"width_{side}"] for side in ("left", "right"))
 
 
-def _risen_past(lowest, load):
-    """True when the walk has risen DESCENT_RISE |W| above the lowest (tensile) load it met: past the pull-off."""
-    return lowest < 0 and load > lowest + DESCENT_RISE * abs(lowest)
+def _risen_past(lowest, load, rise=DESCENT_RISE):
+    """True when the walk has risen ``rise`` |W| above the lowest (tensile) load it met: past the pull-off."""
+    return lowest < 0 and load > lowest + rise * abs(lowest)
 
 
 class PulloffSearch:
@@ -287,33 +294,43 @@ class PulloffSearch:
 
     def descend(self, level):
         """The lowest load of the branch from ``level`` on, followed towards decreasing W through internal folds
-        (:meth:`_walk`) until W has risen DESCENT_RISE |W| above the lowest load met; the fold is then solved from
-        the lowest point (directly, else by the bracketing search)."""
-        lowest = None
-        for system, point in self._walk(level):
-            if lowest is None or point.load < lowest[1].load:
-                lowest = (system, point)
-            if _risen_past(lowest[1].load, point.load):
-                break
+        (:meth:`_walk`) until W has risen DESCENT_RISE |W| above the lowest load met (or DESCENT_MIN_RISE, when
+        the walk fails on the way); the fold is then solved from the lowest point (directly, else by the
+        bracketing search)."""
+        lowest = last = None
+        try:
+            for system, point in self._walk(level):
+                last = point.load
+                if lowest is None or point.load < lowest[1].load:
+                    lowest = (system, point)
+                if _risen_past(lowest[1].load, point.load):
+                    break
+        except SolveFailure:
+            if lowest is None or not _risen_past(lowest[1].load, last, DESCENT_MIN_RISE):
+                raise
         return self._fold_at_lowest(*lowest)
 
     def descend_to(self, level, target):
         """The state at the tensile load ``target`` beyond an internal fold, reached from ``level`` by :meth:`_walk`
         (load control from the first point at or below it); "load below pull-off" when the branch's lowest load
-        is above it."""
-        lowest = None
-        for system, point in self._walk(level):
-            if point.load <= target:
-                out = system.newton(point.s, point.approach, Constraint.load_control(target))
-                self.owner.count(out.iterations)
-                if out.converged and out.det_sign > 0:
-                    return Level(system, out.s, out.approach, out.load, out.iterations)
-                raise SolveFailure(f"load control at W = {target:g} past an internal fold: "
-                                   f"{out.reason or 'an unstable state'}")
-            if lowest is None or point.load < lowest:
-                lowest = point.load
-            if _risen_past(lowest, point.load):
-                break
+        is above it (the walk risen past it as :meth:`descend` ends)."""
+        lowest = last = None
+        try:
+            for system, point in self._walk(level):
+                if point.load <= target:
+                    out = system.newton(point.s, point.approach, Constraint.load_control(target))
+                    self.owner.count(out.iterations)
+                    if out.converged and out.det_sign > 0:
+                        return Level(system, out.s, out.approach, out.load, out.iterations)
+                    raise SolveFailure(f"load control at W = {target:g} past an internal fold: "
+                                       f"{out.reason or 'an unstable state'}")
+                last = point.load
+                lowest = point.load if lowest is None else min(lowest, point.load)
+                if _risen_past(lowest, point.load):
+                    break
+        except SolveFailure:
+            if lowest is None or not _risen_past(lowest, last, DESCENT_MIN_RISE):
+                raise
         raise SolveFailure(below_pulloff_reason(target, lowest))
 
     def _walk(self, level):
@@ -330,19 +347,26 @@ class PulloffSearch:
         system, half = level.system, 0.5 * level.mesh.length
         anchor = measure(level)
         start, orientation = level, None
+        element = DESCENT_ZONE_ELEMENT
         for _ in range(DESCENT_MAX_REMESH):
-            moved = None
+            moved = last = None
             trace = Trace()
             try:
                 for point in follow_curve(system, start, trace, unload=orientation is None, orientation=orientation):
                     yield system, point
                     measures = measure_state(system, point.s)
+                    last = (point, measures)
                     if _left_zone(anchor, measures) or start is level:
-                        moved = self._carry_point_over(system, point, measures, half)
+                        moved = self._carry_point_over(system, point, measures, half, element)
                         if moved is not None:
                             break
             except ContinuationFailure as exc:
-                raise SolveFailure(f"pull-off: the descent along the branch failed ({exc})") from None
+                # the continuation collapsed on this mesh: go on from its last point on finer zones, twice at most
+                element *= 0.5
+                if last is not None and element >= DESCENT_FINEST_ELEMENT:
+                    moved = self._carry_point_over(system, *last, half, element)
+                if moved is None:
+                    raise SolveFailure(f"pull-off: the descent along the branch failed ({exc})") from None
             finally:
                 self.owner.count(trace.newton_iterations)
             if moved is None:  # follow_curve raises before it runs out, so only a re-mesh ends its loop
@@ -350,11 +374,11 @@ class PulloffSearch:
             system, anchor, start, orientation = moved
         raise SolveFailure("pull-off: the descent along the branch re-meshed too often")
 
-    def _carry_point_over(self, system, point, measures, half):
-        """(system, measures, state, orientation) of a curve point on a mesh with fine zones about its tensile
-        peaks, or None."""
+    def _carry_point_over(self, system, point, measures, half, element=DESCENT_ZONE_ELEMENT):
+        """(system, measures, state, orientation) of a curve point on a mesh with fine zones (elements of
+        ``element`` peak widths) about its tensile peaks, or None."""
         feats = tracking_features(self.owner.features(measures, system.speed), measures, widths=DESCENT_ZONE_WIDTHS,
-                                  element=DESCENT_ZONE_ELEMENT)
+                                  element=element)
         new = self.owner.system(system.tabor, graded_mesh(feats, half, 1.0), system.speed)
         s0 = interpolate_state(new.mesh, new.tabor, system.mesh.nodes, point.s, point.approach)
         orientation = (point.t_approach, point.t_load)
