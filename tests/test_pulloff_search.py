@@ -37,3 +37,14 @@ def test_a_walk_that_fails_before_it_has_risen_past_its_lowest_load_fails():
 def test_a_walk_that_ends_by_rising_descent_rise_does_not_need_to_fail():
     lowest = search_walking([-5.0, -6.0, -6.0 * (1 - 2 * pulloff.DESCENT_RISE), -7.0]).descend(None)
     assert lowest.load == -6.0  # stopped at the rise, before the later points
+
+
+def test_a_fold_with_no_stable_side_is_returned_and_flagged():
+    owner = SimpleNamespace(elastic=False, low_speed=False)
+    search = pulloff.PulloffSearch(owner=owner, estimate=-1.0)
+    search._stable_side = lambda fold: None
+    fold = SimpleNamespace(load=-5.2, system=SimpleNamespace(tabor=9.0))
+    assert search.lowest_beyond(fold) is fold and search.unchecked == -5.2
+    search._stable_side = lambda fold: "above"
+    search.descend = lambda above: SimpleNamespace(load=-5.9)
+    assert search.lowest_beyond(fold).load == -5.9 and search.unchecked is None

@@ -138,12 +138,17 @@ class PulloffSearch:
     estimate : float
         The pull-off load of the latest solve on the way (it moves with each
         iterate of the secant in V, also one that ends in failure).
+    unchecked : float or None
+        The load of the fold the latest :meth:`lowest_beyond` returned without
+        following the branch past it (no stable state was found next to it),
+        else None.
     """
 
     def __init__(self, owner: Owner, estimate, direct=True):
         self.owner = owner
         self.estimate = estimate
         self.direct = direct
+        self.unchecked = None
 
     def _pulloff_on(self, system, guess, cold=True, xtol=PULLOFF_XTOL):
         """Pull-off at fixed V on the given mesh; returns the Level at the load minimum.
@@ -254,10 +259,12 @@ class PulloffSearch:
         relaxed elastic one (lam = 10, k = 1e-4, V0 = 1e-5: the descent found
         nothing deeper, in 205 of the solve's 229 s).  Nor above DESCENT_TABOR.
         """
+        self.unchecked = None
         if not self._descends(fold.system):
             return fold
         above = self._stable_side(fold)
         if above is None:
+            self.unchecked = fold.load
             return fold
         lowest = self.descend(above)
         return lowest if lowest.load < fold.load - DESCENT_DEEPER * abs(fold.load) else fold

@@ -350,6 +350,10 @@ class CaseSolver:
         if goal.pulloff:
             level = self.pulloff.lowest_beyond(level)
             self.pulloff.estimate = level.load
+            if self.pulloff.unchecked is not None:
+                self.notes.append(f"pull-off: no stable state found next to the fold at W = "
+                                  f"{self.pulloff.unchecked:.6g}, so the branch was not followed past it (the "
+                                  "pull-off may be an internal fold)")
         elif stage.target != goal.target:  # a tensile load traced at the reference load
             level = self.pulloff.unload(level, remesh=True, stop_at=goal.target)
         return level
