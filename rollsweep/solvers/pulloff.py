@@ -58,9 +58,10 @@ FOLD_STEP_XTOL = 1e-5
 #: the internal folds measured are shallow (lam = 9, k = 1e-3, V = 2.574: a minimum at -5.20369 and a maximum at
 #: -5.20281, 2e-4 |W| above it, then down to -5.867) ...
 DESCENT_RISE = 0.02
-#: ... or, when its continuation fails on the way, this fraction (25 times the depth of the internal pairs
-#: measured): at lam = 10, k = 1e-3, V0 = 1 a descent started at the lowest load (-6.352) collapsed at -6.275,
-#: 1.2 % above it ...
+#: ... or, when its continuation fails on the way even on finer zones (DESCENT_FINEST_ELEMENT), this fraction:
+#: 25 times the depth of the internal pairs measured, so a walk that has risen that far is past the pull-off.  A
+#: guard: the collapse measured (lam = 10, k = 1e-3, V = 2.66, at W = -6.278 by the lowest load -6.2792) went
+#: through on the finer zones ...
 DESCENT_MIN_RISE = 0.005
 #: ... and the lowest load it finds replaces the fold it started from when it is deeper by this fraction of |W|:
 #: the same fold met again on the descent's finer mesh is lower by its discretisation error (1.5e-4 to 5e-4 |W|
