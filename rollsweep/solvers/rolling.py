@@ -367,7 +367,8 @@ class CaseSolver:
         finely where they are expected, warps the last state onto them and
         solves (:meth:`tracked_step`, factors up to TABOR_STEP); the domain
         grows with the farthest edge (:func:`rollsweep.bem.tracking.half_length_for`).
-        A failed step is retried with the square root of its factor on lam; a
+        A failed step is retried with the square root of the factor it tried on lam
+        (the last step, cut at the target, tries less than the factor); a
         tracked step that Newton solved in at most EASY_STEP_ITERATIONS
         iterations lets the factor grow back (a step that needed more keeps
         it: growing it would fail the next step).
@@ -385,7 +386,8 @@ class CaseSolver:
                     level = self.step_level(trial, level.mesh, level.guess())
                     level, _ = self.adapt(trial, level, half, rounds=1, step=True)
             except NumericalFailure:
-                factor = math.sqrt(factor)
+                # the square root of the step tried (the last step to the target is shorter than the factor)
+                factor = math.sqrt(trial.tabor / stage.tabor)
                 if factor < MIN_TABOR_STEP:
                     raise SolveFailure(f"continuation in lam stalled at lam = {stage.tabor:.4g}") from None
                 continue
