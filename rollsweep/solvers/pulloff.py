@@ -302,44 +302,45 @@ class PulloffSearch:
 
     def descend(self, level):
         """The lowest load of the branch from ``level`` on, followed towards decreasing W through internal folds
-        (:meth:`_walk`) until W has risen DESCENT_RISE |W| above the lowest load met (or DESCENT_MIN_RISE, when
-        the walk fails on the way); the fold is then solved from the lowest point (directly, else by the
-        bracketing search)."""
-        lowest = last = None
-        try:
-            for system, point in self._walk(level):
-                last = point.load
-                if lowest is None or point.load < lowest[1].load:
-                    lowest = (system, point)
-                if _risen_past(lowest[1].load, point.load):
-                    break
-        except SolveFailure:
-            if lowest is None or not _risen_past(lowest[1].load, last, DESCENT_MIN_RISE):
-                raise
+        (:meth:`_descent`); the fold is then solved from the lowest point (directly, else by the bracketing
+        search)."""
+        lowest = None
+        for system, point in self._descent(level):
+            if lowest is None or point.load < lowest[1].load:
+                lowest = (system, point)
         return self._fold_at_lowest(*lowest)
 
     def descend_to(self, level, target):
-        """The state at the tensile load ``target`` beyond an internal fold, reached from ``level`` by :meth:`_walk`
-        (load control from the first point at or below it); "load below pull-off" when the branch's lowest load
-        is above it (the walk risen past it as :meth:`descend` ends)."""
+        """The state at the tensile load ``target`` beyond an internal fold, reached from ``level`` by
+        :meth:`_descent` (load control from the first point at or below it); "load below pull-off" when the
+        branch's lowest load is above it."""
+        lowest = None
+        for system, point in self._descent(level):
+            if point.load <= target:
+                out = system.newton(point.s, point.approach, Constraint.load_control(target))
+                self.owner.count(out.iterations)
+                if out.converged and out.det_sign > 0:
+                    return Level(system, out.s, out.approach, out.load, out.iterations)
+                raise SolveFailure(f"load control at W = {target:g} past an internal fold: "
+                                   f"{out.reason or 'an unstable state'}")
+            lowest = point.load if lowest is None else min(lowest, point.load)
+        raise SolveFailure(below_pulloff_reason(target, lowest))
+
+    def _descent(self, level):
+        """Yield the points of :meth:`_walk` from ``level`` until W has risen DESCENT_RISE |W| above the lowest
+        load met (past the pull-off); a walk that fails ends there once it has risen DESCENT_MIN_RISE |W|, and
+        before that its failure is raised."""
         lowest = last = None
         try:
             for system, point in self._walk(level):
-                if point.load <= target:
-                    out = system.newton(point.s, point.approach, Constraint.load_control(target))
-                    self.owner.count(out.iterations)
-                    if out.converged and out.det_sign > 0:
-                        return Level(system, out.s, out.approach, out.load, out.iterations)
-                    raise SolveFailure(f"load control at W = {target:g} past an internal fold: "
-                                       f"{out.reason or 'an unstable state'}")
+                yield system, point
                 last = point.load
                 lowest = point.load if lowest is None else min(lowest, point.load)
                 if _risen_past(lowest, point.load):
-                    break
+                    return
         except SolveFailure:
             if lowest is None or not _risen_past(lowest, last, DESCENT_MIN_RISE):
                 raise
-        raise SolveFailure(below_pulloff_reason(target, lowest))
 
     def _walk(self, level):
         """Yield (system, CurvePoint) along the branch from ``level`` towards decreasing W, through its folds.

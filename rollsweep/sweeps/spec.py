@@ -480,8 +480,7 @@ def _checked_physical(values, wheres, system):
     case = dimensionless_case(system, _load(values["w"], wheres["w"]), _number(values["v"], wheres["v"]),
                               where=(wheres["w"], wheres["v"]))
     if "V" in case:   # a pull-off at the speed v
-        check_held_speed(case["V"], wheres["v"])
-        case = {"lam": case["lam"], "k": case["k"], "W": PULLOFF, "V0": held_speed_key(case["V"])}
+        return _checked_held_speed(case, {"lam": "physical", "k": "physical", "W": wheres["w"], "V": wheres["v"]})
     return _checked_point(case, {"lam": "physical", "k": "physical", "W": wheres["w"], "V0": wheres["v"]})
 
 
