@@ -27,10 +27,14 @@ class Mesh:
         Element boundaries, increasing.
     uniform : bool
         True for equal elements (Toeplitz influence matrices).
+    multiplier : float
+        The resolution multiplier of a graded mesh (:func:`graded_mesh`): the
+        member of its family that a mesh built about other features should be.
     """
 
     boundaries: np.ndarray
     uniform: bool = False
+    multiplier: float = 1.0
     nodes: np.ndarray = field(init=False, repr=False)
     widths: np.ndarray = field(init=False, repr=False)
 
@@ -80,7 +84,7 @@ class Feature:
         return left + inside / h + right
 
 
-def graded_mesh(features, half_length, multiplier, centre=0.0):
+def graded_mesh(features, half_length, multiplier, centre=0.0, size=None):
     """Mesh of [centre - half_length, centre + half_length] equidistributing sum of feature densities.
 
     Parameters
@@ -89,12 +93,15 @@ def graded_mesh(features, half_length, multiplier, centre=0.0):
     half_length : float
     multiplier : float
         Resolution m: the number of elements is about m * int rho dX.
+    size : int, optional
+        The number of elements instead (meshes of one family whose features move, kept from jumping by one
+        element as int rho dX crosses an integer).
     """
     total, inverse = _equidistribution(tuple(features), float(half_length), float(centre))
-    n = max(8, int(np.ceil(multiplier * total)))
+    n = max(8, int(np.ceil(multiplier * total))) if size is None else int(size)
     boundaries = inverse(np.linspace(0.0, 1.0, n + 1))
     boundaries[0], boundaries[-1] = centre - half_length, centre + half_length
-    return Mesh(boundaries)
+    return Mesh(boundaries, multiplier=float(multiplier))
 
 
 @functools.lru_cache(maxsize=16)

@@ -25,6 +25,8 @@ class Level:
     approach: float
     load: float
     iterations: int
+    #: sign of det B of the solve's bordered Jacobian (under load control > 0 on the stable branch); 0: not kept
+    det_sign: int = 0
 
     @property
     def mesh(self):

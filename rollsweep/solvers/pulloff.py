@@ -8,7 +8,9 @@ it, by load-controlled unloading (re-meshing as the contact edges move) until
 a step fails, and then directly from the last state.  Where the direct solve
 is not used (``direct=False``) or fails, a bracketing search on the slope of
 W(Delta) refines it (:func:`rollsweep.bem.continuation.refine_pulloff`).
-V = V0 a0(W_po)/beta depends on the answer and is made consistent with it by
+Above lam = 10 an elastic pull-off is searched on meshes that move with the
+edges instead (:mod:`rollsweep.solvers.comoving`), where W(Delta) has no
+lattice wiggles.  V = V0 a0(W_po)/beta depends on the answer and is made consistent with it by
 a secant on ln V; a case given by V itself (a pull-off at a given speed, as
 the SI entry points ask) holds it.
 
@@ -39,6 +41,7 @@ from ..bem.mesh import graded_mesh
 from ..bem.tracking import tracking_features
 from ..errors import below_pulloff_reason
 from ..model import speed_from_V0
+from .comoving import MARCH_MULTIPLIERS, ComovingBranch
 from .level import Level, SolveFailure, measure, measure_state
 
 #: a pull-off case is prepared on the physical branch at this load, then unloaded.
@@ -150,6 +153,8 @@ class PulloffSearch:
         self.estimate = estimate
         self.direct = direct
         self.unchecked = None
+        #: False once the search on moving meshes has failed for this case (:attr:`comoving`)
+        self.moving_meshes = True
 
     def _pulloff_on(self, system, guess, cold=True, xtol=PULLOFF_XTOL):
         """Pull-off at fixed V on the given mesh; returns the Level at the load minimum.
@@ -161,6 +166,8 @@ class PulloffSearch:
         Otherwise, and as the last resort: from the physical branch at the
         reference load W = 0, unloaded and descended past internal folds.
         """
+        if self.comoving:
+            return self._comoving(system, guess, cold)
         if guess is not None and self.estimate < 0:
             s0 = interpolate_state(system.mesh, system.tabor, *guess)
             fold = self._direct_fold(system, s0, guess) if self.direct else None
@@ -179,6 +186,51 @@ class PulloffSearch:
                 pass
         start = self.owner.solve_load(system, PULLOFF_REFERENCE_LOAD, guess, cold)
         return self.lowest_beyond(self.unload(start, remesh=True))
+
+    @property
+    def comoving(self):
+        """True when the pull-off is searched on meshes that move with the edges (:mod:`.comoving`): above
+        DIRECT_FOLD_TABOR, for an elastic solid.  A viscoelastic one there keeps the bracketing search: at
+        lam = 20, k = 1e-3 the march failed at V0 = 0.1, 1 and 1e3 (docs/model.md §4)."""
+        return self.moving_meshes and not self.direct and self.owner.elastic
+
+    def _comoving(self, system, guess, cold):
+        """Pull-off above DIRECT_FOLD_TABOR on meshes that move with the edges (:mod:`.comoving`).
+
+        From a guess, the minimum of W next to it (from the guess's Delta, else from PULLOFF_MARGIN above
+        the current estimate of the load: at another V the datum of Delta moves); else, and where those fail,
+        from the physical branch at the reference load (:meth:`march_from`).
+        """
+        branch = ComovingBranch.like(self.owner, system)
+        if guess is not None and self.estimate < 0:
+            start = branch.start_at(guess)
+            try:
+                if start is not None:
+                    return branch.minimum(branch.march_near(start))
+            except SolveFailure:
+                pass
+            start = branch.load_at(guess, (1.0 - PULLOFF_MARGIN) * self.estimate)
+            try:
+                if start is not None:
+                    return branch.minimum(branch.march(start))
+            except SolveFailure:
+                pass
+        return self.march_from(self.owner.solve_load(system, PULLOFF_REFERENCE_LOAD, guess, cold))
+
+    def march_from(self, level):
+        """The pull-off from a state on the physical branch, by unloading on meshes that move with the edges
+        (:meth:`rollsweep.solvers.comoving.ComovingBranch.march`), on the family of the first of
+        MARCH_MULTIPLIERS where it goes through: the coarse one only guides the Richardson levels."""
+        for multiplier in MARCH_MULTIPLIERS[:-1]:
+            try:
+                return self._march_on(level, multiplier)
+            except SolveFailure:
+                pass
+        return self._march_on(level, MARCH_MULTIPLIERS[-1])
+
+    def _march_on(self, level, multiplier):
+        branch = ComovingBranch.like(self.owner, level.system, multiplier)
+        return branch.minimum(branch.march(level))
 
     def unload(self, level, remesh=True, rtol=PULLOFF_RTOL, stop_at=None):
         """Lower the load under load control until the physical branch ends (the pull-off).

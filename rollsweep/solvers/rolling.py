@@ -87,7 +87,8 @@ TRACKING_TABOR = 10.0
 #: up to this lam a pull-off's folds are found directly (:func:`rollsweep.bem.fold.solve_fold`); above it W(Delta)
 #: wiggles near its minimum where the edges cross elements, the extended system lands on the wiggles' stationary
 #: points (at lam = 15, k = 1: on maxima in 10 of 18 solves and on a shallow minimum that drifted to -1.7393
-#: against -1.7424), and the bracketing search, whose steps pass over them, is used instead
+#: against -1.7424), and the bracketing search, whose steps pass over them, is used instead; for an elastic solid
+#: the minimum is searched there on meshes that move with the edges (:mod:`rollsweep.solvers.comoving`)
 DIRECT_FOLD_TABOR = 10.0
 #: a pull-off case above this lam (and up to TRACKING_TABOR) is meshed with a zone of PULLOFF_ZONE_WIDTHS peak
 #: widths either side of each tensile peak, with elements of PULLOFF_ZONE_ELEMENT widths (:meth:`CaseSolver.features`).
@@ -332,9 +333,15 @@ class CaseSolver:
         against 3.9 s continued at W = 0 and unloaded).  The fold it reaches is
         then followed past, to the branch's lowest load
         (:meth:`rollsweep.solvers.pulloff.PulloffSearch.lowest_beyond`).
+        An elastic pull-off above DIRECT_FOLD_TABOR is continued at W = 0 and
+        unloaded on meshes that move with the edges
+        (:meth:`rollsweep.solvers.pulloff.PulloffSearch.march_from`); where that
+        fails, the start is made again along the fold.
         """
         goal = self.stage
-        stage = replace(goal, tabor=min(goal.tabor, TRACE_TABOR))
+        comoving = goal.pulloff and self.pulloff.comoving
+        stage = replace(goal, tabor=min(goal.tabor, TRACE_TABOR),
+                        target=PULLOFF_REFERENCE_LOAD if comoving else goal.target)
         try:
             level = self.solve_level(stage, graded_mesh(_initial_features(stage), half, 1.0))
         except NumericalFailure:
@@ -347,7 +354,16 @@ class CaseSolver:
         level, _ = self.adapt(stage, level, half, rounds=2)
         if stage.tabor < goal.tabor:
             level = self.continue_in_tabor(stage, level, goal.tabor, half)
-        if goal.pulloff:
+        if comoving:
+            try:
+                level = self.pulloff.march_from(level)
+            except SolveFailure as exc:  # measured at lam = 100, k = 1: no solution on the moving meshes
+                self.notes.append(f"pull-off on meshes that move with the edges failed ({exc}): found by the "
+                                  "bracketing search instead")
+                self.pulloff.moving_meshes = False
+                return self.cold_start(half)
+            self.pulloff.estimate = level.load
+        elif goal.pulloff:
             level = self.pulloff.lowest_beyond(level)
             self.pulloff.estimate = level.load
             if self.pulloff.unchecked is not None:
@@ -448,13 +464,15 @@ class CaseSolver:
         if level is None:
             level = self.cold_start(half)
         half = 0.5 * level.mesh.length  # the continuation in lam grows the domain with the edges
-        adapted, feats = self.adapt(self.stage, level, half)
+        # a pull-off on meshes that move with the edges re-meshes about them in every solve: one round
+        rounds = 1 if self.problem.pulloff and self.pulloff.comoving else 4
+        adapted, feats = self.adapt(self.stage, level, half, rounds=rounds)
 
         def solve_multiplier(mult, levels):
             if mult < self.first_level - 1e-9:
                 raise RestartFiner
-            if abs(mult - 1.0) < 1e-9:
-                return adapted
+            if abs(mult - 1.0) < 1e-9 and abs(adapted.mesh.multiplier - 1.0) < 1e-9:
+                return adapted  # (a re-solve that failed in adapt leaves the start's mesh: solved below)
             prev = levels[-1] if levels else adapted
             try:
                 return self.solve_level(self.stage, graded_mesh(feats, half, mult), prev.guess(), cold=False)

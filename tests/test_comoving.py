@@ -1,0 +1,72 @@
+"""The pull-off on meshes that move with the edges (rollsweep.solvers.comoving), above lam = 10."""
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from scipy import optimize
+
+from rollsweep import Problem, solve
+from rollsweep.bem.mesh import Feature, graded_mesh
+from rollsweep.model import JKR_PULLOFF_LOAD
+from rollsweep.solvers import comoving
+
+
+def test_a_graded_mesh_knows_its_multiplier_and_can_be_held_to_a_size():
+    feats = [Feature(-1.0, 1.0, 0.05), Feature(0.9, 0.95, 0.001)]
+    mesh = graded_mesh(feats, 5.0, 0.7)
+    assert mesh.multiplier == 0.7
+    moved = graded_mesh([Feature(-1.0, 1.0, 0.05), Feature(0.91, 0.96, 0.001)], 5.0, 0.7, size=mesh.size)
+    assert moved.size == mesh.size and moved.multiplier == 0.7
+    assert np.all(np.diff(moved.boundaries) > 0)
+
+
+def curve_branch(curve):
+    """A ComovingBranch whose solves land on the curve (Delta(t), W(t)) where the solve's line crosses it."""
+    branch = comoving.ComovingBranch(owner=None, tabor=20.0, speed=1.0, half=5.0, multiplier=1.0)
+    branch.widths = {}
+
+    def solve(point, normal, centre, nearest, **options):
+        def offset(t):
+            D, W = curve(t)
+            return normal[0] * (D - point[0]) + normal[1] * (W - point[1])
+
+        grid = np.linspace(-1.0, 2.0, 3001)
+        values = np.array([offset(x) for x in grid])
+        roots = [optimize.brentq(offset, grid[i], grid[i + 1]) for i in np.flatnonzero(values[:-1] * values[1:] < 0)]
+        t = min(roots, key=lambda r: np.hypot(*(np.subtract(curve(r), point))))  # the crossing nearest the point
+        D, W = curve(t)
+        sample = comoving.Sample(SimpleNamespace(approach=D, load=W, mesh=SimpleNamespace(size=100)), {})
+        branch.samples.append(sample)
+        return sample
+
+    branch.solve = solve
+    return branch
+
+
+def sample_at(branch, t, curve):
+    D, W = curve(t)
+    return comoving.Sample(SimpleNamespace(approach=D, load=W, mesh=SimpleNamespace(size=100)), {})
+
+
+@pytest.mark.parametrize("delta", [lambda t: t, lambda t: 2.0 - 3.0 * t - t ** 3])
+def test_the_minimum_of_a_bracketed_branch_is_found_on_the_chord_of_the_bracket(delta):
+    # W has its minimum -1.7 at t = 0.3, on a branch that runs either way in Delta, unevenly
+    def curve(t):
+        return delta(t), (t - 0.3) ** 2 - 1.7
+
+    branch = curve_branch(curve)
+    triple = tuple(sample_at(branch, t, curve) for t in (0.0, 0.25, 0.7))
+    level = branch.minimum(triple)
+    assert level.load == pytest.approx(-1.7, abs=1e-8)
+    assert level.approach == pytest.approx(delta(0.3), abs=1e-3)
+
+
+@pytest.mark.slow
+def test_the_elastic_pulloff_at_lam_20_meets_its_tolerance_next_to_jkr():
+    # measured: -1.743190 +- 1.9e-5 (levels -1.742677, -1.742942, -1.743065, -1.743127: order 2); JKR's
+    # -1.743671 is the lam -> oo limit, approached like lam^-2: 2.2e-3 below it at lam = 10, 4.8e-4 at 20,
+    # 2.2e-4 at 30 (-1.743454)
+    res = solve(Problem(20.0, 1.0, "pulloff", V0=1.0))
+    assert res.converged and res.accuracy_met, res.reason
+    assert res.W_error_estimate < 1e-4
+    assert 2e-4 < res.W - JKR_PULLOFF_LOAD < 1e-3
