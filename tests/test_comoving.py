@@ -65,7 +65,7 @@ def test_the_minimum_of_a_bracketed_branch_is_found_on_the_chord_of_the_bracket(
 def test_the_elastic_pulloff_at_lam_20_meets_its_tolerance_next_to_jkr():
     # measured: -1.743190 +- 1.9e-5 (levels -1.742677, -1.742942, -1.743065, -1.743127: order 2); JKR's
     # -1.743671 is the lam -> oo limit, approached like lam^-2: 2.2e-3 below it at lam = 10, 4.8e-4 at 20,
-    # 2.2e-4 at 30 (-1.743454)
+    # 2.1e-4 at 30 (-1.743458)
     res = solve(Problem(20.0, 1.0, "pulloff", V0=1.0))
     assert res.converged and res.accuracy_met, res.reason
     assert res.W_error_estimate < 1e-4

@@ -58,6 +58,8 @@ CORE_WIDTHS = 3.0
 #: at the same place on every mesh for W(Delta) to be one smooth function
 SETTLE_SLACK = 0.02
 SETTLE_ROUNDS = 6
+#: (a rebuild whose Newton fails is made again from the solve's first start; a load that did not settle is not
+#: used: at lam = 30 one lay 2e-4 |W| low, in the bracket it made, and the search on that level failed)
 #: ... and in the march towards the fold, whose solves only guide the way, this many
 MARCH_SETTLE_SLACK = 0.5
 #: a solve whose edges land farther than this many peak widths from where they were expected has left the branch
@@ -187,7 +189,8 @@ class ComovingBranch:
         Newton starts from the ``nearest`` sample warped onto the edges expected there (``centre``), on the
         mesh about them; the mesh is then rebuilt about the edges each solve finds, until they lie within
         SETTLE_SLACK peak widths of those it was built about (each round moves them by about a fifth of the
-        mesh's shift, measured at lam = 20), or ``settle``.  ``size`` fixes the number of elements.  Without
+        mesh's shift, measured at lam = 20), or ``settle``; None too when they do not settle (a march's
+        coarse ``settle`` accepts the last).  ``size`` fixes the number of elements.  Without
         ``branch`` the edges are not held to BRANCH_SLACK of the expected ones (nothing to extrapolate from).
         """
         settle = SETTLE_SLACK if settle is None else settle
@@ -196,21 +199,25 @@ class ComovingBranch:
         constraint = Constraint(normal[1], normal[0], load=point[1], approach=point[0])
         old = nearest.level
         guess = (warp_nodes(old.mesh.nodes, nearest.measures, centre), old.s, point[0])
-        expected = centre
-        level = None
+        expected, first = centre, guess
+        level, settled = None, False
         for _ in range(SETTLE_ROUNDS):
-            new = self._solve_on(self.mesh_for(centre, size), guess, constraint)
+            mesh = self.mesh_for(centre, size)
+            new = self._solve_on(mesh, guess, constraint)
+            if new is None and guess is not first:
+                new = self._solve_on(mesh, first, constraint)  # from the warped start instead
             if new is None:
-                break  # Newton failed on the mesh about the edges found: the last solve stands, if any
+                break
             found = {**measure(new), **self.widths}
             if branch and misplacement(expected, found) > BRANCH_SLACK:  # another solution than the branch's
                 break
             level = new
-            if misplacement(centre, found) <= settle:
+            settled = misplacement(centre, found) <= settle
+            if settled:
                 break
             centre, guess = found, level.guess()
-        if level is None:
-            return None
+        if level is None or not (settled or settle >= MARCH_SETTLE_SLACK):
+            return None  # an unsettled load would bias a bracket (it lay 2e-4 |W| low at lam = 30)
         return self.add(level)
 
     def _solve_on(self, mesh, guess, constraint):
