@@ -76,7 +76,7 @@ MAX_SOLVES = 300
 
 @dataclass
 class Sample:
-    """One displacement-controlled solve on its own mesh: the level and its contact measures."""
+    """One solve of the branch on its own mesh: the level and its contact measures."""
 
     level: Level
     measures: dict
@@ -98,7 +98,7 @@ def guess_measures(guess, tabor):
 
 
 class ComovingBranch:
-    """W(Delta) of displacement-controlled solves, each on a mesh about its own expected edges.
+    """The branch W(Delta) of one lam and V, each solve on the mesh of one family about its own edges.
 
     Parameters
     ----------
