@@ -29,15 +29,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
-import numpy as np
 from scipy import optimize
 
 from ..bem.adapt import interpolate_state
-from ..bem.contact import contact_measures
 from ..bem.equations import Constraint
 from ..bem.mesh import graded_mesh
 from ..bem.tracking import EDGE_KEYS, misplacement, warp_nodes
-from ..model import gap_from_logy, lj_pressure
 from .level import Level, SolveFailure, measure, measure_state
 
 #: the march from the physical branch finds the minimum on meshes of the first of these multipliers where it goes
@@ -55,12 +52,13 @@ CORE_WIDTHS = 3.0
 #: each solve's mesh is rebuilt about the edges it found until they lie within this many peak widths of those it
 #: was built about, at most SETTLE_ROUNDS times: W depends on where the fine zones lie about the edges (lam = 20,
 #: k = 1, at the pull-off: by 4e-4 |W| over +-2 peak widths at multiplier 1, 1e-4 at 2), so the zones must sit
-#: at the same place on every mesh for W(Delta) to be one smooth function
+#: at the same place on every mesh for W(Delta) to be one smooth function.  A rebuild whose Newton fails is made
+#: again from the solve's first start, and a load that did not settle is not used (at lam = 30 one lay 2e-4 |W|
+#: low, in the bracket it made, and the search on that level failed) ...
 SETTLE_SLACK = 0.02
 SETTLE_ROUNDS = 6
-#: (a rebuild whose Newton fails is made again from the solve's first start; a load that did not settle is not
-#: used: at lam = 30 one lay 2e-4 |W| low, in the bracket it made, and the search on that level failed)
-#: ... and in the march towards the fold, whose solves only guide the way, this many
+#: ... except in the march towards the fold, whose solves only guide the way: there this many, and the last
+#: solve is kept
 MARCH_SETTLE_SLACK = 0.5
 #: a solve whose edges land farther than this many peak widths from where they were expected has left the branch
 #: (a change of s = ln(h/eps) is no test here: it changes by O(1) at a crack tip that moves by one peak width)
@@ -88,13 +86,6 @@ class Sample:
     @property
     def load(self):
         return self.level.load
-
-
-def guess_measures(guess, tabor):
-    """The contact measures of a guess (X, s, Delta) from another mesh."""
-    X, s, _ = guess
-    H, _ = gap_from_logy(s, tabor)
-    return contact_measures(X, lj_pressure(np.exp(s)), H)
 
 
 class ComovingBranch:
@@ -143,22 +134,9 @@ class ComovingBranch:
         """The mesh of this branch's family resolving ``measures``."""
         return graded_mesh(self.features(measures), self.half, self.multiplier, size=size)
 
-    def start_at(self, guess):
-        """The Level at the approach of ``guess`` (X, s, Delta) from another mesh or V, on the mesh of this
-        family about its edges; None when Newton fails there."""
-        mesh = self.mesh_for(guess_measures(guess, self.tabor))
-        return self._solve_on(mesh, guess, Constraint.displacement_control(guess[2]))
-
-    def load_at(self, guess, load):
-        """The Level at ``load`` (load control, on the stable branch) from ``guess`` (X, s, Delta), on the
-        mesh of this family about the guess's edges; None when Newton fails there or lands off the branch."""
-        mesh = self.mesh_for(guess_measures(guess, self.tabor))
-        level = self._solve_on(mesh, guess, Constraint.load_control(load))
-        return level if level is not None and level.det_sign > 0 else None
-
-    def add(self, level):
-        """Record a solved level (and its measures) as a sample of the branch."""
-        sample = Sample(level, measure(level))
+    def add(self, level, measures=None):
+        """Record a solved level (and its measures, measured here unless given) as a sample of the branch."""
+        sample = Sample(level, measure(level) if measures is None else measures)
         if self.widths is None:
             self.widths = {key: sample.measures[key] for key in ("width_left", "width_right")}
         self.samples.append(sample)
@@ -203,24 +181,26 @@ class ComovingBranch:
         level, settled = None, False
         for _ in range(SETTLE_ROUNDS):
             mesh = self.mesh_for(centre, size)
-            new = self._solve_on(mesh, guess, constraint)
+            new = self.solve_on(mesh, guess, constraint)
             if new is None and guess is not first:
-                new = self._solve_on(mesh, first, constraint)  # from the warped start instead
+                new = self.solve_on(mesh, first, constraint)  # from the warped start instead
             if new is None:
                 break
-            found = {**measure(new), **self.widths}
+            measured = measure(new)
+            found = {**measured, **self.widths}
             if branch and misplacement(expected, found) > BRANCH_SLACK:  # another solution than the branch's
                 break
-            level = new
+            level, level_measures = new, measured
             settled = misplacement(centre, found) <= settle
             if settled:
                 break
             centre, guess = found, level.guess()
         if level is None or not (settled or settle >= MARCH_SETTLE_SLACK):
             return None  # an unsettled load would bias a bracket (it lay 2e-4 |W| low at lam = 30)
-        return self.add(level)
+        return self.add(level, level_measures)
 
-    def _solve_on(self, mesh, guess, constraint):
+    def solve_on(self, mesh, guess, constraint):
+        """The Level of ``constraint`` on ``mesh`` from ``guess`` = (X, s, Delta), or None when Newton fails."""
         system = self.owner.system(self.tabor, mesh, self.speed)
         s0 = interpolate_state(mesh, self.tabor, *guess)
         out = system.newton(s0, guess[2], constraint, patience=NEWTON_PATIENCE)

@@ -9,7 +9,7 @@ import numpy as np
 from ..bem.contact import contact_measures
 from ..bem.equations import BemSystem
 from ..errors import NumericalFailure
-from ..model import friction_star_factor, gap_from_logy
+from ..model import friction_star_factor, gap_from_logy, lj_pressure
 
 
 class SolveFailure(NumericalFailure):
@@ -59,6 +59,13 @@ def measure_state(system, s):
     """:func:`contact_measures` of the state ``s`` on ``system`` (a level's, or a point of a traced curve)."""
     H, _ = gap_from_logy(s, system.tabor)
     return contact_measures(system.mesh.nodes, system.pressure(s), H)
+
+
+def guess_measures(guess, tabor):
+    """:func:`contact_measures` of a guess (X, s, Delta) carried from another mesh."""
+    X, s, _ = guess
+    H, _ = gap_from_logy(s, tabor)
+    return contact_measures(X, lj_pressure(np.exp(s)), H)
 
 
 def friction(level):

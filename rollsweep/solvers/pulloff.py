@@ -10,9 +10,9 @@ is not used (``direct=False``) or fails, a bracketing search on the slope of
 W(Delta) refines it (:func:`rollsweep.bem.continuation.refine_pulloff`).
 Above lam = 10 an elastic pull-off is searched on meshes that move with the
 edges instead (:mod:`rollsweep.solvers.comoving`), where W(Delta) has no
-lattice wiggles.  V = V0 a0(W_po)/beta depends on the answer and is made consistent with it by
-a secant on ln V; a case given by V itself (a pull-off at a given speed, as
-the SI entry points ask) holds it.
+lattice wiggles.  V = V0 a0(W_po)/beta depends on the answer and is made
+consistent with it by a secant on ln V; a case given by V itself (a pull-off
+at a given speed, as the SI entry points ask) holds it.
 
 The fold reached by continuation is not always the branch's lowest load:
 a viscoelastic branch at lam >~ 8 has shallow internal folds (a minimum and
@@ -42,7 +42,7 @@ from ..bem.tracking import tracking_features
 from ..errors import below_pulloff_reason
 from ..model import speed_from_V0
 from .comoving import MARCH_MULTIPLIERS, ComovingBranch
-from .level import Level, SolveFailure, measure, measure_state
+from .level import Level, SolveFailure, guess_measures, measure, measure_state
 
 #: a pull-off case is prepared on the physical branch at this load, then unloaded.
 PULLOFF_REFERENCE_LOAD = 0.0
@@ -203,15 +203,16 @@ class PulloffSearch:
         """
         branch = ComovingBranch.like(self.owner, system)
         if guess is not None and self.estimate < 0:
-            start = branch.start_at(guess)
+            mesh = branch.mesh_for(guess_measures(guess, system.tabor))  # the family's mesh about the guess
+            start = branch.solve_on(mesh, guess, Constraint.displacement_control(guess[2]))
             try:
                 if start is not None:
                     return branch.minimum(branch.march_near(start))
             except SolveFailure:
                 pass
-            start = branch.load_at(guess, (1.0 - PULLOFF_MARGIN) * self.estimate)
+            start = branch.solve_on(mesh, guess, Constraint.load_control((1.0 - PULLOFF_MARGIN) * self.estimate))
             try:
-                if start is not None:
+                if start is not None and start.det_sign > 0:  # on the stable branch
                     return branch.minimum(branch.march(start))
             except SolveFailure:
                 pass

@@ -42,16 +42,15 @@ from ..bem.adapt import (
     initial_features,
     interpolate_state,
 )
-from ..bem.contact import contact_measures
 from ..bem.continuation import Trace, trace_to_load
 from ..bem.equations import BemSystem, Constraint
 from ..bem.materials import Material
 from ..bem.mesh import graded_mesh, uniform_mesh
 from ..bem.tracking import EdgePath, half_length_for, misplacement, tracking_features, travel, warp_nodes
 from ..errors import NumericalFailure
-from ..model import JKR_PULLOFF_LOAD, gap_from_logy, lj_pressure, logy_from_gap
+from ..model import JKR_PULLOFF_LOAD, gap_from_logy, logy_from_gap
 from .base import guarded, settings_from
-from .level import Level, SolveFailure, measure
+from .level import Level, SolveFailure, guess_measures, measure
 from .lowspeed import spectral_friction
 from .pulloff import PULLOFF_REFERENCE_LOAD, PulloffSearch
 from .result import Fields, SolveResult
@@ -453,8 +452,7 @@ class CaseSolver:
         """Richardson levels on the graded family of the adapted mesh, until the estimate meets tol."""
         level = None
         if guess is not None:
-            H_old, _ = gap_from_logy(guess[1], self.stage.tabor)
-            measures = contact_measures(guess[0], lj_pressure(np.exp(guess[1])), H_old)
+            measures = guess_measures(guess, self.stage.tabor)
             feats = self.features(measures, self.speed)
             half = half_length_for(half, measures)
             try:
