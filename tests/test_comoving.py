@@ -70,3 +70,27 @@ def test_the_elastic_pulloff_at_lam_20_meets_its_tolerance_next_to_jkr():
     assert res.converged and res.accuracy_met, res.reason
     assert res.W_error_estimate < 1e-4
     assert 2e-4 < res.W - JKR_PULLOFF_LOAD < 1e-3
+
+
+def test_a_pulloff_whose_levels_fail_on_moving_meshes_is_solved_again_by_the_bracketing_search(monkeypatch):
+    # measured at lam = 50, k = 1: the march and the first level went through, the next level failed, and the
+    # case failed with it
+    from rollsweep.bem.materials import Material
+    from rollsweep.errors import NumericalFailure
+    from rollsweep.solvers import rolling
+    from rollsweep.solvers.base import settings_from
+
+    cs = rolling.CaseSolver(Problem(50.0, 1.0, "pulloff", V0=1.0), Material(1.0), settings_from(None))
+    assert cs.pulloff.comoving
+    calls = []
+
+    def levels(half, guess):
+        calls.append((cs.pulloff.comoving, guess))
+        if cs.pulloff.comoving:
+            raise NumericalFailure("Newton did not converge in 40 iterations")
+        return ["levels"]
+
+    monkeypatch.setattr(cs, "_graded_levels", levels)
+    assert cs.graded_levels(5.0, "a guess") == ["levels"]
+    assert calls == [(True, "a guess"), (False, None)]
+    assert "found by the bracketing search instead" in cs.notes[0] and "Newton" in cs.notes[0]

@@ -357,9 +357,7 @@ class CaseSolver:
             try:
                 level = self.pulloff.march_from(level)
             except SolveFailure as exc:  # measured at lam = 100, k = 1: no solution on the moving meshes
-                self.notes.append(f"pull-off on meshes that move with the edges failed ({exc}): found by the "
-                                  "bracketing search instead")
-                self.pulloff.moving_meshes = False
+                self._leave_moving_meshes(exc)
                 return self.cold_start(half)
             self.pulloff.estimate = level.load
         elif goal.pulloff:
@@ -372,6 +370,12 @@ class CaseSolver:
         elif stage.target != goal.target:  # a tensile load traced at the reference load
             level = self.pulloff.unload(level, remesh=True, stop_at=goal.target)
         return level
+
+    def _leave_moving_meshes(self, exc):
+        """Search the pull-off by the bracketing search from here on, saying why in the notes."""
+        self.notes.append(f"pull-off on meshes that move with the edges failed ({exc}): found by the "
+                          "bracketing search instead")
+        self.pulloff.moving_meshes = False
 
     def continue_in_tabor(self, stage, level, tabor, half):
         """Continuation of ``level`` (solved at ``stage``) up to lam = ``tabor``, at the stage's target.
@@ -449,7 +453,22 @@ class CaseSolver:
         return levels
 
     def graded_levels(self, half, guess):
-        """Richardson levels on the graded family of the adapted mesh, until the estimate meets tol."""
+        """Richardson levels on the graded family of the adapted mesh, until the estimate meets tol.
+
+        A pull-off whose levels fail on meshes that move with the edges is solved again by the bracketing
+        search, from a cold start (at lam = 50, k = 1 the second level failed, and the case with it).
+        """
+        if not (self.problem.pulloff and self.pulloff.comoving):
+            return self._graded_levels(half, guess)
+        try:
+            return self._graded_levels(half, guess)
+        except NumericalFailure as exc:
+            if not self.pulloff.comoving:  # left in the cold start, and failed after it
+                raise
+            self._leave_moving_meshes(exc)
+            return self._graded_levels(half, None)
+
+    def _graded_levels(self, half, guess):
         level = None
         if guess is not None:
             measures = guess_measures(guess, self.stage.tabor)
