@@ -6,9 +6,12 @@ import pytest
 from scipy import optimize
 
 from rollsweep import Problem, solve
+from rollsweep.bem.materials import Material
 from rollsweep.bem.mesh import Feature, graded_mesh
+from rollsweep.errors import NumericalFailure
 from rollsweep.model import JKR_PULLOFF_LOAD
-from rollsweep.solvers import comoving
+from rollsweep.solvers import comoving, rolling
+from rollsweep.solvers.base import settings_from
 
 
 def test_a_graded_mesh_knows_its_multiplier_and_can_be_held_to_a_size():
@@ -75,11 +78,6 @@ def test_the_elastic_pulloff_at_lam_20_meets_its_tolerance_next_to_jkr():
 def test_a_pulloff_whose_levels_fail_on_moving_meshes_is_solved_again_by_the_bracketing_search(monkeypatch):
     # measured at lam = 50, k = 1: the march and the first level went through, the next level failed, and the
     # case failed with it
-    from rollsweep.bem.materials import Material
-    from rollsweep.errors import NumericalFailure
-    from rollsweep.solvers import rolling
-    from rollsweep.solvers.base import settings_from
-
     cs = rolling.CaseSolver(Problem(50.0, 1.0, "pulloff", V0=1.0), Material(1.0), settings_from(None))
     assert cs.pulloff.comoving
     calls = []
