@@ -374,7 +374,8 @@ class CaseSolver:
     def _leave_moving_meshes(self, exc):
         """Search the pull-off by the bracketing search from here on, saying why in the notes."""
         self.notes.append(f"pull-off on meshes that move with the edges failed ({exc}): found by the "
-                          "bracketing search instead")
+                          "bracketing search instead, whose estimate need not cover the lattice trapping of the "
+                          "edges (at lam = 100, k = 1 it lay 1.2e-3 from JKR under an estimate of 1.5e-5)")
         self.pulloff.moving_meshes = False
 
     def continue_in_tabor(self, stage, level, tabor, half):
