@@ -459,12 +459,11 @@ class CaseSolver:
         A pull-off whose levels fail on meshes that move with the edges is solved again by the bracketing
         search, from a cold start (at lam = 50, k = 1 the second level failed, and the case with it).
         """
-        if not (self.problem.pulloff and self.pulloff.comoving):
-            return self._graded_levels(half, guess)
+        comoving = self.problem.pulloff and self.pulloff.comoving
         try:
             return self._graded_levels(half, guess)
         except NumericalFailure as exc:
-            if not self.pulloff.comoving:  # left in the cold start, and failed after it
+            if not (comoving and self.pulloff.comoving):  # (or left in the cold start, and failed after it)
                 raise
             self._leave_moving_meshes(exc)
             return self._graded_levels(half, None)
