@@ -17,7 +17,7 @@ from rollsweep.bem.equations import BemSystem, Constraint
 from rollsweep.bem.materials import Material
 from rollsweep.bem.mesh import Feature, graded_mesh, uniform_mesh
 from rollsweep.errors import NumericalFailure
-from rollsweep.model import logy_from_gap
+from rollsweep.model import gap_from_logy, logy_from_gap
 
 
 @pytest.fixture(scope="module")
@@ -116,14 +116,27 @@ def test_a_load_below_pull_off_is_a_numerical_failure(system):
         trace_to_load(system, -5.0)
 
 
-def test_interpolating_a_state_keeps_it_on_its_own_mesh_and_adds_the_rigid_gap_outside():
+def test_interpolating_a_state_keeps_it_on_its_own_mesh_and_continues_the_end_gaps_by_the_rigid_rise():
     mesh = uniform_mesh(40, 8.0)
     s = np.sin(mesh.nodes)
     assert np.array_equal(interpolate_state(mesh, 1.0, mesh.nodes, s, 0.2), s)
     wide = uniform_mesh(80, 16.0)
     out = interpolate_state(wide, 1.0, mesh.nodes, s, 0.2)
-    outside = np.abs(wide.nodes) > 4.0
-    assert np.allclose(out[outside], logy_from_gap(0.5 * wide.nodes[outside] ** 2 - 0.2, 1.0))
+    gap = gap_from_logy(s, 1.0)[0]
+    for outside, end in ((wide.nodes < -4.0, 0), (wide.nodes > 4.0, -1)):
+        rise = 0.5 * (wide.nodes[outside] ** 2 - mesh.nodes[end] ** 2)
+        assert np.allclose(gap_from_logy(out[outside], 1.0)[0], gap[end] + rise)
+
+
+def test_interpolating_a_state_with_a_large_approach_keeps_its_outermost_gaps_open():
+    # lam = 20, V0 = 10 pull-off: Delta = 20 on a domain of half-length 6, the deflection as large as Delta;
+    # the rigid gap X^2/2 - Delta put the outermost node of a finer mesh in contact
+    coarse, fine = uniform_mesh(24, 12.0), uniform_mesh(48, 12.0)
+    approach = 20.0
+    gap = 0.5 * coarse.nodes ** 2 + 3.0  # the gap of a deflected state: open everywhere
+    out = interpolate_state(fine, 20.0, coarse.nodes, logy_from_gap(gap, 20.0), approach)
+    assert np.all(gap_from_logy(out, 20.0)[0] > 3.0 - 1e-12)
+    assert np.allclose(gap_from_logy(out, 20.0)[0], 0.5 * fine.nodes ** 2 + 3.0, rtol=0.01)
 
 
 def test_features_settle_and_peaks_move_by_their_element_size():

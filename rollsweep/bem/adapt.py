@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from ..model import ZETA, hertz_half_width, logy_from_gap
+from ..model import ZETA, gap_from_logy, hertz_half_width, logy_from_gap
 from .mesh import Feature
 
 #: growth rate of element size away from a feature (size grows by g per unit distance).
@@ -74,12 +74,23 @@ def features_from_solution(measures, speed, symmetric=False):
 
 
 def interpolate_state(mesh, tabor, X_old, s_old, approach):
-    """s on a new mesh from a solution on another one (rigid gap outside the old domain)."""
+    """s on a new mesh from a solution on another one.
+
+    Between the old nodes s is interpolated linearly.  Beyond the outermost
+    old node the gap is continued from that node's gap by the rise of the
+    rigid profile X^2/2 (the deflection held at its value there): the rigid
+    gap X^2/2 - Delta itself, used before, ignores the deflection, which the
+    viscoelastic kernel's datum makes as large as Delta (lam = 20, k = 1e-3,
+    V0 = 10 pull-off: Delta = 20.2 on a domain of half-length 6, so the rigid
+    gap put the outermost node of a finer mesh in contact, and Newton diverged
+    from there).  ``approach`` is no longer needed, and kept for the callers.
+    """
     X = mesh.nodes
     s = np.interp(X, X_old, s_old)
-    outside = (X < X_old[0]) | (X > X_old[-1])
-    if outside.any():
-        s[outside] = logy_from_gap(np.maximum(0.5 * X[outside] ** 2 - approach, 0.0), tabor)
+    for outside, end in ((X < X_old[0], 0), (X > X_old[-1], -1)):
+        if outside.any():
+            end_gap = gap_from_logy(s_old[end], tabor)[0]
+            s[outside] = logy_from_gap(end_gap + 0.5 * (X[outside] ** 2 - X_old[end] ** 2), tabor)
     return s
 
 
