@@ -105,6 +105,17 @@ def test_viscoelastic_pulloff_is_the_lowest_load_beyond_a_shallow_internal_fold(
 
 
 @pytest.mark.slow
+def test_viscoelastic_pulloff_above_lam_10_is_the_lowest_load_beyond_a_deep_internal_fold():
+    """lam = 20, k = 1e-3 at the held V = 3.602: the branch has a minimum of W at -8.8326, a maximum at -8.7591
+    and its lowest load at -10.1898 (one mesh with elements of 0.005 over all the edges cross,
+    ``scripts/trace_branch.py``; the solver's pull-off at V0 = 1 that sets this V agreed with it to 5e-5).  The
+    fold continued in lam from the lowest one at lam = 10 is the first; before, the case failed outright."""
+    res = solve(Problem(20.0, 1e-3, "pulloff", V=3.602))
+    assert res.converged and res.accuracy_met, res.reason
+    assert res.W == pytest.approx(-10.1898, rel=5e-4)
+
+
+@pytest.mark.slow
 def test_a_tensile_load_beyond_an_internal_fold_is_carried_and_one_below_the_lowest_load_refused():
     """Same branch (lam = 9, k = 1e-3, V = 2.574): unloading meets the internal fold at -5.20 first; W = -5.5 lies
     on the stable part beyond it, and W = -6 below the branch's lowest load, -5.8667, which the refusal names."""

@@ -82,10 +82,6 @@ DESCENT_STEPS = (1e-5, 1e-4, 0.001, 0.003, 0.01)
 #: widths) DESCENT_ZONE_WIDTHS peak widths either side of each tensile peak, and is rebuilt when a peak has
 #: travelled half of that.
 DESCENT_MAX_REMESH = 200
-#: the descent is made up to this lam.  Above it the peaks are narrower and the pull-off is continued along the
-#: fold with tracked edges, already at 230-1300 s a case at lam = 20-30; the descent there is not built yet, so a
-#: pull-off above lam = 10 can still stop at an internal fold.
-DESCENT_TABOR = 10.0
 DESCENT_ZONE_WIDTHS = 20.0
 DESCENT_ZONE_ELEMENT = 0.25
 #: ... and where the continuation collapses on a mesh, the walk goes on from its last point on zones with elements
@@ -190,8 +186,8 @@ class PulloffSearch:
     @property
     def comoving(self):
         """True when the pull-off is searched on meshes that move with the edges (:mod:`.comoving`): above
-        DIRECT_FOLD_TABOR, for an elastic solid.  A viscoelastic one there keeps the bracketing search: at
-        lam = 20, k = 1e-3 the march failed at V0 = 0.1, 1 and 1e3 (docs/model.md §4)."""
+        DIRECT_FOLD_TABOR, for an elastic solid.  A viscoelastic one there finds its folds directly (on the
+        moving meshes the march failed at lam = 20, k = 1e-3, V0 = 0.1, 1 and 1e3, docs/model.md §4)."""
         return self.moving_meshes and not self.direct and self.owner.elastic
 
     def _comoving(self, system, guess, cold):
@@ -311,7 +307,7 @@ class PulloffSearch:
         lattice wiggles of W cost 72 s against 9 s for the whole solve at
         lam = 10.  Nor on the low-speed path, where the solid is nearly the
         relaxed elastic one (lam = 10, k = 1e-4, V0 = 1e-5: the descent found
-        nothing deeper, in 205 of the solve's 229 s).  Nor above DESCENT_TABOR.
+        nothing deeper, in 205 of the solve's 229 s).
         """
         self.unchecked = None
         if not self._descends(fold.system):
@@ -332,9 +328,8 @@ class PulloffSearch:
 
     def _descends(self, system):
         """True when the branch is followed past its folds: a viscoelastic solid off the low-speed path (whose
-        retardation lengths are below the elements at the edges: it is nearly the relaxed, elastic solid),
-        lam <= DESCENT_TABOR."""
-        return not (self.owner.elastic or self.owner.low_speed) and system.tabor <= DESCENT_TABOR
+        retardation lengths are below the elements at the edges: it is nearly the relaxed, elastic solid)."""
+        return not (self.owner.elastic or self.owner.low_speed)
 
     def _stable_side(self, fold):
         """A state on the physical branch next to a fold: displacement control a step either side of its Delta

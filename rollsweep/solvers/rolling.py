@@ -83,11 +83,15 @@ TRACK_MULTIPLIER = 1.0
 #: 1.10 s); above it the edges are lost (lam = 30: 42 +- 5 against 74.56; its k = 1 pull-off, when continued at
 #: W = 0 and unloaded, -0.145 against -1.7434)
 TRACKING_TABOR = 10.0
-#: up to this lam a pull-off's folds are found directly (:func:`rollsweep.bem.fold.solve_fold`); above it W(Delta)
-#: wiggles near its minimum where the edges cross elements, the extended system lands on the wiggles' stationary
-#: points (at lam = 15, k = 1: on maxima in 10 of 18 solves and on a shallow minimum that drifted to -1.7393
-#: against -1.7424), and the bracketing search, whose steps pass over them, is used instead; for an elastic solid
-#: the minimum is searched there on meshes that move with the edges (:mod:`rollsweep.solvers.comoving`)
+#: up to this lam an elastic pull-off's folds are found directly (:func:`rollsweep.bem.fold.solve_fold`); above it
+#: W(Delta) wiggles near its minimum where the sharp edges cross elements, the extended system lands on the
+#: wiggles' stationary points (at lam = 15, k = 1: on maxima in 10 of 18 solves and on a shallow minimum that
+#: drifted to -1.7393 against -1.7424), and the minimum is searched on meshes that move with the edges
+#: (:mod:`rollsweep.solvers.comoving`).  A viscoelastic pull-off off the low-speed path (where the solid is nearly
+#: the relaxed one, with edges as sharp) finds its folds directly at any lam: its tensile peaks are wide against
+#: their elements (lam = 20, k = 1e-3, V0 = 1: widths 0.07 and 0.23 on elements of 0.0014 and 0.0098), and the
+#: bracketing search failed there: after a step of 0.3 % in V its displacement-controlled start at the last
+#: fold's Delta had no solution, while the extended system converged from that state
 DIRECT_FOLD_TABOR = 10.0
 #: a pull-off case above this lam (and up to TRACKING_TABOR) is meshed with a zone of PULLOFF_ZONE_WIDTHS peak
 #: widths either side of each tensile peak, with elements of PULLOFF_ZONE_ELEMENT widths (:meth:`CaseSolver.features`).
@@ -98,6 +102,10 @@ DIRECT_FOLD_TABOR = 10.0
 PULLOFF_ZONE_TABOR = 3.0
 PULLOFF_ZONE_WIDTHS = 3.0
 PULLOFF_ZONE_ELEMENT = 0.25
+#: a continuation along the fold whose next factor would fall below this looks for a deeper fold first
+#: (:meth:`CaseSolver.deeper_fold`): the fold followed may end there.  Looked for at the first failure at each
+#: lam instead, the descents found nothing in most, and lam = 30, k = 1e-3, V0 = 1 took 1335 s against 609 s
+FOLD_END_FACTOR = 1.02
 #: the factor grows after a step that Newton solved in at most this many iterations.
 EASY_STEP_ITERATIONS = 15
 #: a step of that continuation is re-meshed on its solution when an edge lands farther than this many
@@ -182,6 +190,8 @@ class CaseSolver:
         self.pulloff = PulloffSearch(self, JKR_PULLOFF_LOAD if pulloff_estimate is None else pulloff_estimate,
                                      direct=problem.tabor <= DIRECT_FOLD_TABOR)
         self.low_speed = is_low_speed(problem, material, self.speed_load, settings) if low_speed is None else low_speed
+        if not (self.elastic or self.low_speed):
+            self.pulloff.direct = True  # at any lam (DIRECT_FOLD_TABOR)
         #: refine until the observable shows a measured order on a monotone sequence (the low-speed
         #: functionals, whose coarse levels can be pre-asymptotic at large lam, :meth:`accepts`)
         self.require_order = self.low_speed if require_order is None else require_order
@@ -335,22 +345,17 @@ class CaseSolver:
         An elastic pull-off above DIRECT_FOLD_TABOR is continued at W = 0 and
         unloaded on meshes that move with the edges
         (:meth:`rollsweep.solvers.pulloff.PulloffSearch.march_from`); where that
-        fails, the start is made again along the fold.
+        fails, the start is made again along the fold.  A viscoelastic
+        pull-off above TRACKING_TABOR starts from the pull-off at that lam
+        (:meth:`pulloff_below`), whose fold is the branch's lowest there.
         """
         goal = self.stage
         comoving = goal.pulloff and self.pulloff.comoving
-        stage = replace(goal, tabor=min(goal.tabor, TRACE_TABOR),
-                        target=PULLOFF_REFERENCE_LOAD if comoving else goal.target)
-        try:
-            level = self.solve_level(stage, graded_mesh(_initial_features(stage), half, 1.0))
-        except NumericalFailure:
-            # a tensile load beyond the pull-off of the trace's lam (but maybe not of lam itself):
-            # continue in lam at the reference load, then unload to the target at the end
-            if goal.pulloff or stage.tabor >= goal.tabor or stage.target >= PULLOFF_REFERENCE_LOAD:
-                raise
-            stage = replace(stage, target=PULLOFF_REFERENCE_LOAD)
-            level = self.solve_level(stage, graded_mesh(_initial_features(stage), half, 1.0))
-        level, _ = self.adapt(stage, level, half, rounds=2)
+        if goal.pulloff and not comoving and not self.elastic and goal.tabor > TRACKING_TABOR:
+            stage = replace(goal, tabor=TRACKING_TABOR)
+            level = self.pulloff_below(stage.tabor, half)
+        else:
+            stage, level = self.traced_start(goal, comoving, half)
         if stage.tabor < goal.tabor:
             level = self.continue_in_tabor(stage, level, goal.tabor, half)
         if comoving:
@@ -369,6 +374,44 @@ class CaseSolver:
                                   "pull-off may be an internal fold)")
         elif stage.target != goal.target:  # a tensile load traced at the reference load
             level = self.pulloff.unload(level, remesh=True, stop_at=goal.target)
+        return level
+
+    def traced_start(self, goal, comoving, half):
+        """(stage, level): the curve traced at lam0 = min(lam, TRACE_TABOR) and solved at the goal's target (the
+        reference load for a pull-off on moving meshes, or for a tensile load beyond lam0's pull-off), adapted."""
+        stage = replace(goal, tabor=min(goal.tabor, TRACE_TABOR),
+                        target=PULLOFF_REFERENCE_LOAD if comoving else goal.target)
+        try:
+            level = self.solve_level(stage, graded_mesh(_initial_features(stage), half, 1.0))
+        except NumericalFailure:
+            # a tensile load beyond the pull-off of the trace's lam (but maybe not of lam itself):
+            # continue in lam at the reference load, then unload to the target at the end
+            if goal.pulloff or stage.tabor >= goal.tabor or stage.target >= PULLOFF_REFERENCE_LOAD:
+                raise
+            stage = replace(stage, target=PULLOFF_REFERENCE_LOAD)
+            level = self.solve_level(stage, graded_mesh(_initial_features(stage), half, 1.0))
+        level, _ = self.adapt(stage, level, half, rounds=2)
+        return stage, level
+
+    def pulloff_below(self, tabor, half):
+        """The pull-off at lam = ``tabor`` (TRACKING_TABOR): the cold start of that case, whose steps solve on the
+        last mesh and find the folds directly, and which follows the branch past internal folds to its lowest
+        load (V follows the estimate as in any continuation along the fold, :meth:`PulloffSearch.fold`).
+
+        A viscoelastic pull-off above TRACKING_TABOR continues along the fold from there, with tracked edges.
+        Continued along the fold with tracked edges from lam = 1 instead, it followed an internal fold
+        (lam = 20, k = 1e-3, V0 = 1: -5.306 at lam = 9.3 after -5.493 at 8.2, against the lowest load -6.35
+        at lam = 10), and most of those cases failed.
+        """
+        problem = replace(self.problem, lam=tabor)
+        below = CaseSolver(problem, self.material, self.settings, low_speed=self.low_speed,
+                           pulloff_estimate=self.pulloff.estimate)
+        try:
+            level = below.cold_start(half)
+        finally:
+            self.count(below.iterations)
+        self.notes.extend(below.notes)
+        self.pulloff.estimate = level.load
         return level
 
     def _leave_moving_meshes(self, exc):
@@ -397,6 +440,7 @@ class CaseSolver:
         largest = TABOR_STEP if tracked else PLAIN_TABOR_STEP
         path = EdgePath(stage.tabor, measure(level), level.approach) if tracked else None
         factor = largest
+        descended = None
         while stage.tabor < tabor:
             trial = replace(stage, tabor=min(tabor, stage.tabor * factor))
             try:
@@ -406,6 +450,14 @@ class CaseSolver:
                     level = self.step_level(trial, level.mesh, level.guess())
                     level, _ = self.adapt(trial, level, half, rounds=1, step=True)
             except NumericalFailure:
+                stalling = math.sqrt(trial.tabor / stage.tabor) < FOLD_END_FACTOR
+                if tracked and stage.pulloff and stalling and descended != stage.tabor:
+                    descended = stage.tabor  # once per lam: the fold followed may end here
+                    deeper = self.deeper_fold(level)
+                    if deeper is not None:  # the same step again, from the deeper fold
+                        level = deeper
+                        path = EdgePath(stage.tabor, measure(level), level.approach)
+                        continue
                 # the square root of the step tried (the last step to the target is shorter than the factor)
                 factor = math.sqrt(trial.tabor / stage.tabor)
                 if factor < MIN_TABOR_STEP:
@@ -420,6 +472,24 @@ class CaseSolver:
             if level.iterations <= EASY_STEP_ITERATIONS:
                 factor = min(factor * 1.2, largest)
         return level
+
+    def deeper_fold(self, level):
+        """A fold of W below the one at ``level`` on the same branch (:meth:`PulloffSearch.lowest_beyond`), or
+        None.
+
+        Where a step of the continuation along the fold fails, the fold followed can be one that ends: at
+        lam = 20, k = 1e-3, V = 3.60 the branch has a minimum at -8.8326, a maximum at -8.7591 and its lowest
+        load at -10.1898 (traced on one fine mesh); the fold continued from the lowest one at lam = 10 is the
+        first of these, and with the target at lam = 30 its continuation stalled past lam = 21.
+        """
+        try:
+            lowest = self.pulloff.lowest_beyond(level)
+        except NumericalFailure:
+            return None
+        if lowest is level:
+            return None
+        self.pulloff.estimate = lowest.load
+        return lowest
 
     def tracked_step(self, stage, level, path, half):
         """One step of :meth:`continue_in_tabor`: the solution at ``stage`` from ``level``, the last on ``path``."""
