@@ -310,7 +310,7 @@ class PulloffSearch:
         nothing deeper, in 205 of the solve's 229 s).
         """
         self.unchecked = None
-        if not self._descends(fold.system):
+        if not self._descends():
             return fold
         above = self._stable_side(fold)
         if above is None:
@@ -322,11 +322,11 @@ class PulloffSearch:
     def _past_internal_fold(self, level, target):
         """The state at ``target`` when unloading from ``level`` met a fold above it: if that fold is an internal
         one (:meth:`lowest_beyond`), the branch goes on below it (:meth:`descend_to`); else "load below pull-off"."""
-        if not self._descends(level.system):
+        if not self._descends():
             raise SolveFailure(below_pulloff_reason(target, level.load))
         return self.descend_to(level, target)
 
-    def _descends(self, system):
+    def _descends(self):
         """True when the branch is followed past its folds: a viscoelastic solid off the low-speed path (whose
         retardation lengths are below the elements at the edges: it is nearly the relaxed, elastic solid)."""
         return not (self.owner.elastic or self.owner.low_speed)

@@ -187,11 +187,10 @@ class CaseSolver:
         self.material = material
         #: no retarded compliance: speed-independent and mirror-symmetric
         self.elastic = not self.material.terms(1.0)
-        self.pulloff = PulloffSearch(self, JKR_PULLOFF_LOAD if pulloff_estimate is None else pulloff_estimate,
-                                     direct=problem.tabor <= DIRECT_FOLD_TABOR)
+        self.pulloff = PulloffSearch(self, JKR_PULLOFF_LOAD if pulloff_estimate is None else pulloff_estimate)
         self.low_speed = is_low_speed(problem, material, self.speed_load, settings) if low_speed is None else low_speed
-        if not (self.elastic or self.low_speed):
-            self.pulloff.direct = True  # at any lam (DIRECT_FOLD_TABOR)
+        # folds found directly (DIRECT_FOLD_TABOR); the low-speed test needs the search's load estimate first
+        self.pulloff.direct = problem.tabor <= DIRECT_FOLD_TABOR or not (self.elastic or self.low_speed)
         #: refine until the observable shows a measured order on a monotone sequence (the low-speed
         #: functionals, whose coarse levels can be pre-asymptotic at large lam, :meth:`accepts`)
         self.require_order = self.low_speed if require_order is None else require_order
@@ -450,16 +449,16 @@ class CaseSolver:
                     level = self.step_level(trial, level.mesh, level.guess())
                     level, _ = self.adapt(trial, level, half, rounds=1, step=True)
             except NumericalFailure:
-                stalling = math.sqrt(trial.tabor / stage.tabor) < FOLD_END_FACTOR
-                if tracked and stage.pulloff and stalling and descended != stage.tabor:
+                # the square root of the step tried (the last step to the target is shorter than the factor)
+                retry = math.sqrt(trial.tabor / stage.tabor)
+                if tracked and stage.pulloff and retry < FOLD_END_FACTOR and descended != stage.tabor:
                     descended = stage.tabor  # once per lam: the fold followed may end here
                     deeper = self.deeper_fold(level)
                     if deeper is not None:  # the same step again, from the deeper fold
                         level = deeper
                         path = EdgePath(stage.tabor, measure(level), level.approach)
                         continue
-                # the square root of the step tried (the last step to the target is shorter than the factor)
-                factor = math.sqrt(trial.tabor / stage.tabor)
+                factor = retry
                 if factor < MIN_TABOR_STEP:
                     raise SolveFailure(f"continuation in lam stalled at lam = {stage.tabor:.4g}") from None
                 continue
