@@ -44,7 +44,45 @@ def test_a_fold_with_no_stable_side_is_returned_and_flagged():
     search = pulloff.PulloffSearch(owner=owner, estimate=-1.0)
     search._stable_side = lambda fold: None
     fold = SimpleNamespace(load=-5.2, system=SimpleNamespace(tabor=9.0))
-    assert search.lowest_beyond(fold) is fold and search.unchecked == -5.2
+    assert search.lowest_beyond(fold) is fold and "no stable state" in search.unchecked
+    assert "-5.2" in search.unchecked
     search._stable_side = lambda fold: "above"
     search.descend = lambda above: SimpleNamespace(load=-5.9)
     assert search.lowest_beyond(fold).load == -5.9 and search.unchecked is None
+
+
+def test_a_failed_descent_is_raised_unless_the_fold_is_to_be_kept():
+    owner = SimpleNamespace(elastic=False, low_speed=False)
+    search = pulloff.PulloffSearch(owner=owner, estimate=-1.0)
+    search._stable_side = lambda fold: "above"
+
+    def descend(above):
+        raise SolveFailure("pull-off: the descent along the branch failed (continuation step collapsed)")
+
+    search.descend = descend
+    fold = SimpleNamespace(load=-19.4, system=SimpleNamespace(tabor=50.0))
+    with pytest.raises(SolveFailure, match="collapsed"):
+        search.lowest_beyond(fold)
+    assert search.lowest_beyond(fold, keep=True) is fold
+    assert search.unchecked == ("the descent from the fold at W = -19.4 failed (the descent along the branch "
+                                "failed (continuation step collapsed))")
+
+
+def test_a_quick_fold_step_fails_on_the_extended_system_alone(monkeypatch):
+    """PulloffSearch.fold(quick=True): one fold solve from the guess, none of the slower fallbacks."""
+    counted = []
+    owner = SimpleNamespace(elastic=False, low_speed=False, count=counted.append,
+                            system=lambda tabor, mesh: SimpleNamespace(mesh=mesh, tabor=tabor))
+    search = pulloff.PulloffSearch(owner=owner, estimate=-10.0)
+    failed = SimpleNamespace(converged=False, iterations=12, load=3.0, reason="did not converge")
+    monkeypatch.setattr(pulloff, "interpolate_state", lambda mesh, tabor, X, s, approach: s)
+    monkeypatch.setattr(pulloff, "fold_near", lambda system, s0, approach0: failed)
+
+    def slower(*args, **kwargs):
+        raise AssertionError("a quick step tried a fallback")
+
+    monkeypatch.setattr(pulloff, "refine_pulloff", slower)
+    search._direct_fold = slower
+    with pytest.raises(SolveFailure, match="no fold near the step's guess"):
+        search.fold(20.0, "mesh", ("X", "s", 5.0), quick=True)
+    assert counted == [12] and search.estimate == -10.0

@@ -13,6 +13,7 @@ from rollsweep.bem.tracking import (
     EdgePath,
     half_length_for,
     misplacement,
+    secant_state,
     tracking_features,
     travel,
     warp_nodes,
@@ -66,6 +67,24 @@ def test_the_warp_moves_each_edge_to_its_prediction_and_keeps_the_nodes_in_order
     assert warped[0] > X[0] - 1.0 and warped[-1] < X[-1] + 1.0
     crossed = dict(new, gap_left=-6.0)  # out of order: left alone
     assert np.array_equal(warp_nodes(X, old, crossed), X)
+
+
+def test_a_state_that_moves_with_its_edges_and_changes_linearly_is_extrapolated_exactly():
+    """secant_state: in coordinates that move with the edges, s(lam) linear in ln lam is extrapolated exactly
+    (here a crack tip profile that deepens by the same amount per step), on any pair of meshes."""
+    def state(X, edge, depth):  # a dip between the edges, which move together (the warp is a shift there)
+        return -depth * np.exp(-((X - edge - 2.0) / 0.3) ** 2)
+
+    edges = (-3.0, -3.4, -3.8)  # equal steps in ln lam, t = 1
+    depths = (1.0, 1.2, 1.4)
+    X1, X2 = np.linspace(-8.0, 8.0, 801), np.linspace(-9.0, 9.0, 1201)  # the domain grew by one at each end
+    m = [measures(e, e + 0.5, e + 3.5, e + 4.0, 0.1, 0.1) for e in edges]
+    X, s = secant_state((X2, state(X2, edges[1], depths[1]), m[1]),
+                        (X1, state(X1, edges[0], depths[0]), m[0]), m[2], 1.0)
+    inside = np.abs(X) < 7.5
+    assert np.max(np.abs(s - state(X, edges[2], depths[2]))[inside]) < 2e-3  # the interpolation between nodes
+    outside = np.abs(X) > 8.5
+    assert np.array_equal(s[outside], state(X2, edges[1], depths[1])[outside])  # no change beyond the old nodes
 
 
 def test_a_missing_gap_crossing_warps_on_the_peaks_alone():

@@ -140,6 +140,22 @@ def warp_nodes(X, old, new):
     return np.interp(X, knots_old, knots_new)
 
 
+def secant_state(last, before, predicted, t):
+    """A state extrapolated along a continuation: s of ``last`` plus ``t`` times its change since ``before``,
+    both warped onto the ``predicted`` edges (:func:`warp_nodes`), at the nodes of ``last`` so warped.
+
+    ``last`` and ``before`` are (X, s, measures) of the last two solutions and ``t`` the step as a multiple of
+    the one between them (:meth:`EdgePath.predict`).  Beyond the nodes of ``before`` (a domain that grew)
+    the change is taken as zero.  Returns (X, s), the nodes and the state to interpolate from.
+    """
+    X2, s2, m2 = last
+    X1, s1, m1 = before
+    X2w, X1w = warp_nodes(X2, m2, predicted), warp_nodes(X1, m1, predicted)
+    inside = (X2w >= X1w[0]) & (X2w <= X1w[-1])
+    change = np.where(inside, s2 - np.interp(X2w, X1w, s1), 0.0)
+    return X2w, s2 + t * change
+
+
 def half_length_for(half, measures):
     """The domain half-length, grown to DOMAIN_REACH times the farthest tensile peak if that is larger."""
     reach = max(abs(measures["peak_left"]), abs(measures["peak_right"]))

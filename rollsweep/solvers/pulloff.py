@@ -138,10 +138,10 @@ class PulloffSearch:
     estimate : float
         The pull-off load of the latest solve on the way (it moves with each
         iterate of the secant in V, also one that ends in failure).
-    unchecked : float or None
-        The load of the fold the latest :meth:`lowest_beyond` returned without
-        following the branch past it (no stable state was found next to it),
-        else None.
+    unchecked : str or None
+        Why the latest :meth:`lowest_beyond` returned its fold without
+        following the branch past it (no stable state was found next to it,
+        or the descent failed), with the fold's load; else None.
     """
 
     def __init__(self, owner: Owner, estimate, direct=True):
@@ -152,7 +152,7 @@ class PulloffSearch:
         #: False once the search on moving meshes has failed for this case (:attr:`comoving`)
         self.moving_meshes = True
 
-    def _pulloff_on(self, system, guess, cold=True, xtol=PULLOFF_XTOL):
+    def _pulloff_on(self, system, guess, cold=True, xtol=PULLOFF_XTOL, quick=False):
         """Pull-off at fixed V on the given mesh; returns the Level at the load minimum.
 
         From a pull-off guess: the minimum of W(Delta) under displacement
@@ -161,11 +161,18 @@ class PulloffSearch:
         load-controlled unloading from just above the expected pull-off.
         Otherwise, and as the last resort: from the physical branch at the
         reference load W = 0, unloaded and descended past internal folds.
+        With ``quick`` (and folds found directly) only the extended system from
+        the guess is tried, and its failure raised (:meth:`fold`).
         """
         if self.comoving:
             return self._comoving(system, guess, cold)
         if guess is not None and self.estimate < 0:
             s0 = interpolate_state(system.mesh, system.tabor, *guess)
+            if quick and self.direct:
+                fold = self._fold_from(system, s0, guess[2])
+                if fold is None:
+                    raise SolveFailure("pull-off: the extended system found no fold near the step's guess")
+                return fold
             fold = self._direct_fold(system, s0, guess) if self.direct else None
             if fold is not None:
                 return fold
@@ -287,7 +294,7 @@ class PulloffSearch:
                     level, feats = moved, new_feats
         raise SolveFailure("pull-off search did not converge")
 
-    def lowest_beyond(self, fold):
+    def lowest_beyond(self, fold, keep=False):
         """The pull-off from a fold of W on the physical branch: the branch's lowest load beyond it.
 
         A fold found by continuation (in lam, or by unloading) is a minimum of
@@ -308,15 +315,28 @@ class PulloffSearch:
         lam = 10.  Nor on the low-speed path, where the solid is nearly the
         relaxed elastic one (lam = 10, k = 1e-4, V0 = 1e-5: the descent found
         nothing deeper, in 205 of the solve's 229 s).
+
+        With ``keep`` a descent that fails returns ``fold`` (saying so in
+        :attr:`unchecked`) instead of raising: at lam = 50, k = 1e-3, V0 = 1 the
+        descent from the fold the continuation in lam reached collapsed at its
+        first step, and where it ran at the target (lam = 20 and 30 there) it
+        found nothing deeper.
         """
         self.unchecked = None
         if not self._descends():
             return fold
         above = self._stable_side(fold)
         if above is None:
-            self.unchecked = fold.load
+            self.unchecked = f"no stable state found next to the fold at W = {fold.load:.6g}"
             return fold
-        lowest = self.descend(above)
+        try:
+            lowest = self.descend(above)
+        except SolveFailure as exc:
+            if not keep:
+                raise
+            why = str(exc).removeprefix("pull-off: ")
+            self.unchecked = f"the descent from the fold at W = {fold.load:.6g} failed ({why})"
+            return fold
         return lowest if lowest.load < fold.load - DESCENT_DEEPER * abs(fold.load) else fold
 
     def _past_internal_fold(self, level, target):
@@ -502,14 +522,18 @@ class PulloffSearch:
             return None
         return Level(system, out.s, out.approach, out.load, out.iterations)
 
-    def fold(self, tabor, mesh, guess):
+    def fold(self, tabor, mesh, guess, quick=False):
         """The fold of W at lam = ``tabor`` on ``mesh`` near ``guess``, at the V of the current estimate.
 
         A step of the solver's continuation in lam along the pull-off: V is
         only made consistent with the pull-off load at the target lam
-        (:meth:`solve`); the estimate follows the fold found.
+        (:meth:`solve`); the estimate follows the fold found.  A ``quick``
+        step tries the extended system from the guess only (where folds are
+        found directly): a failed step is then retried shorter at the cost
+        of one fold solve, not of the fallbacks (unloading from above the
+        estimate took 12-60 s a step at lam = 10-20, k = 1e-3, V0 = 1).
         """
-        out = self._pulloff_on(self.owner.system(tabor, mesh), guess, cold=False, xtol=FOLD_STEP_XTOL)
+        out = self._pulloff_on(self.owner.system(tabor, mesh), guess, cold=False, xtol=FOLD_STEP_XTOL, quick=quick)
         self.estimate = out.load
         return out
 

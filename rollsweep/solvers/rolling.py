@@ -46,7 +46,15 @@ from ..bem.continuation import Trace, trace_to_load
 from ..bem.equations import BemSystem, Constraint
 from ..bem.materials import Material
 from ..bem.mesh import graded_mesh, uniform_mesh
-from ..bem.tracking import EdgePath, half_length_for, misplacement, tracking_features, travel, warp_nodes
+from ..bem.tracking import (
+    EdgePath,
+    half_length_for,
+    misplacement,
+    secant_state,
+    tracking_features,
+    travel,
+    warp_nodes,
+)
 from ..errors import NumericalFailure
 from ..model import JKR_PULLOFF_LOAD, gap_from_logy, logy_from_gap
 from .base import guarded, settings_from
@@ -68,6 +76,10 @@ MAX_ELEMENTS = 2400
 TRACE_TABOR = 1.0
 #: largest factor on lam per step of the cold start's continuation in lam, with the edges tracked ...
 TABOR_STEP = 1.3
+#: ... along a fold found directly (a pull-off; a longer step can land on a shallower fold: at lam = 50,
+#: k = 1e-3, V0 = 1, before the steps extrapolated the state (:meth:`CaseSolver.tracked_step`), a step by 1.11
+#: from lam = 24.8 found one 0.35 % above the fold followed by steps of at most 1.03, and it ended at 27.8) ...
+FOLD_TABOR_STEP = 1.05
 #: ... and without (up to TRACKING_TABOR) ...
 PLAIN_TABOR_STEP = 1.6
 #: ... and the smallest before it gives up.
@@ -365,12 +377,12 @@ class CaseSolver:
                 return self.cold_start(half)
             self.pulloff.estimate = level.load
         elif goal.pulloff:
-            level = self.pulloff.lowest_beyond(level)
+            # above TRACKING_TABOR a failed descent keeps the fold the continuation along it reached
+            level = self.pulloff.lowest_beyond(level, keep=goal.tabor > TRACKING_TABOR)
             self.pulloff.estimate = level.load
             if self.pulloff.unchecked is not None:
-                self.notes.append(f"pull-off: no stable state found next to the fold at W = "
-                                  f"{self.pulloff.unchecked:.6g}, so the branch was not followed past it (the "
-                                  "pull-off may be an internal fold)")
+                self.notes.append(f"pull-off: {self.pulloff.unchecked}, so the branch was not followed past it "
+                                  "(the pull-off may be an internal fold)")
         elif stage.target != goal.target:  # a tensile load traced at the reference load
             level = self.pulloff.unload(level, remesh=True, stop_at=goal.target)
         return level
@@ -433,29 +445,36 @@ class CaseSolver:
         (the last step, cut at the target, tries less than the factor); a
         tracked step that Newton solved in at most EASY_STEP_ITERATIONS
         iterations lets the factor grow back (a step that needed more keeps
-        it: growing it would fail the next step).
+        it: growing it would fail the next step).  Along a fold found directly
+        (a viscoelastic pull-off) the factors go up to FOLD_TABOR_STEP, and a
+        step by at least FOLD_END_FACTOR tries the extended system alone
+        (``quick``): lam = 20, k = 1e-3, V0 = 1 took 41 s against 230 s with
+        every step's fallbacks, whose unloading from above the estimate cost
+        12-60 s where the extended system failed.
         """
         tracked = tabor > TRACKING_TABOR
-        largest = TABOR_STEP if tracked else PLAIN_TABOR_STEP
+        largest = PLAIN_TABOR_STEP if not tracked else FOLD_TABOR_STEP if self._quick_folds(stage) else TABOR_STEP
         path = EdgePath(stage.tabor, measure(level), level.approach) if tracked else None
         factor = largest
-        descended = None
+        descended = previous = None
         while stage.tabor < tabor:
             trial = replace(stage, tabor=min(tabor, stage.tabor * factor))
+            # a step along a fold found directly this long only tries the extended system (cheap to retry)
+            quick = self._quick_folds(stage) and trial.tabor >= FOLD_END_FACTOR * stage.tabor
             try:
                 if tracked:
-                    level = self.tracked_step(trial, level, path, half)
+                    level, previous = self.tracked_step(trial, level, path, half, quick, previous), level
                 else:
                     level = self.step_level(trial, level.mesh, level.guess())
                     level, _ = self.adapt(trial, level, half, rounds=1, step=True)
             except NumericalFailure:
                 # the square root of the step tried (the last step to the target is shorter than the factor)
                 retry = math.sqrt(trial.tabor / stage.tabor)
-                if tracked and stage.pulloff and retry < FOLD_END_FACTOR and descended != stage.tabor:
+                if tracked and stage.pulloff and not quick and retry < FOLD_END_FACTOR and descended != stage.tabor:
                     descended = stage.tabor  # once per lam: the fold followed may end here
                     deeper = self.deeper_fold(level)
                     if deeper is not None:  # the same step again, from the deeper fold
-                        level = deeper
+                        level, previous = deeper, None
                         path = EdgePath(stage.tabor, measure(level), level.approach)
                         continue
                 factor = retry
@@ -471,6 +490,10 @@ class CaseSolver:
             if level.iterations <= EASY_STEP_ITERATIONS:
                 factor = min(factor * 1.2, largest)
         return level
+
+    def _quick_folds(self, stage):
+        """True when the continuation follows a fold found directly (:meth:`PulloffSearch.fold`, ``quick``)."""
+        return stage.pulloff and self.pulloff.direct and not self.pulloff.comoving
 
     def deeper_fold(self, level):
         """A fold of W below the one at ``level`` on the same branch (:meth:`PulloffSearch.lowest_beyond`), or
@@ -490,24 +513,38 @@ class CaseSolver:
         self.pulloff.estimate = lowest.load
         return lowest
 
-    def tracked_step(self, stage, level, path, half):
-        """One step of :meth:`continue_in_tabor`: the solution at ``stage`` from ``level``, the last on ``path``."""
+    def tracked_step(self, stage, level, path, half, quick=False, previous=None):
+        """One step of :meth:`continue_in_tabor`: the solution at ``stage`` from ``level``, the last on ``path``
+        (a pull-off's fold: ``quick``, by the extended system from the guess only, :meth:`PulloffSearch.fold`).
+
+        Along a fold found directly the state itself is extrapolated from the ``previous`` level too
+        (:func:`rollsweep.bem.tracking.secant_state`, a secant in ln lam in coordinates that move with the
+        edges): at lam = 50, k = 1e-3, V0 = 1 every step from lam = 10.1 converged at the largest factor,
+        FOLD_TABOR_STEP, in 5-10 iterations, where from the last state alone the steps failed above
+        factors of 1.01-1.03 and the continuation stalled at lam = 27.8.
+        """
         predicted, approach = path.predict(stage.tabor)
         half = half_length_for(half, predicted)
         speed = level.system.speed
         feats = tracking_features(self.features(predicted, speed), predicted, travel(path.last, predicted))
-        guess = (warp_nodes(level.mesh.nodes, path.last, predicted), level.s, approach)
-        level = self.step_level(stage, graded_mesh(feats, half, TRACK_MULTIPLIER), guess)
+        if previous is not None and self._quick_folds(stage):
+            (lam1, m1, _), (lam2, m2, _) = path.points[-2:]
+            t = math.log(stage.tabor / lam2) / math.log(lam2 / lam1)
+            X, s = secant_state((level.mesh.nodes, level.s, m2), (previous.mesh.nodes, previous.s, m1), predicted, t)
+            guess = (X, s, approach)
+        else:
+            guess = (warp_nodes(level.mesh.nodes, path.last, predicted), level.s, approach)
+        level = self.step_level(stage, graded_mesh(feats, half, TRACK_MULTIPLIER), guess, quick)
         found = measure(level)
         if misplacement(predicted, found) > PREDICTION_SLACK:
             feats = tracking_features(self.features(found, speed), found)
-            level = self.step_level(stage, graded_mesh(feats, half, TRACK_MULTIPLIER), level.guess())
+            level = self.step_level(stage, graded_mesh(feats, half, TRACK_MULTIPLIER), level.guess(), quick)
         return level
 
-    def step_level(self, stage, mesh, guess):
+    def step_level(self, stage, mesh, guess, quick=False):
         """A continuation step's solve: load control, or the fold of W at the current V estimate."""
         if stage.pulloff:
-            return self.pulloff.fold(stage.tabor, mesh, guess)
+            return self.pulloff.fold(stage.tabor, mesh, guess, quick)
         return self.solve_level(stage, mesh, guess, cold=False)
 
     def uniform_levels(self, half, guess):
