@@ -118,6 +118,12 @@ PULLOFF_ZONE_ELEMENT = 0.25
 #: (:meth:`CaseSolver.deeper_fold`): the fold followed may end there.  Looked for at the first failure at each
 #: lam instead, the descents found nothing in most, and lam = 30, k = 1e-3, V0 = 1 took 1335 s against 609 s
 FOLD_END_FACTOR = 1.02
+#: a continuation along the fold takes quick steps from an extrapolated state (:meth:`CaseSolver.continue_in_tabor`)
+#: from a V of at least this: at lam = 30, k = 1e-3, V0 = 0.1 (V = 0.20 at lam = 10) 21 of 33 quick steps
+#: failed up to lam = 21, the short steps left to the fallbacks cost up to 34 s each, and the case took more
+#: than 1200 s against 515 s with every step's fallbacks (leaving them after 8 failed, it stalled at lam =
+#: 22.3); at V0 = 1 (V = 2.8 at lam = 10) two failed on the way to lam = 20, 30 and 50
+FAST_FOLD_SPEED = 1.0
 #: the factor grows after a step that Newton solved in at most this many iterations.
 EASY_STEP_ITERATIONS = 15
 #: a step of that continuation is re-meshed on its solution when an edge lands farther than this many
@@ -446,24 +452,27 @@ class CaseSolver:
         tracked step that Newton solved in at most EASY_STEP_ITERATIONS
         iterations lets the factor grow back (a step that needed more keeps
         it: growing it would fail the next step).  Along a fold found directly
-        (a viscoelastic pull-off) the factors go up to FOLD_TABOR_STEP, and a
+        (a viscoelastic pull-off, from V >= FAST_FOLD_SPEED) the factors go up to FOLD_TABOR_STEP, and a
         step by at least FOLD_END_FACTOR tries the extended system alone
         (``quick``): lam = 20, k = 1e-3, V0 = 1 took 41 s against 230 s with
         every step's fallbacks, whose unloading from above the estimate cost
         12-60 s where the extended system failed.
         """
         tracked = tabor > TRACKING_TABOR
-        largest = PLAIN_TABOR_STEP if not tracked else FOLD_TABOR_STEP if self._quick_folds(stage) else TABOR_STEP
+        # along a fold found directly, from V >= FAST_FOLD_SPEED: quick steps from an extrapolated state
+        fast = tracked and self._quick_folds(stage) and self.speed >= FAST_FOLD_SPEED
+        largest = PLAIN_TABOR_STEP if not tracked else FOLD_TABOR_STEP if fast else TABOR_STEP
         path = EdgePath(stage.tabor, measure(level), level.approach) if tracked else None
         factor = largest
         descended = previous = None
         while stage.tabor < tabor:
             trial = replace(stage, tabor=min(tabor, stage.tabor * factor))
             # a step along a fold found directly this long only tries the extended system (cheap to retry)
-            quick = self._quick_folds(stage) and trial.tabor >= FOLD_END_FACTOR * stage.tabor
+            quick = fast and trial.tabor >= FOLD_END_FACTOR * stage.tabor
             try:
                 if tracked:
-                    level, previous = self.tracked_step(trial, level, path, half, quick, previous), level
+                    level, previous = (self.tracked_step(trial, level, path, half, quick, previous if fast else None),
+                                       level)
                 else:
                     level = self.step_level(trial, level.mesh, level.guess())
                     level, _ = self.adapt(trial, level, half, rounds=1, step=True)
@@ -517,7 +526,7 @@ class CaseSolver:
         """One step of :meth:`continue_in_tabor`: the solution at ``stage`` from ``level``, the last on ``path``
         (a pull-off's fold: ``quick``, by the extended system from the guess only, :meth:`PulloffSearch.fold`).
 
-        Along a fold found directly the state itself is extrapolated from the ``previous`` level too
+        Given the ``previous`` level (along a fold found directly), the state itself is extrapolated from it too
         (:func:`rollsweep.bem.tracking.secant_state`, a secant in ln lam in coordinates that move with the
         edges): at lam = 50, k = 1e-3, V0 = 1 every step from lam = 10.1 converged at the largest factor,
         FOLD_TABOR_STEP, in 5-10 iterations, where from the last state alone the steps failed above
@@ -527,7 +536,7 @@ class CaseSolver:
         half = half_length_for(half, predicted)
         speed = level.system.speed
         feats = tracking_features(self.features(predicted, speed), predicted, travel(path.last, predicted))
-        if previous is not None and self._quick_folds(stage):
+        if previous is not None:
             (lam1, m1, _), (lam2, m2, _) = path.points[-2:]
             t = math.log(stage.tabor / lam2) / math.log(lam2 / lam1)
             X, s = secant_state((level.mesh.nodes, level.s, m2), (previous.mesh.nodes, previous.s, m1), predicted, t)
