@@ -21,7 +21,7 @@ from types import SimpleNamespace
 import click
 
 from rollsweep.bem.adapt import interpolate_state
-from rollsweep.bem.continuation import Trace, follow_curve
+from rollsweep.bem.continuation import ContinuationFailure, Trace, follow_curve
 from rollsweep.bem.equations import Constraint
 from rollsweep.bem.materials import Material
 from rollsweep.bem.mesh import Feature, graded_mesh
@@ -66,17 +66,23 @@ def main(tabor, k, speed, element, stop):
     start = SimpleNamespace(s=out.s, approach=out.approach)
     prev = lowest = None
     t0 = time.perf_counter()
-    for point in follow_curve(system, start, Trace(), unload=True, max_step=0.05, max_log_change=0.3):
-        if prev is not None and (point.t_load >= 0) != (prev.t_load >= 0):
-            kind, value = ("minimum", min(prev.load, point.load)) if point.t_load >= 0 else \
-                ("maximum", max(prev.load, point.load))
-            click.echo(f"fold ({kind}) of W at {value:.6f}, Delta = {point.approach:.5f}  "
-                       f"[{time.perf_counter() - t0:.0f} s]")
-        lowest = point if lowest is None or point.load < lowest.load else lowest
-        prev = point
-        if lowest.load < 0 and point.load > stop * lowest.load:
-            break
-    click.echo(f"lowest load {lowest.load:.6f} (Delta = {lowest.approach:.5f}); "
+    ended = ""
+    try:
+        for point in follow_curve(system, start, Trace(), unload=True, max_step=0.05, max_log_change=0.3):
+            if prev is not None and (point.t_load >= 0) != (prev.t_load >= 0):
+                kind, value = ("minimum", min(prev.load, point.load)) if point.t_load >= 0 else \
+                    ("maximum", max(prev.load, point.load))
+                click.echo(f"fold ({kind}) of W at {value:.6f}, Delta = {point.approach:.5f}  "
+                           f"[{time.perf_counter() - t0:.0f} s]")
+            lowest = point if lowest is None or point.load < lowest.load else lowest
+            prev = point
+            if lowest.load < 0 and point.load > stop * lowest.load:
+                break
+    except ContinuationFailure as exc:  # the lowest load met so far is still worth reporting
+        if lowest is None:
+            raise click.ClickException(f"the trace failed at its first step: {exc}") from None
+        ended = f", where the trace stopped ({exc}), not past the pull-off"
+    click.echo(f"lowest load {lowest.load:.6f} (Delta = {lowest.approach:.5f}){ended}; "
                f"{time.perf_counter() - t0:.0f} s")
 
 
