@@ -459,8 +459,10 @@ class CaseSolver:
         12-60 s where the extended system failed.
         """
         tracked = tabor > TRACKING_TABOR
-        # along a fold found directly, from V >= FAST_FOLD_SPEED: quick steps from an extrapolated state
-        fast = tracked and self._quick_folds(stage) and self.speed >= FAST_FOLD_SPEED
+        # along a fold found directly (PulloffSearch.fold), from V >= FAST_FOLD_SPEED: quick steps from an
+        # extrapolated state
+        fast = (tracked and stage.pulloff and self.pulloff.direct and not self.pulloff.comoving
+                and self.speed >= FAST_FOLD_SPEED)
         largest = PLAIN_TABOR_STEP if not tracked else FOLD_TABOR_STEP if fast else TABOR_STEP
         path = EdgePath(stage.tabor, measure(level), level.approach) if tracked else None
         factor = largest
@@ -471,8 +473,8 @@ class CaseSolver:
             quick = fast and trial.tabor >= FOLD_END_FACTOR * stage.tabor
             try:
                 if tracked:
-                    level, previous = (self.tracked_step(trial, level, path, half, quick, previous if fast else None),
-                                       level)
+                    step = self.tracked_step(trial, level, path, half, quick, previous)
+                    level, previous = step, (level if fast else None)  # the state is extrapolated only if fast
                 else:
                     level = self.step_level(trial, level.mesh, level.guess())
                     level, _ = self.adapt(trial, level, half, rounds=1, step=True)
@@ -499,10 +501,6 @@ class CaseSolver:
             if level.iterations <= EASY_STEP_ITERATIONS:
                 factor = min(factor * 1.2, largest)
         return level
-
-    def _quick_folds(self, stage):
-        """True when the continuation follows a fold found directly (:meth:`PulloffSearch.fold`, ``quick``)."""
-        return stage.pulloff and self.pulloff.direct and not self.pulloff.comoving
 
     def deeper_fold(self, level):
         """A fold of W below the one at ``level`` on the same branch (:meth:`PulloffSearch.lowest_beyond`), or
