@@ -59,19 +59,16 @@ def uniform_reference(lam, W, V0, length):
 def graded_dissipation(lam, W, V0):
     """Meshes graded on V (the previous release's path) at tol 1e-6, friction by the dissipation functional.
 
-    That path alone: ``solve`` falls back to the low-speed path where this one falls short of tol (at
-    V0 <= 0.1 it does, at the element cap), and the reference was then the default path's own fields,
-    whose mesh leaves V unresolved (their dissipation lay 7.7e-5 below this reference at lam = 1, W = 0.1,
-    V0 = 1e-3, and the benchmark flagged errors that were the reference's).
+    That path alone (``path="graded"``): by default ``solve`` falls back to the low-speed path where this one
+    falls short of tol (at V0 <= 0.1 it does, at the element cap), and the reference was then the default
+    path's own fields, whose mesh leaves V unresolved (their dissipation lay 7.7e-5 below this reference at
+    lam = 1, W = 0.1, V0 = 1e-3, and the benchmark flagged errors that were the reference's).
     """
-    from rollsweep import Material, Problem
-    from rollsweep.solvers import rolling
-    from rollsweep.solvers.base import settings_from
+    from rollsweep import Material, Problem, solve
     from rollsweep.solvers.lowspeed import fields_friction
 
     material = Material(K)
-    res, _ = rolling._solve_once(Problem(lam, K, W, V0), settings_from(tol=1e-6), None, True, material,
-                                 low_speed=False)
+    res = solve(Problem(lam, K, W, V0), tol=1e-6, fields=True, material=material, path="graded")
     from_gap, from_pressure = fields_friction(res.fields, lam, res.W, res.V, material)
     error = max(res.error_estimate / abs(res.FT_star) * abs(from_gap), abs(from_gap - from_pressure))
     return from_gap, error, res.order

@@ -21,7 +21,7 @@ from types import SimpleNamespace
 import click
 
 from rollsweep.bem.adapt import interpolate_state
-from rollsweep.bem.continuation import ContinuationFailure, Trace, follow_curve
+from rollsweep.bem.continuation import ContinuationFailure, Trace, follow_curve, state_metric
 from rollsweep.bem.equations import Constraint
 from rollsweep.bem.materials import Material
 from rollsweep.bem.mesh import Feature, graded_mesh
@@ -51,7 +51,9 @@ def compressed_state(tabor, k, speed):
               help="Element width over the region the edges cross.")
 @click.option("--stop", type=float, default=0.75, show_default=True,
               help="Stop once W has risen back to this fraction of its lowest value.")
-def main(tabor, k, speed, element, stop):
+@click.option("--state-weight", type=float, default=1.0, show_default=True,
+              help="Where a step collapses, go on with the state in the arclength, weighted so (0: stop there).")
+def main(tabor, k, speed, element, stop, state_weight):
     """Trace W(Delta) at fixed V on one fine mesh from W = 0 to past the pull-off."""
     cs, level = compressed_state(tabor, k, speed)
     m = measure(level)
@@ -67,21 +69,32 @@ def main(tabor, k, speed, element, stop):
     prev = lowest = None
     t0 = time.perf_counter()
     ended = ""
-    try:
-        for point in follow_curve(system, start, Trace(), unload=True, max_step=0.05, max_log_change=0.3):
-            if prev is not None and (point.t_load >= 0) != (prev.t_load >= 0):
-                kind, value = ("minimum", min(prev.load, point.load)) if point.t_load >= 0 else \
-                    ("maximum", max(prev.load, point.load))
-                click.echo(f"fold ({kind}) of W at {value:.6f}, Delta = {point.approach:.5f}  "
-                           f"[{time.perf_counter() - t0:.0f} s]")
-            lowest = point if lowest is None or point.load < lowest.load else lowest
-            prev = point
-            if lowest.load < 0 and point.load > stop * lowest.load:
-                break
-    except ContinuationFailure as exc:  # the lowest load met so far is still worth reporting
-        if lowest is None:
-            raise click.ClickException(f"the trace failed at its first step: {exc}") from None
-        ended = f", where the trace stopped ({exc}), not past the pull-off"
+    metric = orientation = None
+    while True:
+        try:
+            for point in follow_curve(system, start, Trace(), unload=orientation is None, orientation=orientation,
+                                      max_step=0.05, max_log_change=0.3, metric=metric):
+                if prev is not None and (point.t_load >= 0) != (prev.t_load >= 0):
+                    kind, value = ("minimum", min(prev.load, point.load)) if point.t_load >= 0 else \
+                        ("maximum", max(prev.load, point.load))
+                    click.echo(f"fold ({kind}) of W at {value:.6f}, Delta = {point.approach:.5f}  "
+                               f"[{time.perf_counter() - t0:.0f} s]")
+                lowest = point if lowest is None or point.load < lowest.load else lowest
+                prev = point
+                if lowest.load < 0 and point.load > stop * lowest.load:
+                    break
+            break
+        except ContinuationFailure as exc:  # the lowest load met so far is still worth reporting
+            if lowest is None:
+                raise click.ClickException(f"the trace failed at its first step: {exc}") from None
+            if metric is None and state_weight > 0:
+                # Delta and W turn together here: on from the last point with the state in the arclength
+                click.echo(f"{exc}: on with the state in the arclength  [{time.perf_counter() - t0:.0f} s]")
+                metric = state_metric(mesh, state_weight)
+                start, orientation = prev, (prev.t_approach, prev.t_load, prev.t_state)
+                continue
+            ended = f", where the trace stopped ({exc}), not past the pull-off"
+            break
     click.echo(f"lowest load {lowest.load:.6f} (Delta = {lowest.approach:.5f}){ended}; "
                f"{time.perf_counter() - t0:.0f} s")
 

@@ -12,7 +12,14 @@ from rollsweep.bem.adapt import (
     peaks_moved,
 )
 from rollsweep.bem.contact import contact_measures
-from rollsweep.bem.continuation import Trace, follow_curve, refine_pulloff, separated_state, trace_to_load
+from rollsweep.bem.continuation import (
+    Trace,
+    follow_curve,
+    refine_pulloff,
+    separated_state,
+    state_metric,
+    trace_to_load,
+)
 from rollsweep.bem.equations import BemSystem, Constraint
 from rollsweep.bem.materials import Material
 from rollsweep.bem.mesh import Feature, graded_mesh, uniform_mesh
@@ -109,6 +116,28 @@ def test_the_refined_pull_off_is_the_stationary_minimum_of_the_traced_curve(syst
     out, iterations = refine_pulloff(system, points[i].s, points[i].approach)
     assert out.load <= points[i].load + 1e-12 and out.load == pytest.approx(points[i].load, rel=1e-2)
     assert abs(system.load_slope(out.s, out.approach)) < 1e-6 * (1 + abs(out.load)) and iterations > 0
+
+
+def test_the_curve_traced_with_the_state_in_the_arclength_is_the_same_curve(system):
+    """With the state counted in the arclength the points still solve F = 0, the tangents are unit in that metric,
+    and the trace passes the pull-off fold: refined from either trace's lowest point, the same load minimum."""
+    metric = state_metric(system.mesh)
+    lowest = {}
+    for weighted in (False, True):
+        points = []
+        for point in follow_curve(system, separated_state(system), Trace(), max_steps=600,
+                                  metric=metric if weighted else None):
+            points.append(point)
+            if point.t_load > 0 and point.load > 0.5:
+                break
+        if weighted:
+            for p in points:
+                assert np.max(np.abs(system.residual(p.s, p.approach)[0])) < 1e-6
+                norm = p.t_approach ** 2 + p.t_load ** 2 + float(metric @ p.t_state ** 2)
+                assert norm == pytest.approx(1.0)
+        i = int(np.argmin([p.load for p in points]))
+        lowest[weighted], _ = refine_pulloff(system, points[i].s, points[i].approach, xtol=1e-12)
+    assert lowest[True].load == pytest.approx(lowest[False].load, abs=1e-10)
 
 
 def test_a_load_below_pull_off_is_a_numerical_failure(system):

@@ -116,3 +116,86 @@ def test_fold_near_solves_from_a_guess_on_another_mesh_without_the_displacement_
     assert out.converged, out.reason
     assert calls == [] and out.iterations <= 7
     assert out.load == pytest.approx(exact.load, rel=1e-2)  # the same fold, on the finer mesh
+
+
+def _null_vector_delta(system, out):
+    """v_Delta of the arclength fold: J v_s + v_Delta 1 = 0 (every row gives it)."""
+    _, _, dP, dH = system.residual(out.s, out.approach)
+    rows = -(system.gap_jacobian(dP, dH) @ out.tangent)
+    assert np.allclose(rows, rows[0], rtol=1e-8, atol=1e-10)
+    return rows[0]
+
+
+def test_arclength_form_finds_the_fold_of_the_delta_form(system, near_minimum):
+    """Same fold; the tangent is phi scaled by v_Delta, and d2W/dsigma2 = d2W/dDelta2 v_Delta^2 (W' = 0 there)."""
+    exact = fold.solve_fold(system, near_minimum.s, near_minimum.approach)
+    out = fold.solve_fold_arclength(system, near_minimum.s, near_minimum.approach)
+    assert out.converged and out.iterations <= 8, out.reason
+    assert out.load == pytest.approx(exact.load, abs=1e-10)
+    assert out.approach == pytest.approx(exact.approach, abs=1e-8)
+    v_delta = _null_vector_delta(system, out)
+    assert np.allclose(out.tangent, v_delta * exact.tangent, rtol=1e-7, atol=1e-9)
+    assert out.curvature == pytest.approx(exact.curvature * v_delta ** 2, rel=1e-6)
+
+
+def test_either_form_keeps_the_delta_form_where_it_converges(system, near_minimum):
+    exact = fold.solve_fold(system, near_minimum.s, near_minimum.approach)
+    out = fold.solve_fold_either(system, near_minimum.s, near_minimum.approach)
+    assert out.load == exact.load and out.iterations == exact.iterations
+    assert np.array_equal(out.tangent, exact.tangent)
+
+
+@pytest.fixture(scope="module")
+def near_cusp():
+    """A fold the solver reached at lam = 63.08, k = 1e-3, V = 5.29 (lam = 100, V0 = 1 pull-off; N = 1070), where
+    J is nearly singular (smallest singular value 1.3e-7): Delta turns next to the minimum of W."""
+    from rollsweep.bem.mesh import Mesh
+
+    data = np.load(__file__.rsplit("/", 1)[0] + "/data/near_cusp_fold.npz")
+    system = BemSystem(Mesh(data["boundaries"]), float(data["tabor"]), Material(float(data["k"])),
+                       float(data["speed"]))
+    return system, data["s"], float(data["approach"])
+
+
+def test_arclength_form_follows_a_near_cusp_fold_where_the_delta_form_fails(near_cusp):
+    """The fold at lam / 1.02 from the fold at lam: the Delta form diverges (phi ~ 3e3 at the start; also with 40
+    iterations), the arclength form converges (19 iterations) to a state that solves its equations: F = 0, the
+    load-controlled bordered matrix singular with the null vector found, and a minimum of W."""
+    system, s, approach = near_cusp
+    assert fold.solve_fold(system, s, approach).converged  # the stored state is a fold of this system
+    other = BemSystem(system.mesh, system.tabor / 1.02, system.material, system.speed, (system.G, system.D))
+    assert not fold.solve_fold(other, s, approach, max_iter=40).converged
+    out = fold.solve_fold_either(other, s, approach)
+    assert out.converged, out.reason
+    F, _, dP, dH = other.residual(out.s, out.approach)
+    assert np.max(np.abs(F)) < 1e-9
+    v = np.append(out.tangent, _null_vector_delta(other, out))
+    bordered = other.bordered_matrix(dP, dH, Constraint.load_control(out.load))
+    assert np.max(np.abs(bordered @ v)) < 1e-9 * np.max(np.abs(v))
+    assert out.curvature > 0
+    assert -23.0 < out.load < -22.0  # it moved with lam (-22.726 at the stored fold), not to another branch
+
+
+@pytest.mark.slow
+def test_a_walk_with_the_state_in_the_arclength_passes_the_near_cusp_fold(near_cusp):
+    """From the stable side of the stored fold towards lower W: measured in the (Delta, W) plane alone the step
+    collapses at the fold (Delta and W turn together); with the state in the arclength the walk goes through it
+    and rises 2 % above it, and its lowest load is the fold's (W is stationary there)."""
+    from rollsweep.bem.continuation import ContinuationFailure, state_metric
+
+    system, s, approach = near_cusp
+    fold_load = system.load(s)
+    D = approach - 1e-5 * (1.0 + abs(approach))
+    side = system.newton(s, D, Constraint.displacement_control(D))
+    side = system.newton(side.s, D, Constraint.load_control(side.load), max_iter=3)
+    assert side.converged and side.det_sign > 0  # on the stable branch
+    with pytest.raises(ContinuationFailure, match="collapsed"):
+        for _ in follow_curve(system, side, Trace(), unload=True, max_steps=200):
+            pass
+    loads = []
+    for point in follow_curve(system, side, Trace(), unload=True, metric=state_metric(system.mesh), max_steps=200):
+        loads.append(point.load)
+        if point.load > min(loads) + 0.02 * abs(min(loads)):
+            break
+    assert loads[-1] > min(loads) + 0.02 * abs(min(loads))
+    assert min(loads) == pytest.approx(fold_load, rel=1e-6)

@@ -255,3 +255,26 @@ def test_of_two_solves_that_both_miss_tol_the_smaller_relative_estimate_is_kept(
     assert kept.iterations == 20 and kept.seconds == 2.0
     assert _better(result(180.8, 0.9, False), result(147.6, 1.0, False), "x", "y").FT_star == 180.8
     assert _better(result(180.8, 0.9, False), result(150.0, 0.1, True), "x", "y").FT_star == 150.0
+
+
+def test_a_solve_held_to_one_friction_path_takes_that_path_alone(monkeypatch):
+    """``path`` picks the friction path and makes no retry: at lam = 1, k = 1e-2, W = 0.5, V0 = 1e-2 the automatic
+    choice is the low-speed path, and "graded" gives the pressure-slope friction on meshes graded on V instead,
+    the same F_T* within the two estimates; an unknown path is refused naming the keyword."""
+    from rollsweep.errors import InputError
+    from rollsweep.solvers import rolling
+
+    calls = []
+    once = rolling._solve_once
+    monkeypatch.setattr(rolling, "_solve_once", lambda *a, **k: calls.append(k["low_speed"]) or once(*a, **k))
+    problem = Problem(lam=1, k=1e-2, W=0.5, V0=1e-2)
+    auto = solve(problem)
+    assert calls == [None]
+    calls.clear()
+    held = {path: solve(problem, path=path) for path in ("low-speed", "graded")}
+    assert calls == [True, False]
+    assert held["low-speed"].FT_star == auto.FT_star
+    assert held["graded"].FT_star != auto.FT_star
+    assert abs(held["graded"].FT_star - auto.FT_star) <= held["graded"].error_estimate + auto.error_estimate
+    with pytest.raises(InputError, match="path"):
+        solve(problem, path="fast")

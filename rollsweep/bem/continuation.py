@@ -2,8 +2,10 @@
 
 The curve is followed from a separated state (weak attraction, small
 deflection) towards compression.  Arclength is measured in the (Delta, W)
-plane; the bordered tangent stays regular at the folds of Delta (jump-in,
-displacement-controlled pull-off) and of W (load-controlled pull-off).
+plane (or, with a ``metric``, with the state added to it); the bordered
+tangent stays regular at the folds of Delta (jump-in, displacement-controlled
+pull-off) and of W (load-controlled pull-off), and with the state in the
+arclength also where both turn together.
 
 Along the curve, as the contact grows, W falls (approach, jump-in, unstable
 small contacts) to its minimum -- the pull-off load under load control --
@@ -19,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Optional
 
 import numpy as np
 
@@ -51,6 +54,8 @@ class CurvePoint:
     load: float
     t_approach: float = 0.0
     t_load: float = 0.0
+    #: ds along the same unit tangent
+    t_state: Optional[np.ndarray] = None
 
 
 @dataclass
@@ -77,7 +82,7 @@ def separated_state(system, gap_ratios=(6.0, 12.0, 30.0)):
 
 
 def follow_curve(system, start, trace, step=0.05, max_step=None, max_steps=2000, max_log_change=0.7,
-                 unload=False, orientation=None):
+                 unload=False, orientation=None, metric=None):
     """Yield CurvePoints along W(Delta) from ``start``, recording them (and the Newton work) in ``trace``.
 
     The curve is followed towards increasing Delta (approach), or with
@@ -87,20 +92,27 @@ def follow_curve(system, start, trace, step=0.05, max_step=None, max_steps=2000,
     Step control: the step grows by 1.5 after an easy corrector (<= 4 Newton
     iterations), halves after a failed one; the predicted change of s = ln(h/eps)
     is capped at ``max_log_change`` so the jump-in is walked, not jumped.
+
+    With ``metric`` (weights of the state, :func:`state_metric`) the
+    arclength counts the state as well as (Delta, W)
+    (:meth:`rollsweep.bem.equations.BemSystem.tangent`), and ``orientation``
+    may be (dDelta, dW, ds).  That goes through a near-cusp of the curve,
+    where Delta and W turn together and the step measured in the (Delta, W)
+    plane alone collapses (lam = 50 and 100, k = 1e-3, V0 = 1 pull-offs).
     """
     if max_step is None:
         max_step = 0.5
     s, approach = start.s, start.approach
     load = system.load(s)
     direction = (1.0, 0.0) if orientation is None else orientation
-    ds, tD, tW = system.tangent(s, approach, direction)
+    ds, tD, tW = system.tangent(s, approach, direction, metric)
     if orientation is not None:
-        flip = tD * orientation[0] + tW * orientation[1] < 0
+        flip = _along(metric, (tD, tW, ds), orientation) < 0
     else:
         flip = (tW > 0) if unload else (tD < 0)
     if flip:
         ds, tD, tW = -ds, -tD, -tW
-    point = CurvePoint(s, approach, load, tD, tW)
+    point = CurvePoint(s, approach, load, tD, tW, ds)
     trace.points.append(point)
     yield point
     h = step
@@ -109,24 +121,48 @@ def follow_curve(system, start, trace, step=0.05, max_step=None, max_steps=2000,
         while True:
             if h < 1e-9:
                 raise ContinuationFailure(f"continuation step collapsed near Delta = {approach:.4g}, W = {load:.4g}")
-            pred_D, pred_W = approach + h * tD, load + h * tW
-            out = system.newton(s + h * ds, pred_D, Constraint(tW, tD, load=pred_W, approach=pred_D),
-                                max_iter=12, tol=PATH_TOL)
+            pred_s, pred_D, pred_W = s + h * ds, approach + h * tD, load + h * tW
+            constraint = Constraint(tW, tD, load=pred_W, approach=pred_D,
+                                    row=None if metric is None else metric * ds, state=pred_s)
+            out = system.newton(pred_s, pred_D, constraint, max_iter=12, tol=PATH_TOL)
             trace.newton_iterations += out.iterations
-            if out.converged and math.hypot(out.approach - pred_D, out.load - pred_W) < 0.5 * h + 1e-12:
+            if out.converged and _distance(metric, out, (pred_s, pred_D, pred_W)) < 0.5 * h + 1e-12:
                 break
             h *= 0.5
-        new_ds, new_tD, new_tW = system.tangent(out.s, out.approach, (tD, tW))
-        if new_tD * tD + new_tW * tW < 0:
+        new_ds, new_tD, new_tW = system.tangent(out.s, out.approach, (tD, tW, ds), metric)
+        if _along(metric, (new_tD, new_tW, new_ds), (tD, tW, ds)) < 0:
             new_ds, new_tD, new_tW = -new_ds, -new_tD, -new_tW
         s, approach, load = out.s, out.approach, out.load
         ds, tD, tW = new_ds, new_tD, new_tW
-        point = CurvePoint(s, approach, load, tD, tW)
+        point = CurvePoint(s, approach, load, tD, tW, ds)
         trace.points.append(point)
         yield point
         if out.iterations <= 4:
             h = min(1.5 * h, max_step)
     raise ContinuationFailure(f"no target reached in {max_steps} continuation steps")
+
+
+def state_metric(mesh, weight=1.0):
+    """Weights ``weight`` w_i (the element widths) of the state in the arclength of :func:`follow_curve`: the
+    state's part of the arclength is then the continuum integral of ds^2 over X, the same on any mesh."""
+    return weight * mesh.widths
+
+
+def _along(metric, tangent, other):
+    """Inner product of two tangents (dDelta, dW[, ds]), with the state's part when ``metric`` and both ds are
+    given."""
+    product = tangent[0] * other[0] + tangent[1] * other[1]
+    if metric is None or len(tangent) < 3 or len(other) < 3:
+        return product
+    return product + float(metric @ (tangent[2] * other[2]))
+
+
+def _distance(metric, out, predicted):
+    """Distance of a corrected point from the predicted one, in the arclength's metric."""
+    pred_s, pred_D, pred_W = predicted
+    if metric is None:
+        return math.hypot(out.approach - pred_D, out.load - pred_W)
+    return math.sqrt((out.approach - pred_D) ** 2 + (out.load - pred_W) ** 2 + float(metric @ (out.s - pred_s) ** 2))
 
 
 def trace_to_load(system, target, trace=None, max_step=None):

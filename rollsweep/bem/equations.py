@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 from scipy import linalg
@@ -40,12 +41,20 @@ CHORD_CONTRACTION = 0.1
 
 @dataclass
 class Constraint:
-    """a (W - load) + b (Delta - approach) = 0."""
+    """a (W - load) + b (Delta - approach) + row.(s - state) = 0 (the last term only when ``row`` is given: the
+    pseudo-arclength condition with the state in the arclength, :func:`rollsweep.bem.continuation.follow_curve`)."""
 
     a: float
     b: float
     load: float = 0.0
     approach: float = 0.0
+    row: Optional[np.ndarray] = None
+    state: Optional[np.ndarray] = None
+
+    def value(self, W, approach, s):
+        """The constraint's residual at (s, Delta) with load W."""
+        g = self.a * (W - self.load) + self.b * (approach - self.approach)
+        return g if self.row is None else g + float(self.row @ (s - self.state))
 
     @classmethod
     def load_control(cls, load):
@@ -142,6 +151,8 @@ class BemSystem:
         self.gap_jacobian(dP, dH, out=A[:n, :n])
         A[:n, n] = 1.0
         A[n, :n] = constraint.a * self.weights * dP
+        if constraint.row is not None:
+            A[n, :n] += constraint.row
         A[n, n] = constraint.b
         return A
 
@@ -183,7 +194,7 @@ class BemSystem:
             it += 1
             F, P, dP, dH = self.residual(s, approach)
             W = float(self.weights @ P)
-            g = constraint.a * (W - constraint.load) + constraint.b * (approach - constraint.approach)
+            g = constraint.value(W, approach, s)
             rhs = -np.append(F, g)
             frozen = chord and it <= max_iter and factors is not None and step < CHORD_STEP
             try:
@@ -211,22 +222,29 @@ class BemSystem:
         _, _, dP, dH = self.residual(s, approach)
         return _det_sign(*linalg.lu_factor(self.bordered_matrix(dP, dH, constraint), check_finite=False))
 
-    def tangent(self, s, approach, direction=None):
+    def tangent(self, s, approach, direction=None, metric=None):
         """Unit tangent (dDelta, dW) of the W(Delta) curve and ds along it.
 
         Solves the bordered system with the previous tangent as constraint row,
         which stays regular at folds of Delta and of W.  ``direction`` is the
         previous (tDelta, tW); the new tangent is oriented along it.
+
+        With ``metric`` (weights m_i of the state) the arclength also counts
+        the state, dsigma^2 = dDelta^2 + dW^2 + sum m_i ds_i^2, and
+        ``direction`` may be (tDelta, tW, ds): that stays regular where Delta and W
+        turn together (a cusp of the projection onto the (Delta, W) plane),
+        where the unit (dDelta, dW) tangent needs an unbounded ds.
         """
         F, P, dP, dH = self.residual(s, approach)
-        tD, tW = direction if direction is not None else (1.0, 0.0)
-        A = self.bordered_matrix(dP, dH, Constraint(tW, tD))
+        tD, tW = direction[:2] if direction is not None else (1.0, 0.0)
+        row = metric * direction[2] if metric is not None and direction is not None and len(direction) > 2 else None
+        A = self.bordered_matrix(dP, dH, Constraint(tW, tD, row=row))
         rhs = np.zeros(self.size + 1)
         rhs[-1] = 1.0
         sol = linalg.solve(A, rhs, check_finite=False)
         ds, dD = sol[:-1], sol[-1]
         dW = float(self.weights @ (dP * ds))
-        norm = math.hypot(dD, dW)
+        norm = math.sqrt(dD ** 2 + dW ** 2 + (float(metric @ ds ** 2) if metric is not None else 0.0))
         return ds / norm, dD / norm, dW / norm
 
     def displacement_tangent(self, dP, dH):

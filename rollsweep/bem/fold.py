@@ -18,6 +18,21 @@ term: d(J phi)/ds = diag(H'' phi) - (2 lam/pi) G diag(P'' phi).
 At the solution the eliminated pivot r.b + q.f equals d^2W/dDelta^2, so a
 converged fold with a positive pivot is a minimum of W(Delta) (the pull-off
 under load control) and not a maximum.
+
+Writing the null vector as phi = ds/dDelta fails where Delta turns at nearly
+the same point as W (a near-cusp of the curve W(Delta)): J is then nearly
+singular and phi huge.  :func:`solve_fold_arclength` writes it instead as the
+null vector v = (v_s, v_Delta) of the load-controlled bordered matrix
+[[J, 1], [q, 0]], normalised by l.v = 1, which stays regular there:
+
+    F(s, Delta) = 0,     J v_s + v_Delta 1 = 0,     q.v_s = 0,     l.v = 1
+
+in the 2N + 2 unknowns (s, Delta, v_s, v_Delta) (Moore and Spence's system for
+the fold of the load-controlled equations).  Measured at lam = 63, k = 1e-3,
+V = 5.29 on the solver's mesh (N = 1070): the smallest singular value of J
+was 1.3e-7 and v_Delta 6e-5.  From that fold, for lam smaller by 2 and 3 %,
+the Delta form diverged (also with 40 iterations) and the arclength form
+converged in 19 and 24 iterations.
 """
 from __future__ import annotations
 
@@ -38,6 +53,9 @@ FOLD_MAX_ITER = 12
 FOLD_MAX_STEP = 0.5
 #: a state farther than this from the start (largest change of s) is another branch: the iteration gives up.
 FOLD_MAX_TRAVEL = 3.0
+#: Newton iterations of the arclength form (:func:`solve_fold_arclength`): near a cusp its basin is small and the
+#: first iterations are damped (14 measured from a predictor 0.2 % away in lam, at lam = 63, k = 1e-3, V = 5.29).
+ARCLENGTH_MAX_ITER = 20
 
 
 @dataclass
@@ -48,9 +66,12 @@ class FoldOutcome:
     ----------
     s, approach, load : the state at the fold, its Delta and W (the pull-off load on this mesh).
     tangent : ndarray
-        phi = ds/dDelta there.
+        The branch's direction in s there: phi = ds/dDelta (:func:`solve_fold`),
+        or the s part of the null vector v (:func:`solve_fold_arclength`).
     curvature : float
-        d^2W/dDelta^2 at the last iterate (> 0 at a load minimum).
+        d^2W/dDelta^2 (:func:`solve_fold`), or d^2W/dsigma^2 along the branch
+        with the arclength sigma scaled by l.v = 1 (:func:`solve_fold_arclength`),
+        at the last iterate: > 0 at a load minimum.
     converged : bool
     iterations : int
     reason : str
@@ -164,6 +185,130 @@ class _Linearisation:
         return a + dD * self.b, dD, e + dD * self.f, self.pivot
 
 
+def solve_fold_arclength(system, s0, approach0, max_iter=ARCLENGTH_MAX_ITER, tol=STEP_TOL):
+    """Newton on the arclength form of the extended system (module docstring) from (s0, Delta0).
+
+    Parameters and stopping rule as :func:`solve_fold`.  The normalisation l
+    is the unit tangent (phi, 1)/|(phi, 1)| of the displacement-controlled
+    equations at the start, which points along the near-null vector of J
+    where J is nearly singular, and the first v is l itself.
+
+    Returns
+    -------
+    FoldOutcome
+        ``tangent`` is v_s, ``curvature`` d^2W/dsigma^2 (l.v = 1).
+
+    Notes
+    -----
+    Block elimination with the LU of K = [[J, 1], [l_s, l_Delta]], which is
+    regular at the fold when l.v != 0: the update of (s, Delta) is
+    x_p + mu t with K x_p = (-F, 0) and K t = (0, 1), that of v follows
+    linearly in mu, and mu comes from the row of q.v_s, whose pivot is
+    d^2W/dsigma^2.
+    """
+    s = np.array(s0, dtype=float)
+    start = s.copy()
+    approach = float(approach0)
+    try:
+        phi = system.displacement_tangent(*system.residual(s, approach)[2:])
+    except (linalg.LinAlgError, ValueError):
+        return _failed(system, s, approach, np.zeros_like(s), math.nan, 0, "singular gap Jacobian")
+    norm_row = np.append(phi, 1.0)
+    norm_row /= np.linalg.norm(norm_row)
+    v = norm_row.copy()
+    curvature = math.nan
+    step = math.inf
+    for it in range(1, max_iter + 1):
+        F, P, dP, dH = system.residual(s, approach)
+        try:
+            linear = _ArclengthLinearisation(system, s, v, norm_row, dP, dH)
+            dx, dv, curvature = linear.solve(F, linear.J @ v[:-1] + v[-1], float(linear.q @ v[:-1]),
+                                              float(norm_row @ v) - 1.0)
+        except (linalg.LinAlgError, ValueError):
+            return _failed(system, s, approach, v[:-1], curvature, it, "singular bordered Jacobian")
+        except ZeroDivisionError:
+            return _failed(system, s, approach, v[:-1], curvature, it, "degenerate fold (d2W/dsigma2 = 0)")
+        if not (np.all(np.isfinite(dx)) and np.all(np.isfinite(dv))):
+            return _failed(system, s, approach, v[:-1], curvature, it, "non-finite Newton step")
+        ds, dD = dx[:-1], dx[-1]
+        step = float(np.max(np.abs(ds)))
+        alpha = min(1.0, FOLD_MAX_STEP / step) if step > 0 else 1.0
+        s, approach, v = s + alpha * ds, approach + alpha * dD, v + alpha * dv
+        if np.max(np.abs(s - start)) > FOLD_MAX_TRAVEL:
+            return _failed(system, s, approach, v[:-1], curvature, it, "the extended system left the branch")
+        if step < tol and abs(dD) < tol * (1.0 + abs(approach)):
+            if curvature <= 0.0:
+                return _failed(system, s, approach, v[:-1], curvature, it, "the fold found is a maximum of W")
+            return FoldOutcome(s, approach, system.load(s), v[:-1], curvature, True, it)
+    return _failed(system, s, approach, v[:-1], curvature, max_iter,
+                   f"arclength fold Newton did not converge in {max_iter} iterations (last |ds| = {step:.2e})")
+
+
+class _ArclengthLinearisation:
+    """The arclength form of the extended system linearised at (s, v) (:func:`solve_fold_arclength`).
+
+    For residuals (rF, rJ, rq, rl) of its four blocks, :meth:`solve` returns
+    the (dx, dv, pivot) of
+
+        J ds + dDelta 1 = -rF,    M ds + J dv_s + dv_Delta 1 = -rJ,
+        r.ds + q.dv_s = -rq,      l.dv = -rl,
+
+    with x = (s, Delta), M = d(J v_s)/ds and r = d(q.v_s)/ds.
+    """
+
+    def __init__(self, system, s, v, norm_row, dP, dH):
+        n = system.size
+        d2P = lj_pressure_d2logy(np.exp(s))
+        self.q = system.weights * dP
+        self.r = system.weights * d2P * v[:-1]
+        self.J = system.gap_jacobian(dP, dH)
+        self.M = _hessian_action(system, v[:-1], dH, d2P)
+        K = np.empty((n + 1, n + 1))
+        K[:n, :n] = self.J
+        K[:n, n] = 1.0
+        K[n] = norm_row
+        self.lu = linalg.lu_factor(K, check_finite=False)
+        self.t = self._solve(np.zeros(n), 1.0)  # the tangent of F = 0 with l.t = 1
+        self.dv_t = self._solve(-(self.M @ self.t[:-1]), 0.0)
+        self.pivot = float(self.r @ self.t[:-1] + self.q @ self.dv_t[:-1])
+
+    def _solve(self, top, bottom):
+        return linalg.lu_solve(self.lu, np.append(top, bottom), check_finite=False)
+
+    def solve(self, rF, rJ, rq, rl):
+        """(dx, dv, pivot) for the residuals; ZeroDivisionError on a degenerate pivot."""
+        if self.pivot == 0.0 or not math.isfinite(self.pivot):
+            raise ZeroDivisionError("degenerate fold")
+        x_p = self._solve(-rF, 0.0)
+        dv_p = self._solve(-(rJ + self.M @ x_p[:-1]), -rl)
+        mu = -float(rq + self.r @ x_p[:-1] + self.q @ dv_p[:-1]) / self.pivot
+        return x_p + mu * self.t, dv_p + mu * self.dv_t, self.pivot
+
+
+def solve_fold_either(system, s0, approach0, max_iter=FOLD_MAX_ITER):
+    """:func:`solve_fold`, and where it fails the arclength form from the same start (:func:`solve_fold_arclength`).
+
+    The Delta form stays first: where it converges the two agree, and it is
+    the one the solver's measured folds were found with.  Its failures at a
+    near-cusp cost one or two arclength solves (lam = 100, k = 1e-3, V0 = 1:
+    the continuation along the fold, which had stalled at lam = 63.08 with
+    the Delta form alone, went from lam = 10 to 100 in 13 steps).
+
+    Returns
+    -------
+    FoldOutcome
+        Its iterations count both solves.
+    """
+    direct = solve_fold(system, s0, approach0, max_iter=max_iter)
+    if direct.converged:
+        return direct
+    arc = solve_fold_arclength(system, s0, approach0)
+    arc.iterations += direct.iterations
+    if not arc.converged:
+        arc.reason = f"{direct.reason}; arclength form: {arc.reason}"
+    return arc
+
+
 def fold_tabor_tangent(system, s, approach):
     """(ds/d ln lam, dDelta/d ln lam) along the fold of W at fixed V: the predictor of a continuation in lam.
 
@@ -218,19 +363,22 @@ def fold_near(system, s0, approach0, max_iter=FOLD_MAX_ITER):
     the displacement-controlled solve is robust there, and from its solution
     the extended system converges quadratically.
 
+    Each solve of the extended system is :func:`solve_fold_either`: the Delta
+    form, then the arclength one.
+
     Returns
     -------
     FoldOutcome
         Its iterations count every solve tried.
     """
-    direct = solve_fold(system, s0, approach0, max_iter=max_iter)
+    direct = solve_fold_either(system, s0, approach0, max_iter=max_iter)
     if direct.converged:
         return direct
     start = system.newton(s0, approach0, Constraint.displacement_control(approach0))
     if not start.converged:
         return FoldOutcome(start.s, start.approach, start.load, np.zeros_like(start.s), math.nan, False,
                            direct.iterations + start.iterations, f"no state at the guess's approach: {start.reason}")
-    out = solve_fold(system, start.s, start.approach, max_iter=max_iter)
+    out = solve_fold_either(system, start.s, start.approach, max_iter=max_iter)
     out.iterations += direct.iterations + start.iterations
     return out
 

@@ -34,9 +34,9 @@ from typing import Protocol
 import numpy as np
 
 from ..bem.adapt import interpolate_state, peaks_moved
-from ..bem.continuation import MAX_BRANCH_JUMP, ContinuationFailure, Trace, follow_curve, refine_pulloff
+from ..bem.continuation import MAX_BRANCH_JUMP, ContinuationFailure, Trace, follow_curve, refine_pulloff, state_metric
 from ..bem.equations import BemSystem, Constraint
-from ..bem.fold import fold_near, solve_fold
+from ..bem.fold import fold_near, solve_fold_either
 from ..bem.mesh import graded_mesh
 from ..bem.tracking import tracking_features
 from ..errors import below_pulloff_reason
@@ -84,8 +84,13 @@ DESCENT_STEPS = (1e-5, 1e-4, 0.001, 0.003, 0.01)
 DESCENT_MAX_REMESH = 200
 DESCENT_ZONE_WIDTHS = 20.0
 DESCENT_ZONE_ELEMENT = 0.25
-#: ... and where the continuation collapses on a mesh, the walk goes on from its last point on zones with elements
-#: half the size, down to this.
+#: ... and where the continuation collapses on a mesh, the walk goes on from its last point with the state counted in
+#: the arclength (weights this times the element widths, :func:`rollsweep.bem.continuation.state_metric`): at
+#: lam = 63.08, k = 1e-3, V = 5.29 (the lam = 100, V0 = 1 pull-off's continuation) Delta turns next to the fold of W
+#: and the step measured in (Delta, W) alone collapsed there, while with weights 1 and 0.01 the walk went through
+#: the fold and rose 2 % above it in 33 and 44 points ...
+DESCENT_STATE_WEIGHT = 1.0
+#: ... and where it collapses again, on zones with elements half the size, down to this.
 DESCENT_FINEST_ELEMENT = 0.0625
 
 
@@ -418,30 +423,41 @@ class PulloffSearch:
         on meshes with fine zones about the tensile peaks that are rebuilt as
         the peaks move (the state is carried over on the hyperplane normal to
         the curve, regular at the folds of W and of Delta; the first is built
-        at the first point, ``level``'s mesh having narrower zones).  The
-        caller ends the walk.
+        at the first point, ``level``'s mesh having narrower zones).  Where a
+        step collapses, the walk goes on from the last point with the state
+        counted in the arclength (DESCENT_STATE_WEIGHT), which passes a point
+        where Delta turns together with W; where it collapses again, on finer
+        zones.  The caller ends the walk.
         """
         system, half = level.system, 0.5 * level.mesh.length
         anchor = measure(level)
         start, orientation = level, None
         element = DESCENT_ZONE_ELEMENT
+        weight = None  # the state enters the arclength once a step has collapsed in the (Delta, W) plane
         for _ in range(DESCENT_MAX_REMESH):
             moved = last = None
             trace = Trace()
+            metric = None if weight is None else state_metric(system.mesh, weight)
             try:
-                for point in follow_curve(system, start, trace, unload=orientation is None, orientation=orientation):
+                for point in follow_curve(system, start, trace, unload=orientation is None, orientation=orientation,
+                                          metric=metric):
                     yield system, point
                     measures = measure_state(system, point.s)
                     last = (point, measures)
                     if _left_zone(anchor, measures) or start is level:
-                        moved = self._carry_point_over(system, point, measures, half, element)
+                        moved = self._carry_point_over(system, point, measures, half, element, weight)
                         if moved is not None:
                             break
             except ContinuationFailure as exc:
-                # the continuation collapsed on this mesh: go on from its last point on finer zones, twice at most
-                element *= 0.5
-                if last is not None and element >= DESCENT_FINEST_ELEMENT:
-                    moved = self._carry_point_over(system, *last, half, element)
+                if weight is None and last is not None:
+                    # collapsed where Delta and W turn together: on from the last point, the state in the arclength
+                    weight, point = DESCENT_STATE_WEIGHT, last[0]
+                    moved = (system, anchor, point, (point.t_approach, point.t_load, point.t_state))
+                else:
+                    # collapsed again: go on from the last point on finer zones, twice at most
+                    element *= 0.5
+                    if last is not None and element >= DESCENT_FINEST_ELEMENT:
+                        moved = self._carry_point_over(system, *last, half, element, weight)
                 if moved is None:
                     raise SolveFailure(f"pull-off: the descent along the branch failed ({exc})") from None
             finally:
@@ -451,16 +467,22 @@ class PulloffSearch:
             system, anchor, start, orientation = moved
         raise SolveFailure("pull-off: the descent along the branch re-meshed too often")
 
-    def _carry_point_over(self, system, point, measures, half, element=DESCENT_ZONE_ELEMENT):
+    def _carry_point_over(self, system, point, measures, half, element=DESCENT_ZONE_ELEMENT, weight=None):
         """(system, measures, state, orientation) of a curve point on a mesh with fine zones (elements of
-        ``element`` peak widths) about its tensile peaks, or None."""
+        ``element`` peak widths) about its tensile peaks, or None.  The state is solved on the hyperplane normal
+        to the curve at the point: in the (Delta, W) plane, or with the state's ``weight`` in the arclength
+        (:func:`rollsweep.bem.continuation.state_metric`) in the whole space, its ds interpolated."""
         feats = tracking_features(self.owner.features(measures, system.speed), measures, widths=DESCENT_ZONE_WIDTHS,
                                   element=element)
         new = self.owner.system(system.tabor, graded_mesh(feats, half, 1.0), system.speed)
         s0 = interpolate_state(new.mesh, new.tabor, system.mesh.nodes, point.s, point.approach)
+        constraint = Constraint(point.t_load, point.t_approach, load=point.load, approach=point.approach)
         orientation = (point.t_approach, point.t_load)
-        out = new.newton(s0, point.approach, Constraint(point.t_load, point.t_approach, load=point.load,
-                                                        approach=point.approach))
+        if weight is not None:
+            ds = np.interp(new.mesh.nodes, system.mesh.nodes, point.t_state)
+            constraint.row, constraint.state = state_metric(new.mesh, weight) * ds, s0
+            orientation += (ds,)
+        out = new.newton(s0, point.approach, constraint)
         self.owner.count(out.iterations)
         return (new, measures, out, orientation) if out.converged else None
 
@@ -495,9 +517,9 @@ class PulloffSearch:
 
     def _fold_from(self, system, s0, approach0, below=-math.inf, above=math.inf, on_branch=False):
         """The fold of W by the extended system (:func:`rollsweep.bem.fold.fold_near`; from a solved state,
-        ``on_branch``, :func:`rollsweep.bem.fold.solve_fold`) from (s0, Delta0), as a Level; None when it fails
-        or its load lies outside (``below``, ``above``]."""
-        out = solve_fold(system, s0, approach0) if on_branch else fold_near(system, s0, approach0)
+        ``on_branch``, :func:`rollsweep.bem.fold.solve_fold_either`) from (s0, Delta0), as a Level; None when it
+        fails or its load lies outside (``below``, ``above``]."""
+        out = solve_fold_either(system, s0, approach0) if on_branch else fold_near(system, s0, approach0)
         self.owner.count(out.iterations)
         if not out.converged or not below <= out.load <= above:
             return None

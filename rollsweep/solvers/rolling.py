@@ -55,7 +55,7 @@ from ..bem.tracking import (
     travel,
     warp_nodes,
 )
-from ..errors import NumericalFailure
+from ..errors import InputError, NumericalFailure
 from ..model import JKR_PULLOFF_LOAD, gap_from_logy, logy_from_gap
 from .base import guarded, settings_from
 from .level import Level, SolveFailure, guess_measures, measure
@@ -95,7 +95,7 @@ TRACK_MULTIPLIER = 1.0
 #: 1.10 s); above it the edges are lost (lam = 30: 42 +- 5 against 74.56; its k = 1 pull-off, when continued at
 #: W = 0 and unloaded, -0.145 against -1.7434)
 TRACKING_TABOR = 10.0
-#: up to this lam an elastic pull-off's folds are found directly (:func:`rollsweep.bem.fold.solve_fold`); above it
+#: up to this lam an elastic pull-off's folds are found directly (:mod:`rollsweep.bem.fold`); above it
 #: W(Delta) wiggles near its minimum where the sharp edges cross elements, the extended system lands on the
 #: wiggles' stationary points (at lam = 15, k = 1: on maxima in 10 of 18 solves and on a shallow minimum that
 #: drifted to -1.7393 against -1.7424), and the minimum is searched on meshes that move with the edges
@@ -661,7 +661,13 @@ def friction_estimate(levels, extrapolated=True):
                                LEVEL_RATIO if extrapolated else 2.0, extrapolated)
 
 
-def solve(problem, tol=None, atol=None, N=None, L=None, initial=None, fields=False, material=None, settings=None):
+#: the friction paths :func:`solve` can be held to (``path``): the automatic choice with its retry of the other, the
+#: meshes graded on V (friction from the pressure), the low-speed path (friction from the dissipation form).
+FRICTION_PATHS = {"auto": None, "graded": False, "low-speed": True}
+
+
+def solve(problem, tol=None, atol=None, N=None, L=None, initial=None, fields=False, material=None, settings=None,
+          path="auto"):
     """Solve one steady rolling case (docs/model.md §4) to a requested accuracy.
 
     Parameters
@@ -682,6 +688,12 @@ def solve(problem, tol=None, atol=None, N=None, L=None, initial=None, fields=Fal
         A Prony-series material instead of the standard linear solid of k.
     settings : SolverSettings, optional
         tol, atol, N and L as one value (instead of the four keywords).
+    path : {"auto", "graded", "low-speed"}
+        The friction path: by default :func:`is_low_speed` chooses, and the
+        other path is tried where the first falls short; ``"graded"`` (meshes
+        graded on V) or ``"low-speed"`` hold the solve to that path alone, with
+        no retry (a reference computed by one path, as in
+        ``scripts/bench_accuracy.py``).
 
     Returns
     -------
@@ -695,7 +707,12 @@ def solve(problem, tol=None, atol=None, N=None, L=None, initial=None, fields=Fal
         A setting out of its domain (before any work).
     """
     settings = settings_from(settings, tol=tol, atol=atol, N=N, L=L)
+    if path not in FRICTION_PATHS:
+        raise InputError("path", f"expected one of {', '.join(FRICTION_PATHS)}, got {path!r}")
     material = material or Material(problem.k)
+    if path != "auto":
+        return _solve_once(problem, settings, initial if _usable_warm_start(initial) else None, fields, material,
+                           low_speed=FRICTION_PATHS[path])[0]
     if not _usable_warm_start(initial):
         return _solve_by_either_path(problem, settings, None, fields, material)
     res, _ = _solve_once(problem, settings, initial, fields, material, low_speed=None)
