@@ -1,4 +1,6 @@
 """The direct pull-off: Newton on the extended (Moore-Spence) system for the fold of W(Delta)."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -151,7 +153,7 @@ def near_cusp():
     J is nearly singular (smallest singular value 1.3e-7): Delta turns next to the minimum of W."""
     from rollsweep.bem.mesh import Mesh
 
-    data = np.load(__file__.rsplit("/", 1)[0] + "/data/near_cusp_fold.npz")
+    data = np.load(Path(__file__).with_name("data") / "near_cusp_fold.npz")
     system = BemSystem(Mesh(data["boundaries"]), float(data["tabor"]), Material(float(data["k"])),
                        float(data["speed"]))
     return system, data["s"], float(data["approach"])
