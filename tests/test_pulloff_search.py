@@ -76,7 +76,7 @@ def test_a_quick_fold_step_fails_on_the_extended_system_alone(monkeypatch):
     search = pulloff.PulloffSearch(owner=owner, estimate=-10.0)
     failed = SimpleNamespace(converged=False, iterations=12, load=3.0, reason="did not converge")
     monkeypatch.setattr(pulloff, "interpolate_state", lambda mesh, tabor, X, s, approach: s)
-    monkeypatch.setattr(pulloff, "fold_near", lambda system, s0, approach0: failed)
+    monkeypatch.setattr(pulloff, "fold_near", lambda system, s0, approach0, **options: failed)
 
     def slower(*args, **kwargs):
         raise AssertionError("a quick step tried a fallback")
@@ -86,3 +86,18 @@ def test_a_quick_fold_step_fails_on_the_extended_system_alone(monkeypatch):
     with pytest.raises(SolveFailure, match="no fold near the step's guess"):
         search.fold(20.0, "mesh", ("X", "s", 5.0), quick=True)
     assert counted == [12] and search.estimate == -10.0
+
+
+@pytest.mark.parametrize("elastic", [False, True])
+def test_the_arclength_form_backs_up_folds_of_a_viscoelastic_solid_only(monkeypatch, elastic):
+    """_fold_from asks fold_near (from a guess) and solve_fold_either (from a solved state) for the arclength
+    form exactly when the solid is viscoelastic: an elastic pull-off's misses are lattice wiggles."""
+    asked = []
+    failed = SimpleNamespace(converged=False, iterations=1, load=0.0)
+    monkeypatch.setattr(pulloff, "fold_near", lambda *a, arclength: asked.append(arclength) or failed)
+    monkeypatch.setattr(pulloff, "solve_fold_either", lambda *a, arclength: asked.append(arclength) or failed)
+    owner = SimpleNamespace(elastic=elastic, low_speed=False, count=lambda iterations: None)
+    search = pulloff.PulloffSearch(owner=owner, estimate=-1.0)
+    assert search._fold_from("system", "s", 1.0) is None
+    assert search._fold_from("system", "s", 1.0, on_branch=True) is None
+    assert asked == [not elastic, not elastic]

@@ -285,8 +285,9 @@ class _ArclengthLinearisation:
         return x_p + mu * self.t, dv_p + mu * self.dv_t, self.pivot
 
 
-def solve_fold_either(system, s0, approach0, max_iter=FOLD_MAX_ITER):
-    """:func:`solve_fold`, and where it fails the arclength form from the same start (:func:`solve_fold_arclength`).
+def solve_fold_either(system, s0, approach0, max_iter=FOLD_MAX_ITER, arclength=True):
+    """:func:`solve_fold`, and where it fails the arclength form from the same start (:func:`solve_fold_arclength`;
+    not with ``arclength`` False).
 
     The Delta form stays first: where it converges the two agree, and it is
     the one the solver's measured folds were found with.  Its failures at a
@@ -300,7 +301,7 @@ def solve_fold_either(system, s0, approach0, max_iter=FOLD_MAX_ITER):
         Its iterations count both solves.
     """
     direct = solve_fold(system, s0, approach0, max_iter=max_iter)
-    if direct.converged:
+    if direct.converged or not arclength:
         return direct
     arc = solve_fold_arclength(system, s0, approach0)
     arc.iterations += direct.iterations
@@ -348,7 +349,7 @@ def fold_tabor_tangent(system, s, approach):
     return ds, dD
 
 
-def fold_near(system, s0, approach0, max_iter=FOLD_MAX_ITER):
+def fold_near(system, s0, approach0, max_iter=FOLD_MAX_ITER, arclength=True):
     """The fold of W nearest a guess: the extended system from the guess itself, else from F = 0 at its Delta.
 
     A guess carried over from a neighbouring mesh or V (a Richardson level, an
@@ -364,21 +365,21 @@ def fold_near(system, s0, approach0, max_iter=FOLD_MAX_ITER):
     the extended system converges quadratically.
 
     Each solve of the extended system is :func:`solve_fold_either`: the Delta
-    form, then the arclength one.
+    form, then (with ``arclength``) the arclength one.
 
     Returns
     -------
     FoldOutcome
         Its iterations count every solve tried.
     """
-    direct = solve_fold_either(system, s0, approach0, max_iter=max_iter)
+    direct = solve_fold_either(system, s0, approach0, max_iter=max_iter, arclength=arclength)
     if direct.converged:
         return direct
     start = system.newton(s0, approach0, Constraint.displacement_control(approach0))
     if not start.converged:
         return FoldOutcome(start.s, start.approach, start.load, np.zeros_like(start.s), math.nan, False,
                            direct.iterations + start.iterations, f"no state at the guess's approach: {start.reason}")
-    out = solve_fold_either(system, start.s, start.approach, max_iter=max_iter)
+    out = solve_fold_either(system, start.s, start.approach, max_iter=max_iter, arclength=arclength)
     out.iterations += direct.iterations + start.iterations
     return out
 

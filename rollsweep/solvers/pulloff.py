@@ -84,13 +84,16 @@ DESCENT_STEPS = (1e-5, 1e-4, 0.001, 0.003, 0.01)
 DESCENT_MAX_REMESH = 200
 DESCENT_ZONE_WIDTHS = 20.0
 DESCENT_ZONE_ELEMENT = 0.25
-#: ... and where the continuation collapses on a mesh, the walk goes on from its last point with the state counted in
-#: the arclength (weights this times the element widths, :func:`rollsweep.bem.continuation.state_metric`): at
-#: lam = 63.08, k = 1e-3, V = 5.29 (the lam = 100, V0 = 1 pull-off's continuation) Delta turns next to the fold of W
-#: and the step measured in (Delta, W) alone collapsed there, while with weights 1 and 0.01 the walk went through
-#: the fold and rose 2 % above it in 33 and 44 points ...
+#: ... and its arclength counts the state as well as (Delta, W) (weights this times the element widths,
+#: :func:`rollsweep.bem.continuation.state_metric`): at lam = 63.08, k = 1e-3, V = 5.29 (the lam = 100, V0 = 1
+#: pull-off's continuation) Delta turns next to the fold of W, and the step measured in (Delta, W) alone collapsed
+#: there, while with weights 1 and 0.01 the walk went through the fold and rose 2 % above it in 33 and 44 points.
+#: Across a sharp fold it also takes fewer steps: at lam = 20, k = 1e-3, V0 = 1 the descent at the target took 18
+#: points and 1.5 s with weight 1, 26 and 6.5 s with 0.1, 39 and 27 s in the (Delta, W) plane (56 of its 95
+#: correctors failed), the same pull-off each time ...
 DESCENT_STATE_WEIGHT = 1.0
-#: ... and where it collapses again, on zones with elements half the size, down to this.
+#: ... and where the continuation collapses on a mesh, the walk goes on from its last point on zones with elements
+#: half the size, down to this.
 DESCENT_FINEST_ELEMENT = 0.0625
 
 
@@ -418,46 +421,39 @@ class PulloffSearch:
     def _walk(self, level):
         """Yield (system, CurvePoint) along the branch from ``level`` towards decreasing W, through its folds.
 
-        The branch is followed by pseudo-arclength continuation in the
-        (Delta, W) plane (:func:`rollsweep.bem.continuation.follow_curve`),
-        on meshes with fine zones about the tensile peaks that are rebuilt as
-        the peaks move (the state is carried over on the hyperplane normal to
-        the curve, regular at the folds of W and of Delta; the first is built
-        at the first point, ``level``'s mesh having narrower zones).  Where a
-        step collapses, the walk goes on from the last point with the state
-        counted in the arclength (DESCENT_STATE_WEIGHT), which passes a point
-        where Delta turns together with W; where it collapses again, on finer
-        zones.  The caller ends the walk.
+        The branch is followed by pseudo-arclength continuation
+        (:func:`rollsweep.bem.continuation.follow_curve`), on meshes with fine
+        zones about the tensile peaks that are rebuilt as the peaks move (the
+        state is carried over on the hyperplane normal to the curve, regular
+        at the folds of W and of Delta; the first is built
+        at the first point, ``level``'s mesh having narrower zones).  The
+        arclength counts the state (DESCENT_STATE_WEIGHT), which passes a point
+        where Delta turns together with W and takes a sharp fold in a few
+        steps.  Where a step collapses anyway, the walk goes on from the last
+        point on finer zones.  The caller ends the walk.
         """
         system, half = level.system, 0.5 * level.mesh.length
         anchor = measure(level)
         start, orientation = level, None
         element = DESCENT_ZONE_ELEMENT
-        weight = None  # the state enters the arclength once a step has collapsed in the (Delta, W) plane
         for _ in range(DESCENT_MAX_REMESH):
             moved = last = None
             trace = Trace()
-            metric = None if weight is None else state_metric(system.mesh, weight)
             try:
                 for point in follow_curve(system, start, trace, unload=orientation is None, orientation=orientation,
-                                          metric=metric):
+                                          metric=state_metric(system.mesh, DESCENT_STATE_WEIGHT)):
                     yield system, point
                     measures = measure_state(system, point.s)
                     last = (point, measures)
                     if _left_zone(anchor, measures) or start is level:
-                        moved = self._carry_point_over(system, point, measures, half, element, weight)
+                        moved = self._carry_point_over(system, point, measures, half, element)
                         if moved is not None:
                             break
             except ContinuationFailure as exc:
-                if weight is None and last is not None:
-                    # collapsed where Delta and W turn together: on from the last point, the state in the arclength
-                    weight, point = DESCENT_STATE_WEIGHT, last[0]
-                    moved = (system, anchor, point, (point.t_approach, point.t_load, point.t_state))
-                else:
-                    # collapsed again: go on from the last point on finer zones, twice at most
-                    element *= 0.5
-                    if last is not None and element >= DESCENT_FINEST_ELEMENT:
-                        moved = self._carry_point_over(system, *last, half, element, weight)
+                # the continuation collapsed on this mesh: go on from its last point on finer zones, twice at most
+                element *= 0.5
+                if last is not None and element >= DESCENT_FINEST_ELEMENT:
+                    moved = self._carry_point_over(system, *last, half, element)
                 if moved is None:
                     raise SolveFailure(f"pull-off: the descent along the branch failed ({exc})") from None
             finally:
@@ -467,24 +463,21 @@ class PulloffSearch:
             system, anchor, start, orientation = moved
         raise SolveFailure("pull-off: the descent along the branch re-meshed too often")
 
-    def _carry_point_over(self, system, point, measures, half, element=DESCENT_ZONE_ELEMENT, weight=None):
+    def _carry_point_over(self, system, point, measures, half, element=DESCENT_ZONE_ELEMENT):
         """(system, measures, state, orientation) of a curve point on a mesh with fine zones (elements of
         ``element`` peak widths) about its tensile peaks, or None.  The state is solved on the hyperplane normal
-        to the curve at the point: in the (Delta, W) plane, or with the state's ``weight`` in the arclength
-        (:func:`rollsweep.bem.continuation.state_metric`) in the whole space, its ds interpolated."""
+        to the curve at the point in the descent's arclength (DESCENT_STATE_WEIGHT), its ds interpolated."""
         feats = tracking_features(self.owner.features(measures, system.speed), measures, widths=DESCENT_ZONE_WIDTHS,
                                   element=element)
         new = self.owner.system(system.tabor, graded_mesh(feats, half, 1.0), system.speed)
         s0 = interpolate_state(new.mesh, new.tabor, system.mesh.nodes, point.s, point.approach)
-        constraint = Constraint(point.t_load, point.t_approach, load=point.load, approach=point.approach)
-        orientation = (point.t_approach, point.t_load)
-        if weight is not None:
-            ds = np.interp(new.mesh.nodes, system.mesh.nodes, point.t_state)
-            constraint.row, constraint.state = state_metric(new.mesh, weight) * ds, s0
-            orientation += (ds,)
-        out = new.newton(s0, point.approach, constraint)
+        ds = np.interp(new.mesh.nodes, system.mesh.nodes, point.t_state)
+        out = new.newton(s0, point.approach, Constraint(point.t_load, point.t_approach, load=point.load,
+                                                        approach=point.approach,
+                                                        row=state_metric(new.mesh, DESCENT_STATE_WEIGHT) * ds,
+                                                        state=s0))
         self.owner.count(out.iterations)
-        return (new, measures, out, orientation) if out.converged else None
+        return (new, measures, out, (point.t_approach, point.t_load, ds)) if out.converged else None
 
     def _fold_at_lowest(self, system, point):
         """The fold of W from the lowest point of a descent: directly, else by the bracketing search."""
@@ -518,8 +511,15 @@ class PulloffSearch:
     def _fold_from(self, system, s0, approach0, below=-math.inf, above=math.inf, on_branch=False):
         """The fold of W by the extended system (:func:`rollsweep.bem.fold.fold_near`; from a solved state,
         ``on_branch``, :func:`rollsweep.bem.fold.solve_fold_either`) from (s0, Delta0), as a Level; None when it
-        fails or its load lies outside (``below``, ``above``]."""
-        out = solve_fold_either(system, s0, approach0) if on_branch else fold_near(system, s0, approach0)
+        fails or its load lies outside (``below``, ``above``].
+
+        The arclength form backs up the Delta form for a viscoelastic solid only.  An elastic pull-off's
+        misses come from the lattice wiggles of W near lam = 10, whose stationary points the extended system
+        lands on in either form.  With the arclength form, lam = 10, k = 1, V0 = 1e5 landed on another fold
+        (-1.741850 +- 1.8e-4 against -1.741451 +- 6e-4) and took 13.9 s against 5.8 s."""
+        arclength = not self.owner.elastic
+        out = (solve_fold_either(system, s0, approach0, arclength=arclength) if on_branch
+               else fold_near(system, s0, approach0, arclength=arclength))
         self.owner.count(out.iterations)
         if not out.converged or not below <= out.load <= above:
             return None
