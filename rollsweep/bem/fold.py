@@ -54,7 +54,8 @@ FOLD_MAX_STEP = 0.5
 #: a state farther than this from the start (largest change of s) is another branch: the iteration gives up.
 FOLD_MAX_TRAVEL = 3.0
 #: Newton iterations of the arclength form (:func:`solve_fold_arclength`): near a cusp its basin is small and the
-#: first iterations are damped (14 measured from a predictor 0.2 % away in lam, at lam = 63, k = 1e-3, V = 5.29).
+#: first iterations are damped (at lam = 63, k = 1e-3, V = 5.29: 14 from a tangent predictor 0.2 % away in lam,
+#: 19 and 24 from the fold itself 2 and 3 % away; the continuation's secant predictor keeps it closer).
 ARCLENGTH_MAX_ITER = 20
 
 

@@ -325,10 +325,10 @@ class PulloffSearch:
         nothing deeper, in 205 of the solve's 229 s).
 
         With ``keep`` a descent that fails returns ``fold`` (saying so in
-        :attr:`unchecked`) instead of raising: at lam = 50, k = 1e-3, V0 = 1 the
-        descent from the fold the continuation in lam reached collapsed at its
-        first step, and where it ran at the target (lam = 20 and 30 there) it
-        found nothing deeper.
+        :attr:`unchecked`) instead of raising: at lam = 50, k = 1e-3, V0 = 1,
+        before the descent counted the state in its arclength, it collapsed at
+        its first step from the fold the continuation in lam reached, and where
+        it ran at the target (lam = 20 and 30 there) it found nothing deeper.
         """
         self.unchecked = None
         if not self._descends():
