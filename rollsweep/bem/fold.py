@@ -122,35 +122,15 @@ def solve_fold(system, s0, approach0, max_iter=FOLD_MAX_ITER, tol=STEP_TOL):
     the last row.
     """
     s = np.array(s0, dtype=float)
-    start = s.copy()
     approach = float(approach0)
     phi = system.displacement_tangent(*system.residual(s, approach)[2:])  # J(s0)^-1 (-1)
     ones = np.ones(system.size)
-    curvature = math.nan
-    step = math.inf
-    for it in range(1, max_iter + 1):
-        F, P, dP, dH = system.residual(s, approach)
-        try:
-            linear = _Linearisation(system, s, phi, dP, dH)
-            J_phi = linear.J @ phi
-            ds, dD, dphi, curvature = linear.solve(F, J_phi + ones, float(linear.q @ phi))
-        except (linalg.LinAlgError, ValueError):
-            return _failed(system, s, approach, phi, curvature, it, "singular gap Jacobian")
-        except ZeroDivisionError:
-            return _failed(system, s, approach, phi, curvature, it, "degenerate fold (d2W/dDelta2 = 0)")
-        if not (np.all(np.isfinite(ds)) and np.all(np.isfinite(dphi))):
-            return _failed(system, s, approach, phi, curvature, it, "non-finite Newton step")
-        step = float(np.max(np.abs(ds)))
-        alpha = min(1.0, FOLD_MAX_STEP / step) if step > 0 else 1.0
-        s, approach, phi = s + alpha * ds, approach + alpha * dD, phi + alpha * dphi
-        if np.max(np.abs(s - start)) > FOLD_MAX_TRAVEL:
-            return _failed(system, s, approach, phi, curvature, it, "the extended system left the branch")
-        if step < tol and abs(dD) < tol * (1.0 + abs(approach)):
-            if curvature <= 0.0:
-                return _failed(system, s, approach, phi, curvature, it, "the fold found is a maximum of W(Delta)")
-            return FoldOutcome(s, approach, system.load(s), phi, curvature, True, it)
-    return _failed(system, s, approach, phi, curvature, max_iter,
-                   f"fold Newton did not converge in {max_iter} iterations (last |ds| = {step:.2e})")
+
+    def newton_step(s, phi, F, dP, dH):
+        linear = _Linearisation(system, s, phi, dP, dH)
+        return linear.solve(F, linear.J @ phi + ones, float(linear.q @ phi))
+
+    return _extended_newton(system, s, approach, phi, newton_step, lambda phi: phi, _DELTA_FORM, max_iter, tol)
 
 
 class _Linearisation:
@@ -208,7 +188,6 @@ def solve_fold_arclength(system, s0, approach0, max_iter=ARCLENGTH_MAX_ITER, tol
     d^2W/dsigma^2.
     """
     s = np.array(s0, dtype=float)
-    start = s.copy()
     approach = float(approach0)
     try:
         phi = system.displacement_tangent(*system.residual(s, approach)[2:])
@@ -216,33 +195,15 @@ def solve_fold_arclength(system, s0, approach0, max_iter=ARCLENGTH_MAX_ITER, tol
         return _failed(system, s, approach, np.zeros_like(s), math.nan, 0, "singular gap Jacobian")
     norm_row = np.append(phi, 1.0)
     norm_row /= np.linalg.norm(norm_row)
-    v = norm_row.copy()
-    curvature = math.nan
-    step = math.inf
-    for it in range(1, max_iter + 1):
-        F, P, dP, dH = system.residual(s, approach)
-        try:
-            linear = _ArclengthLinearisation(system, s, v, norm_row, dP, dH)
-            dx, dv, curvature = linear.solve(F, linear.J @ v[:-1] + v[-1], float(linear.q @ v[:-1]),
-                                              float(norm_row @ v) - 1.0)
-        except (linalg.LinAlgError, ValueError):
-            return _failed(system, s, approach, v[:-1], curvature, it, "singular bordered Jacobian")
-        except ZeroDivisionError:
-            return _failed(system, s, approach, v[:-1], curvature, it, "degenerate fold (d2W/dsigma2 = 0)")
-        if not (np.all(np.isfinite(dx)) and np.all(np.isfinite(dv))):
-            return _failed(system, s, approach, v[:-1], curvature, it, "non-finite Newton step")
-        ds, dD = dx[:-1], dx[-1]
-        step = float(np.max(np.abs(ds)))
-        alpha = min(1.0, FOLD_MAX_STEP / step) if step > 0 else 1.0
-        s, approach, v = s + alpha * ds, approach + alpha * dD, v + alpha * dv
-        if np.max(np.abs(s - start)) > FOLD_MAX_TRAVEL:
-            return _failed(system, s, approach, v[:-1], curvature, it, "the extended system left the branch")
-        if step < tol and abs(dD) < tol * (1.0 + abs(approach)):
-            if curvature <= 0.0:
-                return _failed(system, s, approach, v[:-1], curvature, it, "the fold found is a maximum of W")
-            return FoldOutcome(s, approach, system.load(s), v[:-1], curvature, True, it)
-    return _failed(system, s, approach, v[:-1], curvature, max_iter,
-                   f"arclength fold Newton did not converge in {max_iter} iterations (last |ds| = {step:.2e})")
+
+    def newton_step(s, v, F, dP, dH):
+        linear = _ArclengthLinearisation(system, s, v, norm_row, dP, dH)
+        dx, dv, curvature = linear.solve(F, linear.J @ v[:-1] + v[-1], float(linear.q @ v[:-1]),
+                                         float(norm_row @ v) - 1.0)
+        return dx[:-1], dx[-1], dv, curvature
+
+    return _extended_newton(system, s, approach, norm_row.copy(), newton_step, lambda v: v[:-1], _ARCLENGTH_FORM,
+                            max_iter, tol)
 
 
 class _ArclengthLinearisation:
@@ -383,6 +344,58 @@ def fold_near(system, s0, approach0, max_iter=FOLD_MAX_ITER, arclength=True):
     out = solve_fold_either(system, start.s, start.approach, max_iter=max_iter, arclength=arclength)
     out.iterations += direct.iterations + start.iterations
     return out
+
+
+@dataclass(frozen=True)
+class _FormWording:
+    """How the failures of one form of the extended system read in a FoldOutcome's reason."""
+
+    singular: str
+    degenerate: str
+    maximum: str
+    solver: str
+
+
+_DELTA_FORM = _FormWording("singular gap Jacobian", "degenerate fold (d2W/dDelta2 = 0)",
+                           "the fold found is a maximum of W(Delta)", "fold Newton")
+_ARCLENGTH_FORM = _FormWording("singular bordered Jacobian", "degenerate fold (d2W/dsigma2 = 0)",
+                               "the fold found is a maximum of W", "arclength fold Newton")
+
+
+def _extended_newton(system, s, approach, extra, newton_step, tangent_of, wording, max_iter, tol):
+    """The Newton iteration shared by both forms of the extended system (:func:`solve_fold`,
+    :func:`solve_fold_arclength`) from (s, Delta) and the extra unknowns ``extra`` (phi, or v).
+
+    ``newton_step(s, extra, F, dP, dH)`` returns (ds, dDelta, dextra, pivot) or raises LinAlgError /
+    ValueError (a singular matrix) or ZeroDivisionError (a degenerate pivot); ``tangent_of(extra)`` is the
+    FoldOutcome's tangent.  The updates are scaled together so that no |ds| exceeds FOLD_MAX_STEP, a state
+    farther than FOLD_MAX_TRAVEL from the start ends the iteration, and a converged fold with a pivot <= 0
+    (a maximum of W) is refused.
+    """
+    start = s.copy()
+    curvature = math.nan
+    step = math.inf
+    for it in range(1, max_iter + 1):
+        F, _, dP, dH = system.residual(s, approach)
+        try:
+            ds, dD, dextra, curvature = newton_step(s, extra, F, dP, dH)
+        except (linalg.LinAlgError, ValueError):
+            return _failed(system, s, approach, tangent_of(extra), curvature, it, wording.singular)
+        except ZeroDivisionError:
+            return _failed(system, s, approach, tangent_of(extra), curvature, it, wording.degenerate)
+        if not (np.all(np.isfinite(ds)) and math.isfinite(dD) and np.all(np.isfinite(dextra))):
+            return _failed(system, s, approach, tangent_of(extra), curvature, it, "non-finite Newton step")
+        step = float(np.max(np.abs(ds)))
+        alpha = min(1.0, FOLD_MAX_STEP / step) if step > 0 else 1.0
+        s, approach, extra = s + alpha * ds, approach + alpha * dD, extra + alpha * dextra
+        if np.max(np.abs(s - start)) > FOLD_MAX_TRAVEL:
+            return _failed(system, s, approach, tangent_of(extra), curvature, it, "the extended system left the branch")
+        if step < tol and abs(dD) < tol * (1.0 + abs(approach)):
+            if curvature <= 0.0:
+                return _failed(system, s, approach, tangent_of(extra), curvature, it, wording.maximum)
+            return FoldOutcome(s, approach, system.load(s), tangent_of(extra), curvature, True, it)
+    return _failed(system, s, approach, tangent_of(extra), curvature, max_iter,
+                   f"{wording.solver} did not converge in {max_iter} iterations (last |ds| = {step:.2e})")
 
 
 def _failed(system, s, approach, phi, curvature, iterations, reason):
