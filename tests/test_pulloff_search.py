@@ -1,10 +1,15 @@
 """The descent past a fold (rollsweep.solvers.pulloff.PulloffSearch.descend): where a walk that fails ends."""
+from pathlib import Path
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
+from rollsweep.bem.equations import BemSystem, Constraint
+from rollsweep.bem.materials import Material
+from rollsweep.bem.mesh import Mesh
 from rollsweep.solvers import pulloff
-from rollsweep.solvers.level import SolveFailure
+from rollsweep.solvers.level import Level, SolveFailure
 
 
 def search_walking(loads):
@@ -101,3 +106,31 @@ def test_the_arclength_form_backs_up_folds_of_a_viscoelastic_solid_only(monkeypa
     assert search._fold_from("system", "s", 1.0) is None
     assert search._fold_from("system", "s", 1.0, on_branch=True) is None
     assert asked == [not elastic, not elastic]
+
+
+def stored_fold(name):
+    """A fold the solver reached, stored as its mesh, state and system parameters (tests/data)."""
+    data = np.load(Path(__file__).with_name("data") / name)
+    system = BemSystem(Mesh(data["boundaries"]), float(data["tabor"]), Material(float(data["k"])),
+                       float(data["speed"]))
+    return Level(system, data["s"], float(data["approach"]), system.load(data["s"]), 0)
+
+
+def test_the_stable_side_of_a_near_cusp_fold_comes_from_a_walk_where_steps_in_delta_stay_on_it():
+    """The fold where lam = 30, k = 1e-3, V0 = 0.1 found no stable side (W = -6.121299, N = 1169): a step in
+    Delta comes back to the fold (the same W to 7 digits, load control not stable there), while the first point
+    of a walk from it, in the descent's arclength, is on the stable branch, just above the fold."""
+    fold = stored_fold("near_cusp_fold_lam30.npz")
+    system = fold.system
+    D = fold.approach + 1e-4 * (1.0 + abs(fold.approach))
+    out = system.newton(fold.s, D, Constraint.displacement_control(D))
+    assert out.converged and out.load == pytest.approx(fold.load, rel=1e-7)
+    check = system.newton(out.s, D, Constraint.load_control(out.load), max_iter=3)
+    assert not (check.converged and check.det_sign > 0)
+    work = []
+    search = pulloff.PulloffSearch(owner=SimpleNamespace(count=work.append), estimate=fold.load)
+    above = search._stable_side_walked(fold)
+    assert above is not None and system.stable_under_load(above.s, above.approach)
+    assert fold.load < above.load < fold.load + 1e-5 * abs(fold.load)
+    F, *_ = system.residual(above.s, above.approach)
+    assert np.max(np.abs(F)) < 1e-9 and sum(work) > 0

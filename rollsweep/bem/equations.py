@@ -218,6 +218,10 @@ class BemSystem:
         return NewtonOutcome(s, approach, self.load(s), False, it, step,
                              f"Newton did not converge in {it} iterations (last |ds| = {step:.2e})")
 
+    def stable_under_load(self, s, approach):
+        """True when load control is stable at (s, Delta): det B > 0 (the physical branch, :meth:`newton`)."""
+        return self._det_sign_at(s, approach, Constraint.load_control(self.load(s))) > 0
+
     def _det_sign_at(self, s, approach, constraint):
         _, _, dP, dH = self.residual(s, approach)
         return _det_sign(*linalg.lu_factor(self.bordered_matrix(dP, dH, constraint), check_finite=False))

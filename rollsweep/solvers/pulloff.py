@@ -361,7 +361,8 @@ class PulloffSearch:
 
     def _stable_side(self, fold):
         """A state on the physical branch next to a fold: displacement control a step either side of its Delta
-        (regular there), the side where load control is stable (det B > 0); None when neither is."""
+        (regular there), the side where load control is stable (det B > 0); where neither step finds one, the
+        first point of a walk from the fold itself (:meth:`_stable_side_walked`); None when that fails too."""
         system = fold.system
         for step in DESCENT_STEPS:
             for sign in (1.0, -1.0):
@@ -374,6 +375,36 @@ class PulloffSearch:
                 self.owner.count(check.iterations)
                 if check.converged and check.det_sign > 0:
                     return Level(system, check.s, check.approach, check.load, out.iterations + check.iterations)
+        return self._stable_side_walked(fold)
+
+    def _stable_side_walked(self, fold):
+        """The first point of a walk along the branch from a fold (in the descent's arclength, either way along
+        the tangent) on which load control is stable (det B > 0), solved under displacement control; or None.
+
+        Near a near-cusp the steps in Delta do not leave the fold: at lam = 30, k = 1e-3, V0 = 0.1 (the fold at
+        W = -6.121299, the smallest singular value of J 1.3e-5) steps of 1e-5 and 1e-4 came back to it and
+        longer ones jumped off the branch, while the walk's first point, 0.36 away in s and 3e-6 |W| above it,
+        was stable one way (det B > 0 at each of its first eight points) and unstable the other.
+        """
+        system = fold.system
+        metric = state_metric(system.mesh, DESCENT_STATE_WEIGHT)
+        ds, tD, tW = system.tangent(fold.s, fold.approach, None, metric)
+        for sign in (1.0, -1.0):
+            trace = Trace()
+            try:
+                walk = follow_curve(system, fold, trace, orientation=(sign * tD, sign * tW, sign * ds), metric=metric)
+                next(walk)  # the fold itself
+                point = next(walk)
+            except ContinuationFailure:
+                continue
+            finally:
+                self.owner.count(trace.newton_iterations)
+            if not system.stable_under_load(point.s, point.approach):
+                continue
+            out = system.newton(point.s, point.approach, Constraint.displacement_control(point.approach))
+            self.owner.count(out.iterations)
+            if out.converged:
+                return Level(system, out.s, out.approach, out.load, out.iterations)
         return None
 
     def descend(self, level):
