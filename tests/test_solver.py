@@ -278,3 +278,33 @@ def test_a_solve_held_to_one_friction_path_takes_that_path_alone(monkeypatch):
     assert abs(held["graded"].FT_star - auto.FT_star) <= held["graded"].error_estimate + auto.error_estimate
     with pytest.raises(InputError, match="path"):
         solve(problem, path="fast")
+
+
+def test_a_richardson_level_that_fails_from_the_previous_level_is_solved_from_the_adapted_one(monkeypatch):
+    """The adapted level lies on another mesh than the family's m = 1 where adapt's last re-solve failed or its
+    features had not settled; a finer level that Newton cannot reach from the family's m = 1 is then started
+    from the adapted level (lam = 10, k = 1e-3, W = 1, V0 = 1e-3 failed at m = 1.41 without it)."""
+    from types import SimpleNamespace
+
+    from rollsweep.bem.materials import Material
+    from rollsweep.solvers import rolling
+    from rollsweep.solvers.base import settings_from
+    from rollsweep.solvers.level import SolveFailure
+
+    cs = rolling.CaseSolver(Problem(3.0, 1e-3, 0.1, V0=1.0), Material(1e-3), settings_from(None))
+    previous, adapted = SimpleNamespace(guess=lambda: "previous"), SimpleNamespace(guess=lambda: "adapted")
+    starts = []
+
+    def solve_level(stage, mesh, guess, cold=True):
+        starts.append(guess)
+        if guess == "previous":
+            raise SolveFailure("Newton did not converge in 40 iterations")
+        return ("solved from", guess)
+
+    monkeypatch.setattr(cs, "solve_level", solve_level)
+    assert cs._family_level("mesh", previous, adapted) == ("solved from", "adapted")
+    assert starts == ["previous", "adapted"]
+    starts.clear()
+    with pytest.raises(SolveFailure):  # from the adapted level itself there is no second start
+        cs._family_level("mesh", previous, previous)
+    assert starts == ["previous"]

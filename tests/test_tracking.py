@@ -127,3 +127,29 @@ def test_lam_30_meets_the_reference_reached_through_a_continuation_in_speed():
     assert res.FT_star == pytest.approx(74.5564, rel=1e-3)
     assert abs(res.FT_star - 74.5564) <= res.error_estimate + 0.0043 + 1e-3 * 74.5564
     assert res.x_trailing == pytest.approx(-5.78, abs=0.01)
+
+
+@pytest.mark.parametrize("lam, pulloff, zoned", [(30.0, False, True), (30.0, True, True), (10.0, False, False)])
+def test_every_case_above_the_tracking_lam_is_meshed_with_zones_about_its_peaks(lam, pulloff, zoned):
+    """Above TRACKING_TABOR a loaded case's levels carry the continuation's zones too: the peaks of the finer
+    levels move out of the adapted mesh's fine elements (docs/model.md §4)."""
+    from rollsweep.bem.materials import Material
+    from rollsweep.solvers import rolling
+    from rollsweep.solvers.base import settings_from
+
+    problem = Problem(lam, 1e-3, "pulloff" if pulloff else 0.1, V0=1.0)
+    feats = rolling.CaseSolver(problem, Material(1e-3), settings_from(None)).features(
+        measures(-5.8, -4.0, 2.0, 2.1, 0.02, 0.005), 2.0)
+    names = {f.name for f in feats}
+    assert ({"track_left", "track_right"} <= names) == zoned
+
+
+@pytest.mark.slow
+def test_lam_30_at_v0_of_a_tenth_is_within_its_estimate_of_a_reference_on_two_other_mesh_families():
+    """lam = 30, k = 1e-3, W = 0.1, V0 = 0.1. The reference, 24.1622 +- 2e-4, is the solution continued to
+    m = 8 on two families built from the same features (with the tracking zones; with the elements' growth
+    halved), each extrapolated at its measured order (2.0 and 1.9). Without the zones the levels converged at
+    order 0.76 and the solve gave 24.2191 +- 0.020, 0.057 off (docs/model.md §4)."""
+    res = solve(Problem(30.0, 1e-3, 0.1, 0.1))
+    assert res.converged and res.accuracy_met, res.reason
+    assert abs(res.FT_star - 24.1622) <= res.error_estimate + 2e-4

@@ -89,11 +89,11 @@ MIN_TABOR_STEP = 1.005
 NEWTON_PATIENCE = 40
 #: resolution multiplier of the continuation's meshes (the adapted mesh of the target has 1)
 TRACK_MULTIPLIER = 1.0
-#: above this lam the continuation in lam tracks the contact edges (:meth:`CaseSolver.continue_in_tabor`), and a
-#: pull-off case is meshed with tracking zones at its tensile peaks; up to it the steps solve on the last adapted
-#: mesh.  Up to lam = 10 that is right and 3-4 times cheaper (lam = 3, k = 1e-3, W = 0.1, V0 = 1: 0.30 s against
-#: 1.10 s); above it the edges are lost (lam = 30: 42 +- 5 against 74.56; its k = 1 pull-off, when continued at
-#: W = 0 and unloaded, -0.145 against -1.7434)
+#: above this lam the continuation in lam tracks the contact edges (:meth:`CaseSolver.continue_in_tabor`), and every
+#: case's levels are meshed with tracking zones at its tensile peaks (:meth:`CaseSolver.features`); up to it the
+#: steps solve on the last adapted mesh.  Up to lam = 10 that is right and 3-4 times cheaper (lam = 3, k = 1e-3,
+#: W = 0.1, V0 = 1: 0.30 s against 1.10 s); above it the edges are lost (lam = 30: 42 +- 5 against 74.56; its
+#: k = 1 pull-off, when continued at W = 0 and unloaded, -0.145 against -1.7434)
 TRACKING_TABOR = 10.0
 #: up to this lam an elastic pull-off's folds are found directly (:mod:`rollsweep.bem.fold`); above it
 #: W(Delta) wiggles near its minimum where the sharp edges cross elements, the extended system lands on the
@@ -283,29 +283,44 @@ class CaseSolver:
             raise SolveFailure(f"load control after continuation: {out.reason}")
         return Level(system, out.s, out.approach, out.load, out.iterations)
 
-    def features(self, measures, speed):
+    def features(self, measures, speed, continuation=False):
         """Mesh features resolving a solution's ``measures`` (:func:`rollsweep.bem.adapt.features_from_solution`).
 
         At low speed V is left unresolved: the friction then comes from the
         dissipation form, which does not need it (:mod:`rollsweep.solvers.lowspeed`).
-        A pull-off case above PULLOFF_ZONE_TABOR adds a fine zone about each
-        tensile peak (:func:`rollsweep.bem.tracking.tracking_features`; above
-        TRACKING_TABOR the continuation's zones): the search for the minimum
-        of W(Delta) moves the edges, and where they cross coarse elements
-        W(Delta) wiggles (lattice trapping) and has spurious minima, which
-        made the pull-off noisy at the 0.2 % level (lam = 10, k = 1: levels
-        -1.805, -1.755, -1.739, -1.742 without, -1.7401, -1.7411, -1.7416,
-        -1.7416 with).
+        Above TRACKING_TABOR every case adds the continuation's fine zone
+        about each tensile peak (:func:`rollsweep.bem.tracking.tracking_features`),
+        and a pull-off case above PULLOFF_ZONE_TABOR a narrower one.  A
+        loaded case adds them to the levels at its target lam only, not to the
+        meshes of its ``continuation`` below it (the trace at lam = 1 and the
+        steps, :meth:`tracked_step`, which add their own zones over the peaks'
+        travel), so its continuation is meshed as before they were added.
+
+        A pull-off needs it because the search for the minimum of W(Delta)
+        moves the edges, and where they cross coarse elements W(Delta) wiggles
+        (lattice trapping) and has spurious minima, which made the pull-off
+        noisy at the 0.2 % level (lam = 10, k = 1: levels -1.805, -1.755,
+        -1.739, -1.742 without, -1.7401, -1.7411, -1.7416, -1.7416 with).
+
+        A loaded case needs it because the peaks move as the levels refine
+        and leave the adapted mesh's fine elements: at lam = 100, k = 1e-3,
+        W = 0.1, V0 = 1 the trailing peak moved 1.7 widths, the levels converged
+        at order 0.85, and the solve missed (237.05 +- 0.86; with the zones
+        236.66 +- 0.16 against a reference of 236.73).  At lam = 20-100 the
+        errors against references on two other mesh families exceeded the
+        estimates by 1.3-2.9 times without them (lam = 30, V0 = 0.1: 24.2191 +-
+        0.020 against 24.1622; with them 24.1594 +- 0.022), at about the same
+        cost (docs/model.md §4).
         """
         feats = features_from_solution(measures, math.inf if self.low_speed else speed, self.elastic)
-        if self.problem.pulloff and self.stage.tabor > TRACKING_TABOR:
+        if self.stage.tabor > TRACKING_TABOR and (self.problem.pulloff or not continuation):
             feats = tracking_features(feats, measures)
         elif self.problem.pulloff and self.stage.tabor > PULLOFF_ZONE_TABOR:
             feats = tracking_features(feats, measures, widths=PULLOFF_ZONE_WIDTHS, element=PULLOFF_ZONE_ELEMENT)
         return feats
 
     def level_features(self, level):
-        return self.features(measure(level), level.system.speed)
+        return self.features(measure(level), level.system.speed, continuation=level.system.tabor < self.stage.tabor)
 
     def accepts(self, est):
         """True when an estimate ends the refinement: it meets the settings, and (where
@@ -533,7 +548,8 @@ class CaseSolver:
         predicted, approach = path.predict(stage.tabor)
         half = half_length_for(half, predicted)
         speed = level.system.speed
-        feats = tracking_features(self.features(predicted, speed), predicted, travel(path.last, predicted))
+        feats = tracking_features(self.features(predicted, speed, continuation=True), predicted,
+                                  travel(path.last, predicted))
         if previous is not None:
             (lam1, m1, _), (lam2, m2, _) = path.points[-2:]
             t = math.log(stage.tabor / lam2) / math.log(lam2 / lam1)
@@ -544,7 +560,7 @@ class CaseSolver:
         level = self.step_level(stage, graded_mesh(feats, half, TRACK_MULTIPLIER), guess, quick)
         found = measure(level)
         if misplacement(predicted, found) > PREDICTION_SLACK:
-            feats = tracking_features(self.features(found, speed), found)
+            feats = tracking_features(self.features(found, speed, continuation=True), found)
             level = self.step_level(stage, graded_mesh(feats, half, TRACK_MULTIPLIER), level.guess(), quick)
         return level
 
@@ -598,14 +614,17 @@ class CaseSolver:
         rounds = 1 if self.problem.pulloff and self.pulloff.comoving else 4
         adapted, feats = self.adapt(self.stage, level, half, rounds=rounds)
 
+        # the adapted level is the family's m = 1 only on the family's own mesh: a re-solve that failed in adapt,
+        # or its last round, leaves a mesh built from other features, and the level is then solved below
+        family_mesh = graded_mesh(feats, half, 1.0)
+
         def solve_multiplier(mult, levels):
             if mult < self.first_level - 1e-9:
                 raise RestartFiner
-            if abs(mult - 1.0) < 1e-9 and abs(adapted.mesh.multiplier - 1.0) < 1e-9:
-                return adapted  # (a re-solve that failed in adapt leaves the start's mesh: solved below)
-            prev = levels[-1] if levels else adapted
+            if abs(mult - 1.0) < 1e-9 and np.array_equal(adapted.mesh.boundaries, family_mesh.boundaries):
+                return adapted
             try:
-                return self.solve_level(self.stage, graded_mesh(feats, half, mult), prev.guess(), cold=False)
+                return self._family_level(graded_mesh(feats, half, mult), levels[-1] if levels else adapted, adapted)
             except NumericalFailure as exc:
                 if mult < 1.0:  # too coarse for this case: start the sequence finer
                     raise RestartFiner from None
@@ -617,6 +636,20 @@ class CaseSolver:
         return refine(LEVEL_MULTIPLIERS, solve_multiplier, self.observable, self.accepts, min_levels=4,
                       last=lambda level: level.mesh.size * LEVEL_RATIO > MAX_ELEMENTS,
                       also_met=self.pulloff_load_met if self.problem.pulloff else None)
+
+    def _family_level(self, mesh, previous, adapted):
+        """A Richardson level on ``mesh`` from the ``previous`` level, else from the ``adapted`` one.
+
+        The second start is for a level after the family's own m = 1 where the adapted level lay on another
+        mesh: at lam = 10, k = 1e-3, W = 1, V0 = 1e-3 Newton failed at m = 1.41 from the m = 1 level and
+        converged from the adapted one.
+        """
+        try:
+            return self.solve_level(self.stage, mesh, previous.guess(), cold=False)
+        except NumericalFailure:
+            if previous is adapted:
+                raise
+        return self.solve_level(self.stage, mesh, adapted.guess(), cold=False)
 
     def pulloff_load_met(self, levels):
         """True when the pull-off load extrapolated over ``levels`` meets the settings."""
