@@ -881,9 +881,9 @@ def _fill(res, cs, levels, fields):
         else:
             notes.append(f"hand-set mesh N = {system.mesh.size}: the estimate {est.error:.2e} (from N/4, N/2, N) "
                          "is above the tolerance")
-    elif not explicit and not res.accuracy_met:
-        notes.append(f"irregular convergence up to N = {system.mesh.size}: the estimate {est.error:.2e} has no "
-                     "measured order")
+    elif not explicit and not cs.accepts(est):  # asked of the low-speed functionals (CaseSolver.require_order)
+        why = "has no measured order" if est.order is None else "comes from levels that do not change monotonically"
+        notes.append(f"irregular convergence up to N = {system.mesh.size}: the estimate {est.error:.2e} {why}")
     res.reason = "; ".join(notes)
     res.N = system.mesh.size
     res.L = system.mesh.length
