@@ -8,9 +8,10 @@ features of that solution itself (its peaks where they converged):
   tensile peak (:func:`rollsweep.bem.tracking.tracking_features`);
 - ``growth/2``: the same features with the elements' growth rate halved.
 
-Each family is solved under load control at the multipliers given, each level
-warm-started from the one before. F_T* is extrapolated from the last three
-levels at its measured order (the multipliers must grow by one ratio) (:func:`rollsweep.solvers.richardson.richardson`).
+Each family is solved under load control at the multipliers given (they must
+grow by one ratio), each level warm-started from the one before. F_T* is
+extrapolated from the last three levels at its measured order
+(:func:`rollsweep.solvers.richardson.richardson`).
 On the low-speed path, the friction is taken from the dissipation form there
 as well. A family whose last differences do not shrink is reported without a
 reference. The script prints the levels, each family's reference, and the default's

@@ -30,6 +30,27 @@ def invoke(args):
     return CliRunner().invoke(main, [str(a) for a in args])
 
 
+@pytest.fixture(scope="session")
+def stored_state():
+    """A loader of a state the solver reached, stored in tests/data as its mesh, state and system parameters:
+    ``stored_state(name)`` gives (BemSystem, s, Delta)."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from rollsweep.bem.equations import BemSystem
+    from rollsweep.bem.materials import Material
+    from rollsweep.bem.mesh import Mesh
+
+    def load(name):
+        data = np.load(Path(__file__).with_name("data") / name)
+        system = BemSystem(Mesh(data["boundaries"]), float(data["tabor"]), Material(float(data["k"])),
+                           float(data["speed"]))
+        return system, data["s"], float(data["approach"])
+
+    return load
+
+
 @pytest.fixture
 def in_tmp(tmp_path, monkeypatch):
     """Run the test in its own empty working directory."""

@@ -1,6 +1,4 @@
 """The direct pull-off: Newton on the extended (Moore-Spence) system for the fold of W(Delta)."""
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -148,15 +146,10 @@ def test_either_form_keeps_the_delta_form_where_it_converges(system, near_minimu
 
 
 @pytest.fixture(scope="module")
-def near_cusp():
+def near_cusp(stored_state):
     """A fold the solver reached at lam = 63.08, k = 1e-3, V = 5.29 (lam = 100, V0 = 1 pull-off; N = 1070), where
     J is nearly singular (smallest singular value 1.3e-7): Delta turns next to the minimum of W."""
-    from rollsweep.bem.mesh import Mesh
-
-    data = np.load(Path(__file__).with_name("data") / "near_cusp_fold.npz")
-    system = BemSystem(Mesh(data["boundaries"]), float(data["tabor"]), Material(float(data["k"])),
-                       float(data["speed"]))
-    return system, data["s"], float(data["approach"])
+    return stored_state("near_cusp_fold.npz")
 
 
 def test_arclength_form_follows_a_near_cusp_fold_where_the_delta_form_fails(near_cusp):

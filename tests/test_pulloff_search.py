@@ -1,13 +1,10 @@
 """The descent past a fold (rollsweep.solvers.pulloff.PulloffSearch.descend): where a walk that fails ends."""
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-from rollsweep.bem.equations import BemSystem, Constraint
-from rollsweep.bem.materials import Material
-from rollsweep.bem.mesh import Mesh
+from rollsweep.bem.equations import Constraint
 from rollsweep.solvers import pulloff
 from rollsweep.solvers.level import Level, SolveFailure
 
@@ -108,20 +105,12 @@ def test_the_arclength_form_backs_up_folds_of_a_viscoelastic_solid_only(monkeypa
     assert asked == [not elastic, not elastic]
 
 
-def stored_fold(name):
-    """A fold the solver reached, stored as its mesh, state and system parameters (tests/data)."""
-    data = np.load(Path(__file__).with_name("data") / name)
-    system = BemSystem(Mesh(data["boundaries"]), float(data["tabor"]), Material(float(data["k"])),
-                       float(data["speed"]))
-    return Level(system, data["s"], float(data["approach"]), system.load(data["s"]), 0)
-
-
-def test_the_stable_side_of_a_near_cusp_fold_comes_from_a_walk_where_steps_in_delta_stay_on_it():
+def test_the_stable_side_of_a_near_cusp_fold_comes_from_a_walk_where_steps_in_delta_stay_on_it(stored_state):
     """The fold where lam = 30, k = 1e-3, V0 = 0.1 found no stable side (W = -6.121299, N = 1169): a step in
     Delta comes back to the fold (the same W to 7 digits, load control not stable there), while the first point
     of a walk from it, in the descent's arclength, is on the stable branch, just above the fold."""
-    fold = stored_fold("near_cusp_fold_lam30.npz")
-    system = fold.system
+    system, s, approach = stored_state("near_cusp_fold_lam30.npz")
+    fold = Level(system, s, approach, system.load(s), 0)
     D = fold.approach + 1e-4 * (1.0 + abs(fold.approach))
     out = system.newton(fold.s, D, Constraint.displacement_control(D))
     assert out.converged and out.load == pytest.approx(fold.load, rel=1e-7)

@@ -866,7 +866,8 @@ def _fill(res, cs, levels, fields):
     res.P_max, res.P_min = float(P.max()), float(P.min())
     res.residual = float(np.max(np.abs(system.residual(finest.s, finest.approach)[0])))
     res.converged = True
-    res.accuracy_met = cs.accepts(est)
+    accepted = cs.accepts(est)
+    res.accuracy_met = accepted
     notes = list(cs.notes)
     if cs.problem.pulloff and not explicit and not cs.pulloff_load_met(levels):
         # the pull-off load is a result of its own: its estimate counts as F_T*'s does
@@ -881,7 +882,7 @@ def _fill(res, cs, levels, fields):
         else:
             notes.append(f"hand-set mesh N = {system.mesh.size}: the estimate {est.error:.2e} (from N/4, N/2, N) "
                          "is above the tolerance")
-    elif not explicit and not cs.accepts(est):  # asked of the low-speed functionals (CaseSolver.require_order)
+    elif not explicit and not accepted:  # asked of the low-speed functionals (CaseSolver.require_order)
         why = "has no measured order" if est.order is None else "comes from levels that do not change monotonically"
         notes.append(f"irregular convergence up to N = {system.mesh.size}: the estimate {est.error:.2e} {why}")
     res.reason = "; ".join(notes)
