@@ -70,8 +70,10 @@ LEVEL_RATIO = math.sqrt(2.0)
 FIRST_LEVEL = 0.5
 #: the multipliers of the Richardson levels, coarsest first.
 LEVEL_MULTIPLIERS = tuple(FIRST_LEVEL * LEVEL_RATIO ** i for i in range(64))
-#: largest number of elements on the finest mesh.
-MAX_ELEMENTS = 2400
+#: largest number of elements on the finest mesh: at lam = 30 and 50, k = 1e-3, W = 0.1, V0 = 1e-3 the levels up to
+#: 2039 and 2103 elements (the cap was 2400) missed tol, and with one more level each (2884, 2970) met it, within
+#: 8.2e-4 and 8.4e-4 (relative) of references on two other mesh families (a dense LU at 3000 elements: 0.75 s).
+MAX_ELEMENTS = 3000
 #: the cold start traces the load-approach curve at lam = min(lam, TRACE_TABOR).
 TRACE_TABOR = 1.0
 #: largest factor on lam per step of the cold start's continuation in lam, with the edges tracked ...
