@@ -16,6 +16,18 @@ class SolveFailure(NumericalFailure):
     """A level could not be solved (carries the reason)."""
 
 
+class TaborStall(SolveFailure):
+    """The continuation in lam stopped short of its target: at lam = ``tabor``, where ``level`` was the last
+    state solved (not pickled: the solver catches it in the same process)."""
+
+    def __init__(self, tabor, level=None):
+        super().__init__(f"continuation in lam stalled at lam = {tabor:.4g}")
+        self.tabor, self.level = tabor, level
+
+    def __reduce__(self):
+        return TaborStall, (self.tabor,)
+
+
 @dataclass
 class Level:
     """A converged solution on one mesh."""

@@ -331,7 +331,7 @@ class PulloffSearch:
         it ran at the target (lam = 20 and 30 there) it found nothing deeper.
         """
         self.unchecked = None
-        if not self._descends():
+        if not self.descends:
             return fold
         above = self._stable_side(fold)
         if above is None:
@@ -350,11 +350,12 @@ class PulloffSearch:
     def _past_internal_fold(self, level, target):
         """The state at ``target`` when unloading from ``level`` met a fold above it: if that fold is an internal
         one (:meth:`lowest_beyond`), the branch goes on below it (:meth:`descend_to`); else "load below pull-off"."""
-        if not self._descends():
+        if not self.descends:
             raise SolveFailure(below_pulloff_reason(target, level.load))
         return self.descend_to(level, target)
 
-    def _descends(self):
+    @property
+    def descends(self):
         """True when the branch is followed past its folds: a viscoelastic solid off the low-speed path (whose
         retardation lengths are below the elements at the edges: it is nearly the relaxed, elastic solid)."""
         return not (self.owner.elastic or self.owner.low_speed)

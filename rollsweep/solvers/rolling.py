@@ -58,7 +58,7 @@ from ..bem.tracking import (
 from ..errors import InputError, NumericalFailure
 from ..model import JKR_PULLOFF_LOAD, gap_from_logy, logy_from_gap
 from .base import guarded, settings_from
-from .level import Level, SolveFailure, guess_measures, measure
+from .level import Level, SolveFailure, TaborStall, guess_measures, measure
 from .lowspeed import spectral_friction
 from .pulloff import PULLOFF_REFERENCE_LOAD, PulloffSearch
 from .result import Fields, SolveResult
@@ -68,12 +68,24 @@ from .richardson import RestartFiner, StopRefinement, estimate_with_check, extra
 LEVEL_RATIO = math.sqrt(2.0)
 #: resolution multiplier of the coarsest Richardson level (the adapted mesh has 1).
 FIRST_LEVEL = 0.5
+#: a level up to this multiplier that fails before any level is solved starts the sequence finer: the pull-off
+#: walked down at lam = 50, k = 1e-3, V0 = 0.1 has a contact 0.12 wide and its trailing peak 3.3 behind it, and
+#: the pull-off search failed on the family's mesh at m = 1 (743 elements) and converged at m = 1.41, 2, 2.83.
+LATEST_FIRST_LEVEL = 2.0
 #: the multipliers of the Richardson levels, coarsest first.
 LEVEL_MULTIPLIERS = tuple(FIRST_LEVEL * LEVEL_RATIO ** i for i in range(64))
 #: largest number of elements on the finest mesh: at lam = 30 and 50, k = 1e-3, W = 0.1, V0 = 1e-3 the levels up to
 #: 2039 and 2103 elements (the cap was 2400) missed tol, and with one more level each (2884, 2970) met it, within
 #: 8.2e-4 and 8.4e-4 (relative) of references on two other mesh families (a dense LU at 3000 elements: 0.75 s).
 MAX_ELEMENTS = 3000
+#: a pull-off walked down the branch (:meth:`CaseSolver.pulloff_walked_down`) is unloaded under load control
+#: to this fraction of its expected load first (WALK_RESTART_FRACTION of the load the last walk found, when it
+#: walks again at that load's V) ...
+WALK_START_FRACTION = 0.25
+WALK_RESTART_FRACTION = 0.8
+#: ... until its V matches its load to this in ln V, at most WALK_MAX_ROUNDS times.
+WALK_SPEED_RTOL = 2e-3
+WALK_MAX_ROUNDS = 4
 #: the cold start traces the load-approach curve at lam = min(lam, TRACE_TABOR).
 TRACE_TABOR = 1.0
 #: largest factor on lam per step of the cold start's continuation in lam, with the edges tracked ...
@@ -391,7 +403,12 @@ class CaseSolver:
         else:
             stage, level = self.traced_start(goal, comoving, half)
         if stage.tabor < goal.tabor:
-            level = self.continue_in_tabor(stage, level, goal.tabor, half)
+            try:
+                level = self.continue_in_tabor(stage, level, goal.tabor, half)
+            except TaborStall as stall:
+                if not (stage.pulloff and self.pulloff.descends):  # (a viscoelastic pull-off off the low-speed path)
+                    raise
+                return self.pulloff_walked_down(goal, (stage.tabor, level.load), stall, half)
         if comoving:
             try:
                 level = self.pulloff.march_from(level)
@@ -410,11 +427,12 @@ class CaseSolver:
             level = self.pulloff.unload(level, remesh=True, stop_at=goal.target)
         return level
 
-    def traced_start(self, goal, comoving, half):
-        """(stage, level): the curve traced at lam0 = min(lam, TRACE_TABOR) and solved at the goal's target (the
-        reference load for a pull-off on moving meshes, or for a tensile load beyond lam0's pull-off), adapted."""
+    def traced_start(self, goal, reference, half):
+        """(stage, level): the curve traced at lam0 = min(lam, TRACE_TABOR) and solved at the goal's target, or
+        with ``reference`` at the reference load (a pull-off on moving meshes or walked down,
+        :meth:`pulloff_walked_down`; or a tensile load beyond lam0's pull-off), adapted."""
         stage = replace(goal, tabor=min(goal.tabor, TRACE_TABOR),
-                        target=PULLOFF_REFERENCE_LOAD if comoving else goal.target)
+                        target=PULLOFF_REFERENCE_LOAD if reference else goal.target)
         try:
             level = self.solve_level(stage, graded_mesh(_initial_features(stage), half, 1.0))
         except NumericalFailure:
@@ -447,6 +465,55 @@ class CaseSolver:
         self.notes.extend(below.notes)
         self.pulloff.estimate = level.load
         return level
+
+    def pulloff_walked_down(self, goal, first, stall, half):
+        """The pull-off at the goal's lam where the continuation along the fold stalled (``stall``): the branch
+        walked down from W = 0 at the goal's lam to its lowest load (:meth:`walk_down`), at the V of an expected
+        pull-off load, then again at the V of the load found until V = V0 a0(W)/beta holds to WALK_SPEED_RTOL.
+
+        The first expected load is the power of lam through the continuation's first fold ``first`` =
+        (lam, W) and its last (:func:`power_law_load`).  V is made consistent by walking again, not by continuing
+        the fold in V: the folds here are near-cusps, and from the walked fold at lam = 30 and 50, k = 1e-3,
+        V0 = 0.1 the extended system failed at every step in ln V down to 1e-4.  Each walk divides the mismatch in
+        ln V by about seven (W_po grows like V^0.28 there, and a0 like |W|^0.5), and the Richardson levels'
+        secant on V then starts close to its answer (:meth:`PulloffSearch.solve`).
+
+        Not on the low-speed path, where the branch is not followed past its folds (:attr:`PulloffSearch.descends`):
+        at lam = 30, k = 1e-3, V0 = 1e-3 (stalled at lam = 26.75) the first walk took 1056 s, and the second
+        round's unloading met a fold at W = -0.167.
+        """
+        expected = power_law_load(first, (stall.tabor, stall.level.load), goal.tabor)
+        fraction = WALK_START_FRACTION
+        for _ in range(WALK_MAX_ROUNDS):
+            self.pulloff.estimate = expected
+            lowest = self.walk_down(goal, fraction * expected, stall, half)
+            self.pulloff.estimate = lowest.load
+            if abs(math.log(self.speed / lowest.system.speed)) < WALK_SPEED_RTOL:
+                self.notes.append(f"pull-off: the continuation along the fold stalled at lam = {stall.tabor:.4g}, "
+                                  "so the branch was walked down from W = 0 at the case's lam")
+                return lowest
+            expected, fraction = lowest.load, WALK_RESTART_FRACTION
+        raise SolveFailure(f"pull-off: walked down the branch {WALK_MAX_ROUNDS} times, V = V0 a0(W)/beta did not "
+                           f"settle (last W = {lowest.load:.6g})")
+
+    def walk_down(self, goal, start, stall, half):
+        """The lowest load of the branch at the goal's lam and the current V: the branch solved at W = 0 by the
+        loaded continuation in lam, unloaded under load control to ``start`` (a tensile load: the descent ends once
+        W has risen a fraction of |W| above the lowest load met, which from W = 0 is at once), then followed
+        through its folds (:meth:`PulloffSearch.descend`).
+
+        At lam = 50, k = 1e-3, V0 = 0.1 (the continuation along the fold stalled at lam = 28.71) the walk from
+        -2.13 passed 960 points in 290 s to the lowest load, -8.7286; unloading under load control on the same
+        meshes failed after 1000 steps.
+        """
+        stage, level = self.traced_start(goal, True, half)
+        try:
+            level = self.continue_in_tabor(stage, level, goal.tabor, half)
+        except TaborStall as again:
+            raise SolveFailure(f"pull-off: the continuation along the fold stalled at lam = {stall.tabor:.4g}, "
+                               f"and at W = 0 at lam = {again.tabor:.4g}") from None
+        level = self.pulloff.unload(level, remesh=True, stop_at=start)
+        return self.pulloff.descend(level)
 
     def _leave_moving_meshes(self, exc):
         """Search the pull-off by the bracketing search from here on, saying why in the notes."""
@@ -507,7 +574,7 @@ class CaseSolver:
                         continue
                 factor = retry
                 if factor < MIN_TABOR_STEP:
-                    raise SolveFailure(f"continuation in lam stalled at lam = {stage.tabor:.4g}") from None
+                    raise TaborStall(stage.tabor, level) from None
                 continue
             stage = trial
             if not tracked:
@@ -628,7 +695,7 @@ class CaseSolver:
             try:
                 return self._family_level(graded_mesh(feats, half, mult), levels[-1] if levels else adapted, adapted)
             except NumericalFailure as exc:
-                if mult < 1.0:  # too coarse for this case: start the sequence finer
+                if mult < 1.0 or (not levels and mult < LATEST_FIRST_LEVEL):  # too coarse: start the sequence finer
                     raise RestartFiner from None
                 if len(levels) < 3:
                     raise
@@ -674,6 +741,16 @@ def is_low_speed(problem, material, speed_load, settings):
         return False
     peak_element = min(PEAK_WIDTH / problem.tabor ** 2, 1.0) / 20.0
     return max(V for _, V in terms) < LOW_SPEED_RATIO * peak_element
+
+
+def power_law_load(first, last, tabor):
+    """The load at lam = ``tabor`` on the power of lam through ``first`` and ``last`` = (lam, W) (same sign),
+    with the exponent held in [0, 1]; ``last``'s load where the two lam are the same."""
+    (lam1, load1), (lam2, load2) = first, last
+    if lam2 == lam1 or load1 * load2 <= 0:
+        return load2
+    exponent = min(max(math.log(load2 / load1) / math.log(lam2 / lam1), 0.0), 1.0)
+    return load2 * (tabor / lam2) ** exponent
 
 
 def low_speed_first_level(tabor):

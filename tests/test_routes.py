@@ -1,0 +1,64 @@
+"""The route a pull-off's cold start takes where its continuation along the fold stalls (docs/model.md §4).
+
+A stall is forced at the first continuation of a case, and the route's answer is held against the branch traced
+on one fine mesh.
+"""
+import pickle
+
+import pytest
+
+from rollsweep import Problem, solve
+from rollsweep.solvers import rolling
+from rollsweep.solvers.level import TaborStall
+
+
+@pytest.fixture
+def stall_once(monkeypatch):
+    """Each solver's first continuation in lam stalls where it starts."""
+    original = rolling.CaseSolver.continue_in_tabor
+
+    def continue_in_tabor(self, stage, level, tabor, half):
+        if not getattr(self, "_stalled", False):
+            self._stalled = True
+            raise TaborStall(stage.tabor, level)
+        return original(self, stage, level, tabor, half)
+
+    monkeypatch.setattr(rolling.CaseSolver, "continue_in_tabor", continue_in_tabor)
+
+
+def test_a_stall_says_where_and_pickles_without_its_state():
+    stall = TaborStall(28.7149, level=object())
+    assert str(stall) == "continuation in lam stalled at lam = 28.71"
+    again = pickle.loads(pickle.dumps(stall))
+    assert isinstance(again, TaborStall) and again.tabor == 28.7149 and again.level is None
+
+
+@pytest.mark.parametrize("first, last, tabor, expected", [
+    ((10.0, -2.0), (20.0, -4.0), 40.0, -8.0),      # exponent 1
+    ((10.0, -2.0), (40.0, -4.0), 160.0, -8.0),     # exponent 1/2
+    ((10.0, -4.0), (20.0, -2.0), 40.0, -2.0),      # a falling |W| is held at exponent 0
+    ((10.0, -2.0), (20.0, -16.0), 40.0, -32.0),    # and a steep one at 1
+    ((10.0, -2.0), (10.0, -3.0), 40.0, -3.0),      # one lam: the last load
+])
+def test_the_expected_pulloff_load_is_a_power_of_lam_through_two_folds(first, last, tabor, expected):
+    assert rolling.power_law_load(first, last, tabor) == pytest.approx(expected)
+
+
+def test_a_pulloff_whose_continuation_along_the_fold_stalls_is_walked_down_to_the_lowest_load(stall_once):
+    """lam = 9, k = 1e-3 at the held V = 2.574: walked down from W = 0 at lam = 9, the branch passes its internal
+    fold (a minimum at -5.2037 and a maximum 9e-4 above it) to its lowest load, -5.8667 on the traced branch
+    (test_solver's shallow internal fold)."""
+    res = solve(Problem(9.0, 1e-3, "pulloff", V=2.574))
+    assert res.converged and res.accuracy_met, res.reason
+    assert "walked down" in res.reason
+    assert res.W == pytest.approx(-5.8667, rel=1e-3)
+
+
+def test_a_walked_pulloff_at_a_given_V0_walks_again_until_V_matches_its_load(stall_once):
+    """lam = 9, k = 1e-3, V0 = 1, stalled at lam = 1: the first walk runs at the V of lam = 1's pull-off, half the
+    case's own, and the walks that follow settle V = V0 a0(W)/beta; the pull-off is the one the continuation
+    along the fold finds, -5.93692 (the internal folds' section of the README)."""
+    res = solve(Problem(9.0, 1e-3, "pulloff", 1.0))
+    assert res.converged and res.accuracy_met, res.reason
+    assert "walked down" in res.reason
+    assert res.W == pytest.approx(-5.93692, abs=res.W_error_estimate + 1e-3 * 5.93692)
