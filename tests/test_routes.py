@@ -1,7 +1,7 @@
 """The route a pull-off's cold start takes where its continuation along the fold stalls (docs/model.md §4).
 
 A stall is forced at the first continuation of a case, and the route's answer is held against the branch traced
-on one fine mesh.
+on one fine mesh, or against the pull-off that the continuation along the fold finds.
 """
 import pickle
 
@@ -55,9 +55,10 @@ def test_a_pulloff_whose_continuation_along_the_fold_stalls_is_walked_down_to_th
 
 
 def test_a_walked_pulloff_at_a_given_V0_walks_again_until_V_matches_its_load(stall_once):
-    """lam = 9, k = 1e-3, V0 = 1, stalled at lam = 1: the first walk runs at the V of lam = 1's pull-off, half the
-    case's own, and the walks that follow settle V = V0 a0(W)/beta; the pull-off is the one the continuation
-    along the fold finds, -5.93692 (the internal folds' section of the README)."""
+    """lam = 9, k = 1e-3, V0 = 1, stalled at lam = 1: the first walk runs at the V of lam = 1's pull-off (1.63,
+    against 2.75 at the answer), and three more settle V = V0 a0(W)/beta to 2e-3 in ln V (measured mismatches
+    0.47, 0.05, 4.5e-3, 4e-4); the pull-off is the one the continuation along the fold finds, -5.93692 (the
+    internal folds' section of the README)."""
     res = solve(Problem(9.0, 1e-3, "pulloff", 1.0))
     assert res.converged and res.accuracy_met, res.reason
     assert "walked down" in res.reason
