@@ -9,7 +9,7 @@ import pytest
 
 from rollsweep import Problem, solve
 from rollsweep.solvers import rolling
-from rollsweep.solvers.level import TaborStall
+from rollsweep.solvers.level import SolveFailure, TaborStall
 
 
 @pytest.fixture
@@ -63,3 +63,26 @@ def test_a_walked_pulloff_at_a_given_V0_walks_again_until_V_matches_its_load(sta
     assert res.converged and res.accuracy_met, res.reason
     assert "walked down" in res.reason
     assert res.W == pytest.approx(-5.93692, abs=res.W_error_estimate + 1e-3 * 5.93692)
+
+
+@pytest.fixture
+def plain_steps_fail_above(monkeypatch):
+    """Above lam = 13 a tracked step of the continuation in lam fails unless its state is extrapolated."""
+    original = rolling.CaseSolver.tracked_step
+
+    def tracked_step(self, stage, level, path, half, quick=False, previous=None):
+        if previous is None and stage.tabor > 13.0:
+            raise SolveFailure("forced: a step from the last state alone")
+        return original(self, stage, level, path, half, quick, previous)
+
+    monkeypatch.setattr(rolling.CaseSolver, "tracked_step", tracked_step)
+
+
+def test_a_loaded_continuation_that_would_stall_goes_on_from_an_extrapolated_state(plain_steps_fail_above):
+    """lam = 20, k = 1e-3, W = 0.1, V0 = 1: with every step from the last state alone failing above lam = 13, the
+    continuation extrapolates the state from the last two steps and reaches lam = 20; F_T* is the reference on
+    two other mesh families, 50.3384 (the large-lam section of the README)."""
+    res = solve(Problem(20.0, 1e-3, 0.1, 1.0))
+    assert res.converged and res.accuracy_met, res.reason
+    assert "state extrapolated from lam = " in res.reason
+    assert res.FT_star == pytest.approx(50.3384, abs=res.error_estimate + 1e-3 * 50.3384)

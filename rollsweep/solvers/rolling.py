@@ -77,7 +77,9 @@ LEVEL_MULTIPLIERS = tuple(FIRST_LEVEL * LEVEL_RATIO ** i for i in range(64))
 #: largest number of elements on the finest mesh: at lam = 30 and 50, k = 1e-3, W = 0.1, V0 = 1e-3 the levels up to
 #: 2039 and 2103 elements (the cap was 2400) missed tol, and with one more level each (2884, 2970) met it, within
 #: 8.2e-4 and 8.4e-4 (relative) of references on two other mesh families (a dense LU at 3000 elements: 0.75 s).
-MAX_ELEMENTS = 3000
+#: At lam = 50 and 100, W = 1, V0 = 1e-3 the levels up to 2194 and 2278 (the cap was 3000) missed tol, and with one
+#: more level each (3112, 3222) met it; at lam = 50 within 4.4e-4 of the references.
+MAX_ELEMENTS = 3300
 #: a pull-off walked down the branch (:meth:`CaseSolver.pulloff_walked_down`) is unloaded under load control
 #: to this fraction of its expected load first (WALK_RESTART_FRACTION of the load the last walk found, when it
 #: walks again at that load's V) ...
@@ -541,6 +543,15 @@ class CaseSolver:
         (``quick``): lam = 20, k = 1e-3, V0 = 1 took 41 s against 230 s with
         every step's fallbacks, whose unloading from above the estimate cost
         12-60 s where the extended system failed.
+
+        A loaded continuation that would stall (its factor below MIN_TABOR_STEP)
+        goes on from there with the state extrapolated from its last two steps
+        as well (:meth:`tracked_step`), from the largest factor again: at k = 1e-3,
+        V0 = 1e-3, W = 1 the steps from the last state alone failed at every factor
+        down to 1.004 past lam = 30.29, and so extrapolated they reached lam = 50
+        and 100.  Along a pull-off's fold at low speed it did not help (lam = 30,
+        V0 = 1e-3: every step past lam = 26.75 still failed), so a stalled fold
+        stops as before (:class:`~rollsweep.solvers.level.TaborStall`).
         """
         tracked = tabor > TRACKING_TABOR
         # along a fold found directly (PulloffSearch.fold), from V >= FAST_FOLD_SPEED: quick steps from an
@@ -550,6 +561,9 @@ class CaseSolver:
         largest = PLAIN_TABOR_STEP if not tracked else FOLD_TABOR_STEP if fast else TABOR_STEP
         path = EdgePath(stage.tabor, measure(level), level.approach) if tracked else None
         factor = largest
+        # the state is extrapolated from the last two steps along a fast fold, and (from where it would stall)
+        # along a loaded continuation
+        extrapolated = fast
         descended = previous = None
         while stage.tabor < tabor:
             trial = replace(stage, tabor=min(tabor, stage.tabor * factor))
@@ -557,8 +571,8 @@ class CaseSolver:
             quick = fast and trial.tabor >= FOLD_END_FACTOR * stage.tabor
             try:
                 if tracked:
-                    step = self.tracked_step(trial, level, path, half, quick, previous)
-                    level, previous = step, (level if fast else None)  # the state is extrapolated only if fast
+                    step = self.tracked_step(trial, level, path, half, quick, previous if extrapolated else None)
+                    level, previous = step, level
                 else:
                     level = self.step_level(trial, level.mesh, level.guess())
                     level, _ = self.adapt(trial, level, half, rounds=1, step=True)
@@ -573,7 +587,10 @@ class CaseSolver:
                         path = EdgePath(stage.tabor, measure(level), level.approach)
                         continue
                 factor = retry
-                if factor < MIN_TABOR_STEP:
+                if factor < MIN_TABOR_STEP and tracked and not (extrapolated or stage.pulloff) and previous is not None:
+                    extrapolated, factor = True, largest
+                    self.notes.append(f"continuation in lam: the state extrapolated from lam = {stage.tabor:.4g} on")
+                elif factor < MIN_TABOR_STEP:
                     raise TaborStall(stage.tabor, level) from None
                 continue
             stage = trial
