@@ -92,3 +92,33 @@ def test_a_pulloff_whose_levels_fail_on_moving_meshes_is_solved_again_by_the_bra
     assert cs.graded_levels(5.0, "a guess") == ["levels"]
     assert calls == [(True, "a guess"), (False, None)]
     assert "found by the bracketing search instead" in cs.notes[0] and "Newton" in cs.notes[0]
+
+
+def test_a_viscoelastic_pulloff_searches_on_moving_meshes_only_on_the_low_speed_path():
+    """k = 1e-3, V0 = 1e-3 at lam = 20: V = 1.5e-3 at the JKR load puts the case on meshes graded on V, where
+    the folds are found directly; on the low-speed path (nearly the relaxed solid) on moving meshes."""
+    problem, material, settings = Problem(20.0, 1e-3, "pulloff", V0=1e-3), Material(1e-3), settings_from(None)
+    graded = rolling.CaseSolver(problem, material, settings)
+    assert not graded.low_speed and graded.pulloff.direct and not graded.pulloff.comoving
+    low = rolling.CaseSolver(problem, material, settings, low_speed=True)
+    assert low.pulloff.comoving and not low.pulloff.descends
+
+
+def test_a_failed_pulloff_is_retried_on_the_other_path_and_an_inaccurate_one_is_not():
+    problem, material, settings = Problem(20.0, 1e-3, "pulloff", V0=1e-3), Material(1e-3), settings_from(None)
+    failed, inaccurate = SimpleNamespace(converged=False), SimpleNamespace(converged=True, accuracy_met=False)
+    for low_speed in (False, True):
+        assert rolling._retry_other_path(problem, failed, low_speed, material, settings)
+        assert not rolling._retry_other_path(problem, inaccurate, low_speed, material, settings)
+
+
+@pytest.mark.slow
+def test_a_low_speed_pulloff_on_moving_meshes_agrees_with_the_one_on_meshes_graded_on_v():
+    """lam = 12, k = 1e-3, V0 = 1e-3 on the low-speed path (moving meshes, friction from the dissipation form)
+    against the same case on meshes graded on V (bracketed folds, friction from the pressure slope), measured:
+    -1.777820 +- 1.5e-5 and F_T* = 0.313463 +- 6.4e-5 (322 s); the low-speed path gave -1.777811 +- 5e-6 and
+    0.313485 +- 7e-7 (130 s)."""
+    res = solve(Problem(12.0, 1e-3, "pulloff", V0=1e-3), path="low-speed")
+    assert res.converged and res.accuracy_met, res.reason
+    assert res.W == pytest.approx(-1.777820, abs=res.W_error_estimate + 1.5e-5)
+    assert res.FT_star == pytest.approx(0.313463, abs=res.error_estimate + 6.4e-5)

@@ -201,9 +201,12 @@ class PulloffSearch:
     @property
     def comoving(self):
         """True when the pull-off is searched on meshes that move with the edges (:mod:`.comoving`): above
-        DIRECT_FOLD_TABOR, for an elastic solid.  A viscoelastic one there finds its folds directly (on the
-        moving meshes the march failed at lam = 20, k = 1e-3, V0 = 0.1, 1 and 1e3, docs/model.md §4)."""
-        return self.moving_meshes and not self.direct and self.owner.elastic
+        DIRECT_FOLD_TABOR, for an elastic solid and for a viscoelastic one on the low-speed path (nearly the
+        relaxed solid, its edges as sharp; lam = 20, k = 1e-3, V0 = 1e-3: -1.869616 +- 4e-6 in 190 s, where
+        on meshes graded on V the levels failed).  A viscoelastic one off the low-speed path finds its folds
+        directly (on the moving meshes the march failed at lam = 20, k = 1e-3, V0 = 0.1, 1 and 1e3,
+        docs/model.md §4)."""
+        return self.moving_meshes and not self.direct and (self.owner.elastic or self.owner.low_speed)
 
     def _comoving(self, system, guess, cold):
         """Pull-off above DIRECT_FOLD_TABOR on meshes that move with the edges (:mod:`.comoving`).

@@ -390,10 +390,10 @@ class CaseSolver:
         against 3.9 s continued at W = 0 and unloaded).  The fold it reaches is
         then followed past, to the branch's lowest load
         (:meth:`rollsweep.solvers.pulloff.PulloffSearch.lowest_beyond`).
-        An elastic pull-off above DIRECT_FOLD_TABOR is continued at W = 0 and
-        unloaded on meshes that move with the edges
+        An elastic pull-off above DIRECT_FOLD_TABOR (and one on the low-speed
+        path) is continued at W = 0 and unloaded on meshes that move with the edges
         (:meth:`rollsweep.solvers.pulloff.PulloffSearch.march_from`); where that
-        fails, the start is made again along the fold.  A viscoelastic
+        fails, the start is made again along the fold.  Any other viscoelastic
         pull-off above TRACKING_TABOR starts from the pull-off at that lam
         (:meth:`pulloff_below`), whose fold is the branch's lowest there.
         """
@@ -480,9 +480,10 @@ class CaseSolver:
         ln V by about seven (W_po grows like V^0.28 there, and a0 like |W|^0.5), and the Richardson levels'
         secant on V then starts close to its answer (:meth:`PulloffSearch.solve`).
 
-        Not on the low-speed path, where the branch is not followed past its folds (:attr:`PulloffSearch.descends`):
-        at lam = 30, k = 1e-3, V0 = 1e-3 (stalled at lam = 26.75) the first walk took 1056 s, and the second
-        round's unloading met a fold at W = -0.167.
+        Not on the low-speed path, where the branch is not followed past its folds (:attr:`PulloffSearch.descends`).
+        It fails at lam = 30, k = 1e-3, V0 = 1e-3 (stalled at lam = 26.75; meshes graded on V, its V being above
+        the low-speed threshold): the first walk took 1056 s, and the second round's unloading met a fold at
+        W = -0.167.
         """
         expected = power_law_load(first, (stall.tabor, stall.level.load), goal.tabor)
         fraction = WALK_START_FRACTION
@@ -894,14 +895,17 @@ def _retry_other_path(problem, res, low_speed, material, settings):
 
     After a failed or inaccurate solve of a viscoelastic case on automatic
     meshes, by either path (the low-speed path is valid at any speed).  A
-    pull-off case only after a failed low-speed solve: its other path costs as
-    much again and, where measured (lam = 10, k = 1e-4, V0 = 1e-5), missed
-    the tolerance too.
+    pull-off case only after a failed solve: its other path costs as much
+    again and, where measured after an inaccurate one (lam = 10, k = 1e-4,
+    V0 = 1e-5), missed the tolerance too.  After a failure it can succeed: at
+    lam = 20, k = 1e-3, V0 = 1e-3 the levels on meshes graded on V failed, and
+    on the low-speed path (on meshes that move with the edges,
+    :attr:`~rollsweep.solvers.pulloff.PulloffSearch.comoving`) it met the tolerance.
     """
     if settings.uniform or not material.terms(1.0):
         return False
     if problem.pulloff:
-        return low_speed and not res.converged
+        return not res.converged
     return not (res.converged and res.accuracy_met)
 
 
