@@ -6,6 +6,7 @@ the wall-time column ``seconds``.  Warm-start chains are cut by the spec
 alone, so results must agree to the last digit whatever the executor, the
 number of workers, the shard or the interruptions.
 """
+import multiprocessing
 import os
 import random
 import shutil
@@ -13,6 +14,7 @@ import signal
 import subprocess
 import sys
 import time
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 import h5py
@@ -26,6 +28,7 @@ from rollsweep.errors import ArchiveBusy, ArchiveError
 from rollsweep.solvers.result import SolveResult
 from rollsweep.sweeps import archive
 from rollsweep.sweeps.driver import run_sweep
+from rollsweep.sweeps.executors import ProcessPool
 from rollsweep.sweeps.journal import ArchiveLock, journal_dir, lock_path
 from rollsweep.sweeps.merge import merge_archives
 from rollsweep.sweeps.reports import export_columns, summarize
@@ -321,6 +324,23 @@ def test_a_dead_worker_stops_the_run_without_failing_cases(tmp_path):
     assert proc.returncode == 1 and "a worker process died" in stderr, stderr
     assert "failed" not in set(archive.case_status(out).values())
     assert invoke(["run", spec, "-o", out, "--no-progress"]).exit_code == 0
+
+
+def test_a_killed_local_worker_is_seen_by_the_pool_itself():
+    """check_workers does not wait for the executor, which misses a worker killed while writing its result
+    (scripts/worker_killed_mid_result.py: with a 400 MB result killed 0.6 s into returning it, no future
+    completed within 10 s, and the interpreter hung at exit)."""
+    pool = ProcessPool(1)
+    try:
+        pool.submit(time.sleep, 30)
+        pool.check_workers()  # alive: nothing to say
+        for child in multiprocessing.active_children():
+            child.kill()
+            child.join(10)
+        with pytest.raises(BrokenProcessPool, match="ended with exit code -9"):
+            pool.check_workers()
+    finally:
+        pool.abort()
 
 
 def test_second_writer_is_refused(tmp_path):

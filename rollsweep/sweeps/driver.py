@@ -265,6 +265,8 @@ def _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, 
         show_progress()
         while pending and not stop.is_set():
             done, _ = cf.wait(pending, timeout=0.2, return_when=cf.FIRST_COMPLETED)
+            if not done:
+                pool.check_workers()  # a worker killed while writing its result completes no future
             harvest(done)
             if time.monotonic() - last_commit >= interval:
                 took = _commit_journal(path, journal, run=(run_name, dict(run, cases_run=report.ran)), report=report)

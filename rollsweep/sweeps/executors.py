@@ -2,7 +2,7 @@
 
 Each executor is a thin adapter over an existing engine that hands out
 :class:`concurrent.futures.Future` objects; the sweep driver
-(:mod:`rollsweep.sweeps.driver`) only calls ``submit``, ``abort`` and ``close`` and
+(:mod:`rollsweep.sweeps.driver`) only calls ``submit``, ``check_workers``, ``abort`` and ``close`` and
 reads ``workers``.  Workers never touch the archive: they return results, and
 the parent is the single writer.
 
@@ -26,6 +26,7 @@ import concurrent.futures as cf
 import multiprocessing
 import os
 import signal
+from concurrent.futures.process import BrokenProcessPool
 
 from ..errors import InputError
 
@@ -67,6 +68,9 @@ class SerialPool:
     def close(self):
         pass
 
+    def check_workers(self):
+        pass
+
 
 class ProcessPool:
     """Local worker processes (spawned, so each starts with a clean BLAS)."""
@@ -78,6 +82,8 @@ class ProcessPool:
         self.workers = jobs
         self._executor = cf.ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
                                                 initializer=_ignore_stop_signals)
+        #: every worker process seen so far (:meth:`check_workers`)
+        self._seen = set()
 
     def submit(self, fn, *args):
         """Submit a task; the pool may spawn a worker for it, with the stop signals blocked.
@@ -90,12 +96,17 @@ class ProcessPool:
         parent receives a signal sent meanwhile as soon as the mask is restored.
         """
         if not hasattr(signal, "pthread_sigmask"):  # not POSIX
-            return self._executor.submit(fn, *args)
+            return self._submit(fn, *args)
         previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
         try:
-            return self._executor.submit(fn, *args)
+            return self._submit(fn, *args)
         finally:
             signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+    def _submit(self, fn, *args):
+        future = self._executor.submit(fn, *args)
+        self._seen.update(multiprocessing.active_children())  # the pool spawns its workers in submit
+        return future
 
     def abort(self):
         """Stop now: drop queued tasks and kill the workers (their cases are in flight, not lost).
@@ -104,14 +115,43 @@ class ProcessPool:
         between (the pool starts them on demand) would otherwise run a queued
         task to its end before the interpreter can exit.
         """
+        writer = self._results_writer()  # (shutdown drops the executor's reference to it)
         for child in multiprocessing.active_children():
             child.kill()
         self._executor.shutdown(wait=False, cancel_futures=True)
         for child in multiprocessing.active_children():
             child.kill()
+        if writer is not None:
+            writer.close()
 
     def close(self):
         self._executor.shutdown(wait=True)
+
+    def check_workers(self):
+        """Raise BrokenProcessPool if a worker has died.
+
+        The executor sees a dead worker by itself, except one killed while it
+        was writing a result: the executor's manager thread then waits for the
+        rest of that message for ever (this process holds the pipe's write end
+        too), and no future completes.  That hung a run whose workers were
+        killed (tests/test_sweep.py, the dead-worker test, once in CI: the
+        manager thread in ``Connection._recv``).
+        """
+        self._seen.update(multiprocessing.active_children())
+        dead = [p for p in self._seen if p.exitcode is not None]
+        if dead:
+            raise BrokenProcessPool(f"worker pid {dead[0].pid} ended with exit code {dead[0].exitcode}")
+
+    def _results_writer(self):
+        """This process's write end of the executor's results pipe, or None.
+
+        :meth:`abort` closes it once the workers are dead, so that a manager
+        thread blocked in a half-written result reads EOF, marks the pool
+        broken and ends.  Otherwise the interpreter would hang at exit, since
+        it joins that thread.  The attribute is private to CPython's executor,
+        hence the guard.
+        """
+        return getattr(getattr(self._executor, "_result_queue", None), "_writer", None)
 
 
 class DaskPool:
@@ -150,6 +190,9 @@ class DaskPool:
         if self._cluster is not None:
             self._cluster.close()
 
+    def check_workers(self):
+        """Nothing to check here: the engine reports lost workers itself."""
+
 
 def _jobqueue_cluster(options):
     import dask_jobqueue
@@ -184,6 +227,9 @@ class MpiPool:
 
     def close(self):
         self._executor.shutdown(wait=True)
+
+    def check_workers(self):
+        """Nothing to check here: the engine reports lost workers itself."""
 
 
 EXECUTORS = ("process", "dask", "mpi")
