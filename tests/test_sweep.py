@@ -330,13 +330,16 @@ def test_a_killed_local_worker_is_seen_by_the_pool_itself():
     """check_workers does not wait for the executor, which misses a worker killed while writing its result
     (scripts/worker_killed_mid_result.py: with a 400 MB result killed 0.6 s into returning it, no future
     completed within 10 s, and the interpreter hung at exit)."""
+    before = set(multiprocessing.active_children())
     pool = ProcessPool(1)
     try:
         pool.submit(time.sleep, 30)
+        workers = set(multiprocessing.active_children()) - before
+        assert len(workers) == 1, workers
         pool.check_workers()  # alive: nothing to say
-        for child in multiprocessing.active_children():
-            child.kill()
-            child.join(10)
+        for worker in workers:
+            worker.kill()
+            worker.join(30)
         with pytest.raises(BrokenProcessPool, match="ended with exit code -9"):
             pool.check_workers()
     finally:

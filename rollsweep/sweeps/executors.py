@@ -104,8 +104,10 @@ class ProcessPool:
             signal.pthread_sigmask(signal.SIG_SETMASK, previous)
 
     def _submit(self, fn, *args):
+        before = set(multiprocessing.active_children())
         future = self._executor.submit(fn, *args)
-        self._seen.update(multiprocessing.active_children())  # the pool spawns its workers in submit
+        # the pool spawns its workers in submit; other children of this process are not its workers
+        self._seen.update(set(multiprocessing.active_children()) - before)
         return future
 
     def abort(self):
@@ -137,7 +139,6 @@ class ProcessPool:
         killed (tests/test_sweep.py, the dead-worker test, once in CI: the
         manager thread in ``Connection._recv``).
         """
-        self._seen.update(multiprocessing.active_children())
         dead = [p for p in self._seen if p.exitcode is not None]
         if dead:
             raise BrokenProcessPool(f"worker pid {dead[0].pid} ended with exit code {dead[0].exitcode}")
