@@ -588,11 +588,12 @@ class CaseSolver:
                         path = EdgePath(stage.tabor, measure(level), level.approach)
                         continue
                 factor = retry
-                if factor < MIN_TABOR_STEP and tracked and not (extrapolated or stage.pulloff) and previous is not None:
+                if factor < MIN_TABOR_STEP:
+                    if not tracked or extrapolated or stage.pulloff or previous is None:
+                        raise TaborStall(stage.tabor, level) from None
+                    # a loaded continuation: go on from the state extrapolated from its last two steps
                     extrapolated, factor = True, largest
                     self.notes.append(f"continuation in lam: the state extrapolated from lam = {stage.tabor:.4g} on")
-                elif factor < MIN_TABOR_STEP:
-                    raise TaborStall(stage.tabor, level) from None
                 continue
             stage = trial
             if not tracked:

@@ -82,7 +82,7 @@ class ProcessPool:
         self.workers = jobs
         self._executor = cf.ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
                                                 initializer=_ignore_stop_signals)
-        #: every worker process seen so far (:meth:`check_workers`)
+        #: the worker processes its submits have spawned (:meth:`check_workers`)
         self._seen = set()
 
     def submit(self, fn, *args):
