@@ -86,3 +86,39 @@ def test_a_loaded_continuation_that_would_stall_goes_on_from_an_extrapolated_sta
     assert res.converged and res.accuracy_met, res.reason
     assert "state extrapolated from lam = " in res.reason
     assert res.FT_star == pytest.approx(50.3384, abs=res.error_estimate + 1e-3 * 50.3384)
+
+
+
+def stall_light_loads(monkeypatch):
+    """From here on a continuation in lam at a load below ROUTE_LOAD stalls where it starts."""
+    original = rolling.CaseSolver.continue_in_tabor
+
+    def continue_in_tabor(self, stage, level, tabor, half):
+        if not stage.pulloff and stage.target < rolling.ROUTE_LOAD:
+            raise TaborStall(stage.tabor, level)
+        return original(self, stage, level, tabor, half)
+
+    monkeypatch.setattr(rolling.CaseSolver, "continue_in_tabor", continue_in_tabor)
+
+
+def test_a_loaded_case_whose_continuation_stalls_is_reached_from_the_route_load(monkeypatch):
+    """lam = 20, k = 1e-3, W = 0.1, V0 = 1 with no continuation in lam at W = 0.1: continued in lam at W = 1 and
+    then in W down to 0.1 at lam = 20 (V following W), it gives the reference on two other mesh families,
+    50.3384."""
+    stall_light_loads(monkeypatch)
+    res = solve(Problem(20.0, 1e-3, 0.1, 1.0))
+    assert res.converged and res.accuracy_met, res.reason
+    assert "stalled at lam = 1: continued in lam at W = 1 instead, then in W at lam = 20" in res.reason
+    assert res.FT_star == pytest.approx(50.3384, abs=res.error_estimate + 1e-3 * 50.3384)
+
+
+def test_the_route_load_keeps_a_held_speed(monkeypatch):
+    """At a held V the route runs at that V at every load: lam = 12, k = 1e-3, W = 0.3, V = 0.5 by the route
+    and by the continuation in lam at W = 0.3."""
+    direct = solve(Problem(12.0, 1e-3, 0.3, V=0.5))
+    stall_light_loads(monkeypatch)
+    res = solve(Problem(12.0, 1e-3, 0.3, V=0.5))
+    assert res.converged and res.accuracy_met, res.reason
+    assert "then in W at lam = 12" in res.reason and "then in W" not in direct.reason
+    assert res.V == direct.V == 0.5
+    assert res.FT_star == pytest.approx(direct.FT_star, abs=res.error_estimate + direct.error_estimate)

@@ -78,8 +78,10 @@ LEVEL_MULTIPLIERS = tuple(FIRST_LEVEL * LEVEL_RATIO ** i for i in range(64))
 #: 2039 and 2103 elements (the cap was 2400) missed tol, and with one more level each (2884, 2970) met it, within
 #: 8.2e-4 and 8.4e-4 (relative) of references on two other mesh families (a dense LU at 3000 elements: 0.75 s).
 #: At lam = 50 and 100, W = 1, V0 = 1e-3 the levels up to 2194 and 2278 (the cap was 3000) missed tol, and with one
-#: more level each (3112, 3222) met it; at lam = 50 within 4.4e-4 of the references.
-MAX_ELEMENTS = 3300
+#: more level each (3112, 3222) met it; at lam = 50 within 4.4e-4 of the references.  At lam = 100, W = 0.1,
+#: V0 = 1e-3 (reached from W = 1, :meth:`CaseSolver.down_from_route_load`) the levels converge at order 1.1 and
+#: stopped at 2348 elements with 7.9057 +- 0.009 (tol 0.0079), the next level (3320) just above the cap of 3300.
+MAX_ELEMENTS = 3400
 #: a pull-off walked down the branch (:meth:`CaseSolver.pulloff_walked_down`) is unloaded under load control
 #: to this fraction of its expected load first (WALK_RESTART_FRACTION of the load the last walk found, when it
 #: walks again at that load's V) ...
@@ -142,6 +144,15 @@ FOLD_END_FACTOR = 1.02
 FAST_FOLD_SPEED = 1.0
 #: the factor grows after a step that Newton solved in at most this many iterations.
 EASY_STEP_ITERATIONS = 15
+#: a loaded case below this load whose continuation in lam stalls is continued in lam at this load instead, and
+#: then in W down to its own load (:meth:`CaseSolver.down_from_route_load`): at lam = 100, k = 1e-3, W = 0.1,
+#: V0 = 1e-3 the continuation in lam stalls at 54.77, and at W = 1 it reaches lam = 100
+ROUTE_LOAD = 1.0
+#: largest factor on W per step of the continuation in W, and the factor closest to 1 it tries before it gives up
+#: (at lam = 100, k = 1e-3, V0 = 1e-3 from W = 1, 0.999 stalled at W = 0.985: steps of 0.1 % needed 12-20
+#: Newton iterations there and some failed; with 0.9999 it reached W = 0.1)
+LOAD_STEP = 0.8
+MIN_LOAD_STEP = 0.9999
 #: a step of that continuation is re-meshed on its solution when an edge lands farther than this many
 #: peak widths from where it was predicted.
 PREDICTION_SLACK = 0.5
@@ -396,6 +407,8 @@ class CaseSolver:
         fails, the start is made again along the fold.  Any other viscoelastic
         pull-off above TRACKING_TABOR starts from the pull-off at that lam
         (:meth:`pulloff_below`), whose fold is the branch's lowest there.
+        A loaded case below ROUTE_LOAD whose continuation in lam stalls is
+        continued in lam at ROUTE_LOAD and then in W (:meth:`down_from_route_load`).
         """
         goal = self.stage
         comoving = goal.pulloff and self.pulloff.comoving
@@ -408,9 +421,11 @@ class CaseSolver:
             try:
                 level = self.continue_in_tabor(stage, level, goal.tabor, half)
             except TaborStall as stall:
-                if not (stage.pulloff and self.pulloff.descends):  # (a viscoelastic pull-off off the low-speed path)
+                if stage.pulloff and self.pulloff.descends:  # (a viscoelastic pull-off off the low-speed path)
+                    return self.pulloff_walked_down(goal, (stage.tabor, level.load), stall, half)
+                if stage.pulloff or not 0.0 < goal.target < ROUTE_LOAD:
                     raise
-                return self.pulloff_walked_down(goal, (stage.tabor, level.load), stall, half)
+                return self.down_from_route_load(goal, stall, half)
         if comoving:
             try:
                 level = self.pulloff.march_from(level)
@@ -517,6 +532,63 @@ class CaseSolver:
                                f"and at W = 0 at lam = {again.tabor:.4g}") from None
         level = self.pulloff.unload(level, remesh=True, stop_at=start)
         return self.pulloff.descend(level)
+
+    def down_from_route_load(self, goal, stall, half):
+        """The loaded case at the goal's lam where its continuation in lam stalled (``stall``): the same case at
+        W = ROUTE_LOAD from its own cold start, continued in W down to the goal's load (:meth:`continue_in_load`).
+
+        At lam = 100, k = 1e-3, W = 0.1, V0 = 1e-3 the continuation in lam stalls at 54.77, where the surfaces
+        behind the leading edge come into contact over a bead about one peak width wide (docs/model.md §4); at
+        W = 1 it reaches lam = 100, and the branch followed down from there has the bead in contact (the leading
+        gap's zero at X = 1.929, at the bead).
+        """
+        problem = replace(self.problem, W=ROUTE_LOAD, V0=None) if self.problem.fixed_speed else \
+            replace(self.problem, W=ROUTE_LOAD)
+        route = CaseSolver(problem, self.material, self.settings, low_speed=self.low_speed)
+        try:
+            level = route.cold_start(half)
+        except TaborStall as again:
+            raise SolveFailure(f"{stall}, and at W = {ROUTE_LOAD:g} at lam = {again.tabor:.4g}") from None
+        finally:
+            self.count(route.iterations)
+        self.notes.extend(route.notes)
+        level = self.continue_in_load(level, goal.target, 0.5 * level.mesh.length)
+        self.notes.append(f"{stall}: continued in lam at W = {ROUTE_LOAD:g} instead, then in W at lam = "
+                          f"{goal.tabor:.4g}")
+        return level
+
+    def continue_in_load(self, level, target, half):
+        """Continuation of the loaded ``level`` in W at its lam, down to W = ``target`` < its load.
+
+        V follows W (V0 a0(W)/beta, or the V held).  Each step is a tracked step in ln W
+        (:meth:`_tracked_solve`, the widths held), and a failed step is retried with the square root of its
+        factor, down to MIN_LOAD_STEP; a step solved in at most EASY_STEP_ITERATIONS iterations lets the
+        factor grow back towards LOAD_STEP.  At lam = 100, k = 1e-3, V0 = 1e-3 from W = 1 to 0.1 it took 209
+        steps (35 of them failed, six in the first from W = 1) in 135 s, on meshes of 800-1600 elements.
+        """
+        tabor = level.system.tabor
+        path = EdgePath(level.load, measure(level), level.approach, width_power=0.0)
+        load, factor = level.load, LOAD_STEP
+        while load > target:
+            trial = max(target, load * factor)
+            speed = self.problem.speed(trial)
+
+            def solve(mesh, guess, trial=trial, speed=speed):
+                return self.solve_load(self.system(tabor, mesh, speed), trial, guess, cold=False)
+
+            try:
+                level = self._tracked_solve(trial, level, path, half, speed, solve)
+            except NumericalFailure:
+                factor = math.sqrt(factor)
+                if factor > MIN_LOAD_STEP:
+                    raise SolveFailure(f"continuation in W at lam = {tabor:.4g} stalled at W = {load:.4g}") from None
+                continue
+            load = trial
+            path.add(load, measure(level), level.approach)
+            half = 0.5 * level.mesh.length
+            if level.iterations <= EASY_STEP_ITERATIONS:
+                factor = max(LOAD_STEP, factor ** 1.25)
+        return level
 
     def _leave_moving_meshes(self, exc):
         """Search the pull-off by the bracketing search from here on, saying why in the notes."""
@@ -633,23 +705,31 @@ class CaseSolver:
         FOLD_TABOR_STEP, in 5-10 iterations, where from the last state alone the steps failed above
         factors of 1.01-1.03 and the continuation stalled at lam = 27.8.
         """
-        predicted, approach = path.predict(stage.tabor)
+        return self._tracked_solve(stage.tabor, level, path, half, level.system.speed,
+                                   lambda mesh, guess: self.step_level(stage, mesh, guess, quick), previous)
+
+    def _tracked_solve(self, parameter, level, path, half, speed, solve, previous=None):
+        """The solution at ``parameter`` of a continuation from ``level``, the last on ``path``: the edges
+        predicted, a mesh fine over them and their travel, the last state warped onto them (or extrapolated
+        from ``previous`` too), ``solve(mesh, guess)``; re-meshed on the edges found and solved again when they
+        land more than PREDICTION_SLACK peak widths from the prediction.
+        """
+        predicted, approach = path.predict(parameter)
         half = half_length_for(half, predicted)
-        speed = level.system.speed
         feats = tracking_features(self.features(predicted, speed, continuation=True), predicted,
                                   travel(path.last, predicted))
         if previous is not None:
-            (lam1, m1, _), (lam2, m2, _) = path.points[-2:]
-            t = math.log(stage.tabor / lam2) / math.log(lam2 / lam1)
+            (p1, m1, _), (p2, m2, _) = path.points[-2:]
+            t = math.log(parameter / p2) / math.log(p2 / p1)
             X, s = secant_state((level.mesh.nodes, level.s, m2), (previous.mesh.nodes, previous.s, m1), predicted, t)
             guess = (X, s, approach)
         else:
             guess = (warp_nodes(level.mesh.nodes, path.last, predicted), level.s, approach)
-        level = self.step_level(stage, graded_mesh(feats, half, TRACK_MULTIPLIER), guess, quick)
+        level = solve(graded_mesh(feats, half, TRACK_MULTIPLIER), guess)
         found = measure(level)
         if misplacement(predicted, found) > PREDICTION_SLACK:
             feats = tracking_features(self.features(found, speed, continuation=True), found)
-            level = self.step_level(stage, graded_mesh(feats, half, TRACK_MULTIPLIER), level.guess(), quick)
+            level = solve(graded_mesh(feats, half, TRACK_MULTIPLIER), level.guess())
         return level
 
     def step_level(self, stage, mesh, guess, quick=False):
