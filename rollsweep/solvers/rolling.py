@@ -551,7 +551,7 @@ class CaseSolver:
             raise SolveFailure(f"{stall}, and at W = {ROUTE_LOAD:g} at lam = {again.tabor:.4g}") from None
         finally:
             self.count(route.iterations)
-        self.notes.extend(route.notes)
+        self.notes.extend(f"at W = {ROUTE_LOAD:g}: {note}" for note in route.notes)
         level = self.continue_in_load(level, goal.target, 0.5 * level.mesh.length)
         self.notes.append(f"{stall}: continued in lam at W = {ROUTE_LOAD:g} instead, then in W at lam = "
                           f"{goal.tabor:.4g}")
