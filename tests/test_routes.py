@@ -122,3 +122,26 @@ def test_the_route_load_keeps_a_held_speed(monkeypatch):
     assert "then in W at lam = 12" in res.reason and "then in W" not in direct.reason
     assert res.V == direct.V == 0.5
     assert res.FT_star == pytest.approx(direct.FT_star, abs=res.error_estimate + direct.error_estimate)
+
+
+def test_a_pulloff_whose_walk_fails_is_unloaded_from_the_route_load(monkeypatch):
+    """lam = 9, k = 1e-3, V0 = 1 with the continuation along the fold stalled at lam = 1 and the walk failing: the
+    branch at W = 1 is unloaded at lam = 9 to where it ends, past the internal pair to its lowest load, at the V
+    of each load found until V matches it; the pull-off is the one the continuation along the fold finds,
+    -5.93692 (as in the walked case above)."""
+    original = rolling.CaseSolver.continue_in_tabor
+
+    def continue_in_tabor(self, stage, level, tabor, half):
+        if stage.pulloff:
+            raise TaborStall(stage.tabor, level)
+        return original(self, stage, level, tabor, half)
+
+    def walk_down(self, goal, start, stall, half):
+        raise SolveFailure("forced: the walk fails")
+
+    monkeypatch.setattr(rolling.CaseSolver, "continue_in_tabor", continue_in_tabor)
+    monkeypatch.setattr(rolling.CaseSolver, "walk_down", walk_down)
+    res = solve(Problem(9.0, 1e-3, "pulloff", 1.0))
+    assert res.converged and res.accuracy_met, res.reason
+    assert "unloaded from W = 1 at the case's lam (walking it down from W = 0 failed: forced" in res.reason
+    assert res.W == pytest.approx(-5.93692, abs=res.W_error_estimate + 1e-3 * 5.93692)

@@ -53,11 +53,15 @@ class EdgePath:
         parameter**width_power: -2 for lam (the narrowing of the cohesive
         zones at a fixed crack, docs/model.md §4), 0 for a parameter they do
         not follow.
+    linear : bool
+        Extrapolate in the parameter itself rather than in its logarithm (a
+        load that goes through zero; the widths are then held).
     """
 
-    def __init__(self, parameter, measures, approach, width_power=-2.0):
+    def __init__(self, parameter, measures, approach, width_power=-2.0, linear=False):
         self.points = [(float(parameter), measures, float(approach))]
-        self.width_power = width_power
+        self.width_power = 0.0 if linear else width_power
+        self.linear = linear
 
     def add(self, parameter, measures, approach):
         self.points.append((float(parameter), measures, float(approach)))
@@ -66,6 +70,14 @@ class EdgePath:
     def last(self):
         """The measures of the latest solution."""
         return self.points[-1][1]
+
+    def step_ratio(self, parameter):
+        """The step from the last solution to ``parameter`` as a multiple of the one before it (in ln parameter,
+        or in the parameter when ``linear``)."""
+        p1, p2 = self.points[-2][0], self.points[-1][0]
+        if self.linear:
+            return (parameter - p2) / (p2 - p1)
+        return math.log(parameter / p2) / math.log(p2 / p1)
 
     def predict(self, parameter):
         """(measures, approach) expected at ``parameter``.
@@ -79,20 +91,22 @@ class EdgePath:
         p2, m2, d2 = self.points[-1]
         out = dict(m2)
         if len(self.points) < 2:
-            for side in ("left", "right"):
-                out[f"width_{side}"] = m2[f"width_{side}"] * (parameter / p2) ** self.width_power
+            if not self.linear:
+                for side in ("left", "right"):
+                    out[f"width_{side}"] = m2[f"width_{side}"] * (parameter / p2) ** self.width_power
             return out, d2
         p1, m1, d1 = self.points[-2]
-        t = math.log(parameter / p2) / math.log(p2 / p1)
+        t = self.step_ratio(parameter)
         for key in EDGE_KEYS:
             if m1.get(key) is not None and m2.get(key) is not None:
                 out[key] = m2[key] + t * (m2[key] - m1[key])
-        for side in ("left", "right"):
-            # the measured widths are quantised by the elements: a secant through them is noisy, so its
-            # power is held between the fixed-crack narrowing and none
-            w1, w2 = m1[f"width_{side}"], m2[f"width_{side}"]
-            power = float(np.clip(math.log(w2 / w1) / math.log(p2 / p1), min(self.width_power, 0.0), 0.0))
-            out[f"width_{side}"] = w2 * (parameter / p2) ** power
+        if not self.linear:
+            for side in ("left", "right"):
+                # the measured widths are quantised by the elements: a secant through them is noisy, so its
+                # power is held between the fixed-crack narrowing and none
+                w1, w2 = m1[f"width_{side}"], m2[f"width_{side}"]
+                power = float(np.clip(math.log(w2 / w1) / math.log(p2 / p1), min(self.width_power, 0.0), 0.0))
+                out[f"width_{side}"] = w2 * (parameter / p2) ** power
         return out, d2 + t * (d2 - d1)
 
 

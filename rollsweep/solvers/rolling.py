@@ -153,6 +153,13 @@ ROUTE_LOAD = 1.0
 #: Newton iterations there and some failed; with 0.9999 it reached W = 0.1)
 LOAD_STEP = 0.8
 MIN_LOAD_STEP = 0.9999
+#: a pull-off unloaded from ROUTE_LOAD (:meth:`CaseSolver.unloaded_from_route_load`) is continued in ln W down to
+#: this load, then in W (:meth:`CaseSolver.unload_tracked`) by steps of UNLOAD_STEP at first, at most
+#: UNLOAD_MAX_STEP, until a step of UNLOAD_RTOL max(1, |W|) fails.
+TENSION_START_LOAD = 0.05
+UNLOAD_STEP = 0.05
+UNLOAD_MAX_STEP = 0.2
+UNLOAD_RTOL = 1e-5
 #: a step of that continuation is re-meshed on its solution when an edge lands farther than this many
 #: peak widths from where it was predicted.
 PREDICTION_SLACK = 0.5
@@ -496,23 +503,58 @@ class CaseSolver:
         secant on V then starts close to its answer (:meth:`PulloffSearch.solve`).
 
         Not on the low-speed path, where the branch is not followed past its folds (:attr:`PulloffSearch.descends`).
-        It fails at lam = 30, k = 1e-3, V0 = 1e-3 (stalled at lam = 26.75; meshes graded on V, its V being above
-        the low-speed threshold): the first walk took 1056 s, and the second round's unloading met a fold at
-        W = -0.167.
+        Where the walks fail, the same rounds are made by unloading the branch from W = ROUTE_LOAD instead
+        (:meth:`unloaded_from_route_load`).  The walks failed at lam = 30, k = 1e-3, V0 = 1e-3 (stalled at
+        lam = 26.75; meshes graded on V, its V being above the low-speed threshold): the first walk took 1056 s,
+        and the second round's unloading met a fold at W = -0.167.
         """
         expected = power_law_load(first, (stall.tabor, stall.level.load), goal.tabor)
-        fraction = WALK_START_FRACTION
-        for _ in range(WALK_MAX_ROUNDS):
+        try:
+            lowest = self._at_its_own_speed(expected, lambda load, again: self.walk_down(
+                goal, (WALK_RESTART_FRACTION if again else WALK_START_FRACTION) * load, stall, half))
+            how = "walked down from W = 0 at the case's lam"
+        except NumericalFailure as exc:
+            lowest = self._at_its_own_speed(expected, lambda load, again: self.unloaded_from_route_load(goal, half))
+            how = f"unloaded from W = {ROUTE_LOAD:g} at the case's lam (walking it down from W = 0 failed: {exc})"
+        self.notes.append(f"pull-off: the continuation along the fold stalled at lam = {stall.tabor:.4g}, so the "
+                          f"branch was {how}")
+        return lowest
+
+    def _at_its_own_speed(self, expected, lowest_at):
+        """The lowest load that ``lowest_at(expected, again)`` finds at the V of the ``expected`` load, found again
+        (``again`` True) at the V of each load found until V = V0 a0(W)/beta holds to WALK_SPEED_RTOL in ln V, at
+        most WALK_MAX_ROUNDS times."""
+        for again in range(WALK_MAX_ROUNDS):
             self.pulloff.estimate = expected
-            lowest = self.walk_down(goal, fraction * expected, stall, half)
+            lowest = lowest_at(expected, again > 0)
             self.pulloff.estimate = lowest.load
             if abs(math.log(self.speed / lowest.system.speed)) < WALK_SPEED_RTOL:
-                self.notes.append(f"pull-off: the continuation along the fold stalled at lam = {stall.tabor:.4g}, "
-                                  "so the branch was walked down from W = 0 at the case's lam")
                 return lowest
-            expected, fraction = lowest.load, WALK_RESTART_FRACTION
-        raise SolveFailure(f"pull-off: walked down the branch {WALK_MAX_ROUNDS} times, V = V0 a0(W)/beta did not "
-                           f"settle (last W = {lowest.load:.6g})")
+            expected = lowest.load
+        raise SolveFailure(f"pull-off: searched {WALK_MAX_ROUNDS} times, V = V0 a0(W)/beta did not settle (last "
+                           f"W = {lowest.load:.6g})")
+
+    def unloaded_from_route_load(self, goal, half):
+        """The pull-off at the goal's lam and the current V, found as a cylinder finds it: the branch at
+        W = ROUTE_LOAD (its cold start at this V, held), unloaded under load control at the goal's lam
+        (:meth:`continue_in_load` to TENSION_START_LOAD, then :meth:`unload_tracked`) to where it ends; the fold
+        there is solved directly and followed past to the branch's lowest load
+        (:meth:`~rollsweep.solvers.pulloff.PulloffSearch.lowest_beyond`).
+
+        At lam = 30, k = 1e-3, V0 = 1e-3 (the continuation along the fold stalls at 26.75) the walk down from
+        W = 0 found -2.0166 in 1056 s, and walked again at that load's V its unloading met a fold at W = -0.167
+        and failed; unloaded from W = 1 at that V, the branch ended at W = -2.01722 after 165 s.
+        """
+        route = CaseSolver(replace(self.problem, W=ROUTE_LOAD, V0=None, V=self.speed), self.material, self.settings,
+                           low_speed=self.low_speed)
+        try:
+            level = route.cold_start(half)
+            level = route.continue_in_load(level, TENSION_START_LOAD, 0.5 * level.mesh.length)
+            level = route.unload_tracked(level, 0.5 * level.mesh.length)
+        finally:
+            self.count(route.iterations)
+        fold = self.pulloff.fold(goal.tabor, level.mesh, level.guess())
+        return self.pulloff.lowest_beyond(fold, keep=True)
 
     def walk_down(self, goal, start, stall, half):
         """The lowest load of the branch at the goal's lam and the current V: the branch solved at W = 0 by the
@@ -588,6 +630,34 @@ class CaseSolver:
             half = 0.5 * level.mesh.length
             if level.iterations <= EASY_STEP_ITERATIONS:
                 factor = max(LOAD_STEP, factor ** 1.25)
+        return level
+
+    def unload_tracked(self, level, half):
+        """The loaded ``level`` unloaded under load control at its lam and V, by tracked steps in W
+        (:meth:`_tracked_solve`, linear in W), until a step of UNLOAD_RTOL max(1, |W|) fails: the last level,
+        within that step of the fold where the branch ends.
+
+        A step starts at UNLOAD_STEP, grows by 1.5 (up to UNLOAD_MAX_STEP) after a step solved in at most
+        EASY_STEP_ITERATIONS iterations and is halved after a failure.
+        """
+        tabor, speed = level.system.tabor, level.system.speed
+        path = EdgePath(level.load, measure(level), level.approach, linear=True)
+        step = UNLOAD_STEP
+        while step > UNLOAD_RTOL * max(1.0, abs(level.load)):
+            trial = level.load - step
+
+            def solve(mesh, guess, trial=trial):
+                return self.solve_load(self.system(tabor, mesh, speed), trial, guess, cold=False)
+
+            try:
+                level = self._tracked_solve(trial, level, path, half, speed, solve)
+            except NumericalFailure:
+                step *= 0.5
+                continue
+            path.add(trial, measure(level), level.approach)
+            half = 0.5 * level.mesh.length
+            if level.iterations <= EASY_STEP_ITERATIONS:
+                step = min(1.5 * step, UNLOAD_MAX_STEP)
         return level
 
     def _leave_moving_meshes(self, exc):
@@ -719,8 +789,8 @@ class CaseSolver:
         feats = tracking_features(self.features(predicted, speed, continuation=True), predicted,
                                   travel(path.last, predicted))
         if previous is not None:
-            (p1, m1, _), (p2, m2, _) = path.points[-2:]
-            t = math.log(parameter / p2) / math.log(p2 / p1)
+            (_, m1, _), (_, m2, _) = path.points[-2:]
+            t = path.step_ratio(parameter)
             X, s = secant_state((level.mesh.nodes, level.s, m2), (previous.mesh.nodes, previous.s, m1), predicted, t)
             guess = (X, s, approach)
         else:
