@@ -60,7 +60,7 @@ class EdgePath:
 
     def __init__(self, parameter, measures, approach, width_power=-2.0, linear=False):
         self.points = [(float(parameter), measures, float(approach))]
-        self.width_power = 0.0 if linear else width_power
+        self.width_power = width_power
         self.linear = linear
 
     def add(self, parameter, measures, approach):

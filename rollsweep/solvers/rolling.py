@@ -614,12 +614,8 @@ class CaseSolver:
         while load > target:
             trial = max(target, load * factor)
             speed = self.problem.speed(trial)
-
-            def solve(mesh, guess, trial=trial, speed=speed):
-                return self.solve_load(self.system(tabor, mesh, speed), trial, guess, cold=False)
-
             try:
-                level = self._tracked_solve(trial, level, path, half, speed, solve)
+                level = self._tracked_solve(trial, level, path, half, speed, self._load_control(tabor, trial, speed))
             except NumericalFailure:
                 factor = math.sqrt(factor)
                 if factor > MIN_LOAD_STEP:
@@ -645,12 +641,8 @@ class CaseSolver:
         step = UNLOAD_STEP
         while step > UNLOAD_RTOL * max(1.0, abs(level.load)):
             trial = level.load - step
-
-            def solve(mesh, guess, trial=trial):
-                return self.solve_load(self.system(tabor, mesh, speed), trial, guess, cold=False)
-
             try:
-                level = self._tracked_solve(trial, level, path, half, speed, solve)
+                level = self._tracked_solve(trial, level, path, half, speed, self._load_control(tabor, trial, speed))
             except NumericalFailure:
                 step *= 0.5
                 continue
@@ -659,6 +651,11 @@ class CaseSolver:
             if level.iterations <= EASY_STEP_ITERATIONS:
                 step = min(1.5 * step, UNLOAD_MAX_STEP)
         return level
+
+    def _load_control(self, tabor, load, speed):
+        """``solve(mesh, guess)`` for :meth:`_tracked_solve`: Newton under load control at W = ``load``, lam =
+        ``tabor`` and V = ``speed`` from the guess alone."""
+        return lambda mesh, guess: self.solve_load(self.system(tabor, mesh, speed), load, guess, cold=False)
 
     def _leave_moving_meshes(self, exc):
         """Search the pull-off by the bracketing search from here on, saying why in the notes."""
