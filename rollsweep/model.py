@@ -7,7 +7,7 @@ deflections in units of beta^2/R, pressure in units of sigma0.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional, Union
 
 import numpy as np
@@ -179,6 +179,13 @@ class Problem:
     def V0_at(self, load):
         """V0 = v tau/a0 of the case when it carries ``load``: the V0 given, else V beta/a0(load)."""
         return self.V0 if self.V is None else V0_from_speed(self.V, load)
+
+    def at_load(self, load, speed=None):
+        """The same case at W = ``load``, its speed given as here (V0, so that V follows the load; or the V
+        held), or with ``speed`` held at V = ``speed``."""
+        if speed is not None:
+            return replace(self, W=load, V0=None, V=speed)
+        return replace(self, W=load, V0=None) if self.fixed_speed else replace(self, W=load)
 
 
 def is_pulloff(value):

@@ -124,11 +124,13 @@ def test_the_route_load_keeps_a_held_speed(monkeypatch):
     assert res.FT_star == pytest.approx(direct.FT_star, abs=res.error_estimate + direct.error_estimate)
 
 
-def test_a_pulloff_whose_walk_fails_is_unloaded_from_the_route_load(monkeypatch):
+@pytest.mark.parametrize("fold_found", [True, False], ids=["fold-found", "no-fold-found"])
+def test_a_pulloff_whose_walk_fails_is_unloaded_from_the_route_load(monkeypatch, fold_found):
     """lam = 9, k = 1e-3, V0 = 1 with the continuation along the fold stalled at lam = 1 and the walk failing: the
     branch at W = 1 is unloaded at lam = 9 to where it ends, past the internal pair to its lowest load, at the V
     of each load found until V matches it; the pull-off is the one the continuation along the fold finds,
-    -5.93692 (as in the walked case above)."""
+    -5.93692 (as in the walked case above).  Where no fold is found from the last state unloaded, the branch is
+    followed on from that state, to the same load."""
     original = rolling.CaseSolver.continue_in_tabor
 
     def continue_in_tabor(self, stage, level, tabor, half):
@@ -139,8 +141,13 @@ def test_a_pulloff_whose_walk_fails_is_unloaded_from_the_route_load(monkeypatch)
     def walk_down(self, goal, start, stall, half):
         raise SolveFailure("forced: the walk fails")
 
+    def fold(self, tabor, mesh, guess, quick=False):
+        raise SolveFailure("forced: no fold")
+
     monkeypatch.setattr(rolling.CaseSolver, "continue_in_tabor", continue_in_tabor)
     monkeypatch.setattr(rolling.CaseSolver, "walk_down", walk_down)
+    if not fold_found:  # (the route's last step is the only fold solve left: the steps along the fold stall)
+        monkeypatch.setattr(rolling.PulloffSearch, "fold", fold)
     res = solve(Problem(9.0, 1e-3, "pulloff", 1.0))
     assert res.converged and res.accuracy_met, res.reason
     assert "unloaded from W = 1 at the case's lam (walking it down from W = 0 failed: forced" in res.reason

@@ -539,13 +539,15 @@ class CaseSolver:
         W = ROUTE_LOAD (its cold start at this V, held), unloaded under load control at the goal's lam
         (:meth:`continue_in_load` to TENSION_START_LOAD, then :meth:`unload_tracked`) to where it ends; the fold
         there is solved directly and followed past to the branch's lowest load
-        (:meth:`~rollsweep.solvers.pulloff.PulloffSearch.lowest_beyond`).
+        (:meth:`~rollsweep.solvers.pulloff.PulloffSearch.lowest_beyond`); where no fold is found from the last
+        state, the branch is followed on from that state (:meth:`~rollsweep.solvers.pulloff.PulloffSearch.descend`:
+        at lam = 100, k = 1e-3, V0 = 0.1 every fold search failed in the second round on V).
 
         At lam = 30, k = 1e-3, V0 = 1e-3 (the continuation along the fold stalls at 26.75) the walk down from
         W = 0 found -2.0166 in 1056 s, and walked again at that load's V its unloading met a fold at W = -0.167
         and failed; unloaded from W = 1 at that V, the branch ended at W = -2.01722 after 165 s.
         """
-        route = CaseSolver(replace(self.problem, W=ROUTE_LOAD, V0=None, V=self.speed), self.material, self.settings,
+        route = CaseSolver(self.problem.at_load(ROUTE_LOAD, speed=self.speed), self.material, self.settings,
                            low_speed=self.low_speed)
         try:
             level = route.cold_start(half)
@@ -553,8 +555,21 @@ class CaseSolver:
             level = route.unload_tracked(level, 0.5 * level.mesh.length)
         finally:
             self.count(route.iterations)
-        fold = self.pulloff.fold(goal.tabor, level.mesh, level.guess())
+        self.route_notes(route)
+        try:
+            fold = self.pulloff.fold(goal.tabor, level.mesh, level.guess())
+        except NumericalFailure:
+            # no fold found from the last state unloaded: the branch is followed on from that state instead
+            return self.pulloff.descend(level)
         return self.pulloff.lowest_beyond(fold, keep=True)
+
+    def route_notes(self, route):
+        """Keep the notes of a ``route`` solver at W = ROUTE_LOAD, said to be its own; once each (the pull-off
+        unloaded from there makes one route per round on V)."""
+        for note in route.notes:
+            note = f"at W = {ROUTE_LOAD:g}: {note}"
+            if note not in self.notes:
+                self.notes.append(note)
 
     def walk_down(self, goal, start, stall, half):
         """The lowest load of the branch at the goal's lam and the current V: the branch solved at W = 0 by the
@@ -584,16 +599,14 @@ class CaseSolver:
         W = 1 it reaches lam = 100, and the branch followed down from there has the bead in contact (the leading
         gap's zero at X = 1.929, at the bead).
         """
-        problem = replace(self.problem, W=ROUTE_LOAD, V0=None) if self.problem.fixed_speed else \
-            replace(self.problem, W=ROUTE_LOAD)
-        route = CaseSolver(problem, self.material, self.settings, low_speed=self.low_speed)
+        route = CaseSolver(self.problem.at_load(ROUTE_LOAD), self.material, self.settings, low_speed=self.low_speed)
         try:
             level = route.cold_start(half)
         except TaborStall as again:
             raise SolveFailure(f"{stall}, and at W = {ROUTE_LOAD:g} at lam = {again.tabor:.4g}") from None
         finally:
             self.count(route.iterations)
-        self.notes.extend(f"at W = {ROUTE_LOAD:g}: {note}" for note in route.notes)
+        self.route_notes(route)
         level = self.continue_in_load(level, goal.target, 0.5 * level.mesh.length)
         self.notes.append(f"{stall}: continued in lam at W = {ROUTE_LOAD:g} instead, then in W at lam = "
                           f"{goal.tabor:.4g}")
