@@ -82,16 +82,50 @@ def test_a_pulloff_whose_levels_fail_on_moving_meshes_is_solved_again_by_the_bra
     assert cs.pulloff.comoving
     calls = []
 
-    def levels(half, guess):
-        calls.append((cs.pulloff.comoving, guess))
+    def levels(start):
+        calls.append((cs.pulloff.comoving, start))
         if cs.pulloff.comoving:
             raise NumericalFailure("Newton did not converge in 40 iterations")
         return ["levels"]
 
-    monkeypatch.setattr(cs, "_graded_levels", levels)
+    monkeypatch.setattr(cs, "_first_level", lambda half, guess: SimpleNamespace(load=-1.74, guess=guess))
+    monkeypatch.setattr(cs, "_levels_from", levels)
     assert cs.graded_levels(5.0, "a guess") == ["levels"]
-    assert calls == [(True, "a guess"), (False, None)]
+    assert [(moving, start.guess) for moving, start in calls] == [(True, "a guess"), (False, None)]
     assert "found by the bracketing search instead" in cs.notes[0] and "Newton" in cs.notes[0]
+
+
+@pytest.mark.parametrize("moving_fails", [False, True])
+def test_a_viscoelastic_pulloff_whose_levels_fail_with_direct_folds_is_solved_again_on_moving_meshes(
+        monkeypatch, moving_fails):
+    """lam = 30, k = 1e-3, V0 = 1e-3 (measured: the m = 1 level failed with the folds found directly; on moving
+    meshes from the same start, -2.018580 +- 2e-5): the levels are searched again on moving meshes from the
+    start already found, and a failure there is raised, not retried again."""
+    cs = rolling.CaseSolver(Problem(30.0, 1e-3, "pulloff", V0=1e-3), Material(1e-3), settings_from(None))
+    assert cs.pulloff.direct and not cs.pulloff.comoving
+    starts, calls = [], []
+
+    start = SimpleNamespace(load=-2.01585)
+
+    def first_level(half, guess):
+        starts.append(guess)
+        return start
+
+    def levels(start):
+        calls.append((cs.pulloff.comoving, start))
+        if moving_fails or not cs.pulloff.comoving:
+            raise NumericalFailure("Newton did not converge in 40 iterations")
+        return ["levels"]
+
+    monkeypatch.setattr(cs, "_first_level", first_level)
+    monkeypatch.setattr(cs, "_levels_from", levels)
+    if moving_fails:
+        with pytest.raises(NumericalFailure):
+            cs.graded_levels(5.0, None)
+    else:
+        assert cs.graded_levels(5.0, None) == ["levels"]
+    assert starts == [None] and calls == [(False, start), (True, start)] and cs.pulloff.found == -2.01585
+    assert "searched on meshes that move with the edges" in cs.notes[0] and "Newton" in cs.notes[0]
 
 
 def test_a_viscoelastic_pulloff_searches_on_moving_meshes_only_on_the_low_speed_path():
@@ -122,3 +156,17 @@ def test_a_low_speed_pulloff_on_moving_meshes_agrees_with_the_one_on_meshes_grad
     assert res.converged and res.accuracy_met, res.reason
     assert res.W == pytest.approx(-1.777820, abs=res.W_error_estimate + 1.5e-5)
     assert res.FT_star == pytest.approx(0.313463, abs=res.error_estimate + 6.4e-5)
+
+
+@pytest.mark.parametrize("retry_load, flagged", [(-6.22523, True), (-7.1635, False), (-7.20, False)])
+def test_a_pulloff_retried_on_the_low_speed_path_above_the_lowest_load_found_is_flagged(retry_load, flagged):
+    """lam = 12, k = 1e-3, V0 = 1 with the levels on meshes graded on V made to fail after the cold start had
+    found -7.1640 (measured): the low-speed retry gave -6.22523 +- 3.4e-5, an internal fold, and met the
+    tolerance.  A retry within the tolerance of the lowest load found, or below it, is left as it is."""
+    retry = SimpleNamespace(converged=True, accuracy_met=True, W=retry_load, W_error_estimate=3.4e-5, reason="")
+    rolling._check_against_lowest_found(retry, -7.1640, settings_from(None))
+    assert retry.accuracy_met is not flagged
+    assert ("may have stopped at an internal fold" in retry.reason) is flagged
+    nothing_found = SimpleNamespace(converged=True, accuracy_met=True, W=retry_load, W_error_estimate=0.0, reason="")
+    rolling._check_against_lowest_found(nothing_found, None, settings_from(None))
+    assert nothing_found.accuracy_met

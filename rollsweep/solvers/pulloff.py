@@ -159,6 +159,11 @@ class PulloffSearch:
         self.unchecked = None
         #: False once the search on moving meshes has failed for this case (:attr:`comoving`)
         self.moving_meshes = True
+        #: True once the levels of a viscoelastic pull-off have failed with its folds found directly: they are
+        #: then searched on moving meshes (:attr:`comoving`, :meth:`rollsweep.solvers.rolling.CaseSolver.graded_levels`)
+        self.levels_moving = False
+        #: the load the levels start from (the cold start's lowest, past the internal folds), once found
+        self.found = None
 
     def _pulloff_on(self, system, guess, cold=True, xtol=PULLOFF_XTOL, quick=False):
         """Pull-off at fixed V on the given mesh; returns the Level at the load minimum.
@@ -205,8 +210,10 @@ class PulloffSearch:
         relaxed solid, its edges as sharp; lam = 20, k = 1e-3, V0 = 1e-3: -1.869616 +- 4e-6 in 190 s, where
         on meshes graded on V the levels failed).  A viscoelastic one off the low-speed path finds its folds
         directly (on the moving meshes the march failed at lam = 20, k = 1e-3, V0 = 0.1, 1 and 1e3,
-        docs/model.md §4)."""
-        return self.moving_meshes and not self.direct and (self.owner.elastic or self.owner.low_speed)
+        docs/model.md §4), and its levels are searched on them only once they have failed that way
+        (:attr:`levels_moving`)."""
+        return self.moving_meshes and (self.levels_moving or not self.direct and (self.owner.elastic
+                                                                                   or self.owner.low_speed))
 
     def _comoving(self, system, guess, cold):
         """Pull-off above DIRECT_FOLD_TABOR on meshes that move with the edges (:mod:`.comoving`).

@@ -834,29 +834,45 @@ class CaseSolver:
         """Richardson levels on the graded family of the adapted mesh, until the estimate meets tol.
 
         A pull-off whose levels fail on meshes that move with the edges is solved again by the bracketing
-        search, from a cold start (at lam = 50, k = 1 the second level failed, and the case with it).
+        search, from a cold start (at lam = 50, k = 1 the second level failed, and the case with it).  A
+        viscoelastic one whose levels fail with its folds found directly is solved again on meshes that move
+        with the edges, from the same start: at lam = 30, k = 1e-3, V0 = 1e-3 the contact at the pull-off is an
+        island 5e-4 wide that slides as Delta falls, over a bottom of W(Delta) flat to 1e-3 |W|; on one mesh W
+        has minima there 1.3e-3 |W| deep wherever the island leaves its fine elements, each level landed on
+        another, and the m = 1 level failed; on the moving meshes the levels converge at order 2.
         """
         comoving = self.problem.pulloff and self.pulloff.comoving
+        start = None
         try:
-            return self._graded_levels(half, guess)
+            start = self._first_level(half, guess)
+            if self.problem.pulloff:
+                self.pulloff.found = start.load
+            return self._levels_from(start)
         except NumericalFailure as exc:
-            if not (comoving and self.pulloff.comoving):  # (or left in the cold start, and failed after it)
+            if comoving and self.pulloff.comoving:  # (or left in the cold start, and failed after it)
+                self._leave_moving_meshes(exc)
+                return self._levels_from(self._first_level(half, None))
+            if start is None or not self.problem.pulloff or self.elastic or not self.pulloff.moving_meshes:
                 raise
-            self._leave_moving_meshes(exc)
-            return self._graded_levels(half, None)
+            self.notes.append(f"pull-off: the levels with the folds found directly failed ({exc}), so they were "
+                              "searched on meshes that move with the edges")
+            self.pulloff.levels_moving = True
+            return self._levels_from(start)
 
-    def _graded_levels(self, half, guess):
-        level = None
+    def _first_level(self, half, guess):
+        """The level the refinement starts from: solved from ``guess`` on the mesh about it, else the cold
+        start."""
         if guess is not None:
             measures = guess_measures(guess, self.stage.tabor)
             feats = self.features(measures, self.speed)
             half = half_length_for(half, measures)
             try:
-                level = self.solve_level(self.stage, graded_mesh(feats, half, 1.0), guess, cold=False)
+                return self.solve_level(self.stage, graded_mesh(feats, half, 1.0), guess, cold=False)
             except NumericalFailure:
-                level = None
-        if level is None:
-            level = self.cold_start(half)
+                pass
+        return self.cold_start(half)
+
+    def _levels_from(self, level):
         half = 0.5 * level.mesh.length  # the continuation in lam grows the domain with the edges
         # a pull-off on meshes that move with the edges re-meshes about them in every solve: one round
         rounds = 1 if self.problem.pulloff and self.pulloff.comoving else 4
@@ -1040,15 +1056,40 @@ def _relative_error(result):
 
 def _solve_by_either_path(problem, settings, initial, fields, material):
     """:func:`_solve_once` by the path :func:`is_low_speed` picks, and by the other if it falls short."""
-    res, low_speed = _solve_once(problem, settings, initial, fields, material, low_speed=None)
+    res, cs = _solve_once(problem, settings, initial, fields, material, low_speed=None)
+    low_speed = cs.low_speed
     if _retry_other_path(problem, res, low_speed, material, settings):
         # the dissipation path failed numerically (a mesh that leaves V unresolved was too coarse for
         # Newton near a tensile fold at large lam), or the pressure-slope path on meshes graded on a
         # small V fell short of tol (at large lam its levels are pre-asymptotic): the other one
         retry, _ = _solve_once(problem, settings, initial, fields, material, low_speed=not low_speed)
+        if problem.pulloff and not low_speed:
+            _check_against_lowest_found(retry, cs.pulloff.found, settings)
         first = "low-speed path" if low_speed else "path on meshes graded on V"
         res = _better(res, retry, f"{first} fell short", "meshes graded on V" if low_speed else "the low-speed path")
     return res
+
+
+def _check_against_lowest_found(retry, lowest, settings):
+    """Mark a pull-off ``retry`` on the low-speed path as inaccurate when it lies above the ``lowest`` load that
+    the failed path on meshes graded on V had found (its cold start's, past the internal folds; None: it found
+    none) by more than the tolerance.
+
+    The low-speed path does not follow the branch past its first fold (nearly the relaxed solid, it has no
+    internal ones), but as a retry it also runs where the solid is not: at lam = 12, k = 1e-3, V0 = 1, with the
+    levels on meshes graded on V made to fail after the cold start had found -7.1640, it gave -6.22523 +-
+    3.4e-5, an internal fold, and met the tolerance.  At lam = 20, V0 = 1e-3, where it is the right answer, it
+    agrees with what the failed path had found.
+    """
+    if lowest is None or not retry.converged:
+        return
+    error = retry.W_error_estimate
+    error = error if error is not None and math.isfinite(error) else 0.0
+    if retry.W > lowest + max(settings.tol * abs(lowest), settings.atol) + error:
+        retry.accuracy_met = False
+        retry.reason = "; ".join(filter(None, [
+            retry.reason, f"pull-off {retry.W:.6g} above the lowest load {lowest:.6g} found on meshes graded on V: "
+            "the low-speed path may have stopped at an internal fold"]))
 
 
 def _retry_other_path(problem, res, low_speed, material, settings):
@@ -1071,7 +1112,7 @@ def _retry_other_path(problem, res, low_speed, material, settings):
 
 
 def _solve_once(problem, settings, initial, fields, material, low_speed):
-    """(result, whether the low-speed path was taken); ``low_speed`` None: by :func:`is_low_speed`."""
+    """(result, the CaseSolver that made it); ``low_speed`` None: the path by :func:`is_low_speed`."""
     guess, load_guess = _guess_from(initial, problem)
     cs = CaseSolver(problem, material, settings, low_speed=low_speed,
                     pulloff_estimate=load_guess if problem.pulloff else None)
@@ -1085,7 +1126,7 @@ def _solve_once(problem, settings, initial, fields, material, low_speed):
         levels = cs.uniform_levels(half, guess) if settings.uniform else cs.graded_levels(half, guess)
         _fill(res, cs, levels, fields=fields)
     res.iterations = cs.iterations
-    return res, cs.low_speed
+    return res, cs
 
 
 def _usable_warm_start(initial):
