@@ -81,7 +81,10 @@ LEVEL_MULTIPLIERS = tuple(FIRST_LEVEL * LEVEL_RATIO ** i for i in range(64))
 #: more level each (3112, 3222) met it; at lam = 50 within 4.4e-4 of the references.  At lam = 100, W = 0.1,
 #: V0 = 1e-3 (reached from W = 1, :meth:`CaseSolver.down_from_route_load`) the levels converge at order 1.1 and
 #: stopped at 2348 elements with 7.9057 +- 0.009 (tol 0.0079), the next level (3320) just above the cap of 3300.
-MAX_ELEMENTS = 3400
+#: The pull-off at lam = 30, k = 1e-3, V0 = 1e-3 (levels on moving meshes) missed at 2959 elements (F_T* =
+#: 1.063431 +- 1.5e-3, the cap was 3400) and met at the next level, 4183 (1.063012 +- 4.2e-4; a dense LU at 4200
+#: elements takes about 1.6 s, its matrices 0.4 GB).
+MAX_ELEMENTS = 4200
 #: a pull-off walked down the branch (:meth:`CaseSolver.pulloff_walked_down`) is unloaded under load control
 #: to this fraction of its expected load first (WALK_RESTART_FRACTION of the load the last walk found, when it
 #: walks again at that load's V) ...
