@@ -26,7 +26,9 @@ import concurrent.futures as cf
 import multiprocessing
 import os
 import signal
+import time
 from concurrent.futures.process import BrokenProcessPool
+from multiprocessing import connection as mp_connection
 
 from ..errors import InputError
 
@@ -70,6 +72,33 @@ class SerialPool:
 
     def check_workers(self):
         pass
+
+
+def _has_ended(process):
+    """True once ``process`` has ended, whichever thread reaps it.
+
+    Its exit code alone can stay None: when the executor's manager thread
+    reaps the worker at the same moment, the caller's own ``waitpid`` finds
+    no child and returns nothing (seen in half the runs of the dead-worker
+    test).  The sentinel becomes readable when the process ends, whoever
+    waits for it.
+    """
+    try:
+        return process.exitcode is not None or bool(mp_connection.wait([process.sentinel], timeout=0))
+    except ValueError:  # closed by the executor: it has been joined
+        return True
+
+
+def _exit_code(process, patience=1.0):
+    """The exit code of an ended ``process``, once the thread that reaped it has recorded it (None after
+    ``patience`` seconds)."""
+    deadline = time.monotonic() + patience
+    try:
+        while process.exitcode is None and time.monotonic() < deadline:
+            time.sleep(0.01)
+        return process.exitcode
+    except ValueError:  # closed by the executor meanwhile
+        return None
 
 
 class ProcessPool:
@@ -139,9 +168,9 @@ class ProcessPool:
         killed (tests/test_sweep.py, the dead-worker test, once in CI: the
         manager thread in ``Connection._recv``).
         """
-        dead = [p for p in self._seen if p.exitcode is not None]
+        dead = [p for p in self._seen if _has_ended(p)]
         if dead:
-            raise BrokenProcessPool(f"worker pid {dead[0].pid} ended with exit code {dead[0].exitcode}")
+            raise BrokenProcessPool(f"worker pid {dead[0].pid} ended with exit code {_exit_code(dead[0])}")
 
     def _results_writer(self):
         """This process's write end of the executor's results pipe, or None.
