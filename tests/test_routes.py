@@ -4,11 +4,14 @@ A stall is forced at the first continuation of a case, and the route's answer is
 on one fine mesh, or against the pull-off that the continuation along the fold finds.
 """
 import pickle
+from types import SimpleNamespace
 
 import pytest
 
 from rollsweep import Problem, solve
+from rollsweep.bem.materials import Material
 from rollsweep.solvers import rolling
+from rollsweep.solvers.base import settings_from
 from rollsweep.solvers.level import SolveFailure, TaborStall
 
 
@@ -54,14 +57,20 @@ def test_a_pulloff_whose_continuation_along_the_fold_stalls_is_walked_down_to_th
     assert res.W == pytest.approx(-5.8667, rel=1e-3)
 
 
-def test_a_walked_pulloff_at_a_given_V0_walks_again_until_V_matches_its_load(stall_once):
+def test_a_walked_pulloff_at_a_given_V0_walks_again_until_V_matches_its_load(stall_once, monkeypatch):
     """lam = 9, k = 1e-3, V0 = 1, stalled at lam = 1: the first walk runs at the V of lam = 1's pull-off (1.63,
-    against 2.75 at the answer), and three more settle V = V0 a0(W)/beta to 2e-3 in ln V (measured mismatches
-    0.47, 0.05, 4.5e-3, 4e-4); the pull-off is the one the continuation along the fold finds, -5.93692 (the
-    internal folds' section of the README)."""
+    against 2.75 at the answer), and two more settle V = V0 a0(W)/beta to 2e-3 in ln V, the third at the secant
+    load (measured mismatches 0.47, 0.05, -9e-4; at the loads found instead, 0.47, 0.05, 4.5e-3, 4e-4, to the same
+    load within 2e-6); the pull-off is the one the continuation along the fold finds, -5.93692 (the internal
+    folds' section of the README)."""
+    walks = []
+    walk_down = rolling.CaseSolver.walk_down
+    monkeypatch.setattr(rolling.CaseSolver, "walk_down", lambda self, *args: walks.append(self.speed) or walk_down(
+        self, *args))
     res = solve(Problem(9.0, 1e-3, "pulloff", 1.0))
     assert res.converged and res.accuracy_met, res.reason
     assert "walked down" in res.reason
+    assert len(walks) == 3
     assert res.W == pytest.approx(-5.93692, abs=res.W_error_estimate + 1e-3 * 5.93692)
 
 
@@ -152,3 +161,44 @@ def test_a_pulloff_whose_walk_fails_is_unloaded_from_the_route_load(monkeypatch,
     assert res.converged and res.accuracy_met, res.reason
     assert "unloaded from W = 1 at the case's lam (walking it down from W = 0 failed: forced" in res.reason
     assert res.W == pytest.approx(-5.93692, abs=res.W_error_estimate + 1e-3 * 5.93692)
+
+
+def contracting_rounds(ratio, settled=-16.68, first=-12.534):
+    """lowest_at(expected, again) for rounds whose load found is ln|W| = ln|settled| + ratio (ln|expected| -
+    ln|settled|), as the rounds at lam = 100, k = 1e-3, V0 = 0.1 contract (ratio 0.154), with the rounds' V."""
+    def lowest_at(expected, again):
+        load = -abs(settled) * (abs(expected) / abs(settled)) ** ratio
+        return SimpleNamespace(load=load, system=SimpleNamespace(speed=Problem(30.0, 1e-3, "pulloff", 0.1).speed(
+            abs(expected))))
+    return lowest_at
+
+
+@pytest.mark.parametrize("rounds, expected", [
+    ([(-12.534, -15.96687)], -15.96687),                              # one round: the load found
+    ([(-12.534, -15.96687), (-15.96687, -16.57487)], -16.68835),      # lam = 100, V0 = 0.1: the secant
+    ([(-10.0, -12.0), (-12.0, -12.0)], -12.0),                        # settled: the load found
+    ([(-10.0, -12.0), (-12.0, -20.0)], -20.0),                        # diverging (a secant step back): no secant
+    ([(-10.0, -12.0), (-12.0, -12.1)], -12.0 * (12.1 / 12.0) ** (1 / (1 - 0.0477))),  # ratio 0.048
+])
+def test_the_next_round_of_a_pulloff_search_runs_at_the_secant_load_once_it_can(rounds, expected):
+    assert rolling.next_expected_load(rounds) == pytest.approx(expected, rel=1e-4)
+
+
+@pytest.mark.parametrize("ratio, secant_rounds, fixed_rounds", [(0.154, 3, 4), (-0.5, 3, None), (0.6, 3, None)])
+def test_rounds_on_V_settle_in_fewer_rounds_on_the_secant(monkeypatch, ratio, secant_rounds, fixed_rounds):
+    """Rounds that contract as those at lam = 100, V0 = 0.1 do (0.154 a round) settle in three rounds on the
+    secant against four at the loads found; an oscillating contraction (-0.5) and a slow one (0.6) settle in three
+    on the secant and not within WALK_MAX_ROUNDS at the loads found."""
+    def rounds_taken():
+        cs = rolling.CaseSolver(Problem(30.0, 1e-3, "pulloff", 0.1), Material(1e-3), settings_from(None))
+        found = []
+        lowest_at = contracting_rounds(ratio)
+        try:
+            cs._at_its_own_speed(-12.534, lambda load, again: found.append(load) or lowest_at(load, again))
+        except SolveFailure:
+            return None
+        return len(found)
+
+    assert rounds_taken() == secant_rounds
+    monkeypatch.setattr(rolling, "next_expected_load", lambda rounds: rounds[-1][1])
+    assert rounds_taken() == fixed_rounds

@@ -93,6 +93,9 @@ WALK_RESTART_FRACTION = 0.8
 #: ... until its V matches its load to this in ln V, at most WALK_MAX_ROUNDS times.
 WALK_SPEED_RTOL = 2e-3
 WALK_MAX_ROUNDS = 4
+#: from the third round on, the secant step on the rounds' mismatch is taken when it lies within these
+#: multiples of the step to the last load found (:func:`next_expected_load`)
+SECANT_STEP_RANGE = (0.5, 4.0)
 #: the cold start traces the load-approach curve at lam = min(lam, TRACE_TABOR).
 TRACE_TABOR = 1.0
 #: largest factor on lam per step of the cold start's continuation in lam, with the edges tracked ...
@@ -525,15 +528,17 @@ class CaseSolver:
 
     def _at_its_own_speed(self, expected, lowest_at):
         """The lowest load that ``lowest_at(expected, again)`` finds at the V of the ``expected`` load, found again
-        (``again`` True) at the V of each load found until V = V0 a0(W)/beta holds to WALK_SPEED_RTOL in ln V, at
-        most WALK_MAX_ROUNDS times."""
+        (``again`` True) at the V of the next expected load (:func:`next_expected_load`) until V = V0 a0(W)/beta
+        holds to WALK_SPEED_RTOL in ln V, at most WALK_MAX_ROUNDS times."""
+        rounds = []
         for again in range(WALK_MAX_ROUNDS):
             self.pulloff.estimate = expected
             lowest = lowest_at(expected, again > 0)
+            rounds.append((expected, lowest.load))
             self.pulloff.estimate = lowest.load
             if abs(math.log(self.speed / lowest.system.speed)) < WALK_SPEED_RTOL:
                 return lowest
-            expected = lowest.load
+            expected = next_expected_load(rounds)
         raise SolveFailure(f"pull-off: searched {WALK_MAX_ROUNDS} times, V = V0 a0(W)/beta did not settle (last "
                            f"W = {lowest.load:.6g})")
 
@@ -949,6 +954,33 @@ def power_law_load(first, last, tabor):
         return load2
     exponent = min(max(math.log(load2 / load1) / math.log(lam2 / lam1), 0.0), 1.0)
     return load2 * (tabor / lam2) ** exponent
+
+
+def next_expected_load(rounds):
+    """The load whose V the next round of a pull-off search at a given V0 runs at, from its ``rounds`` so far,
+    pairs (expected load, lowest load found at its V).
+
+    After one round, the load found (the fixed point of the rounds).  After more, the secant on the mismatch
+    h(y) = ln|W(y)| - y, with y = ln|expected| (V0 a0(W)/beta goes as |W|^(1/2), so h is twice the mismatch in
+    ln V), through the last two rounds, when its step from the last expected load lies within SECANT_STEP_RANGE
+    times the step to the load found (a contraction of slope dW/dy in (-1, 3/4)); else the load found.  At
+    lam = 100, k = 1e-3, V0 = 0.1 (unloaded from W = 1, about 600 s a round) the rounds at the loads found ran at
+    V = 0.3995, 0.4509, 0.4594, 0.4607, mismatches of 0.121, 0.0187 and 2.9e-3 in ln V, each 0.154 times the last;
+    the secant through the first two rounds gives V = 0.46095, where that ratio puts the settled V (4e-6 in ln V),
+    and the third round would meet WALK_SPEED_RTOL instead of the fourth.
+    """
+    expected, found = rounds[-1]
+    if len(rounds) < 2:
+        return found
+    y0, y1 = math.log(abs(rounds[-2][0])), math.log(abs(expected))
+    h0, h1 = math.log(abs(rounds[-2][1])) - y0, math.log(abs(found)) - y1
+    if h1 == h0 or h1 == 0.0:
+        return found
+    step = -h1 * (y1 - y0) / (h1 - h0)
+    low, high = SECANT_STEP_RANGE
+    if not low <= step / h1 <= high:
+        return found
+    return math.copysign(math.exp(y1 + step), found)
 
 
 def low_speed_first_level(tabor):
