@@ -29,6 +29,19 @@ def stall_once(monkeypatch):
     monkeypatch.setattr(rolling.CaseSolver, "continue_in_tabor", continue_in_tabor)
 
 
+@pytest.fixture
+def stall_along_the_fold(monkeypatch):
+    """The continuation along the fold (a pull-off's) stalls where it starts; loaded continuations go on."""
+    original = rolling.CaseSolver.continue_in_tabor
+
+    def continue_in_tabor(self, stage, level, tabor, half):
+        if stage.pulloff:
+            raise TaborStall(stage.tabor, level)
+        return original(self, stage, level, tabor, half)
+
+    monkeypatch.setattr(rolling.CaseSolver, "continue_in_tabor", continue_in_tabor)
+
+
 def test_a_stall_says_where_and_pickles_without_its_state():
     stall = TaborStall(28.7149, level=object())
     assert str(stall) == "continuation in lam stalled at lam = 28.71"
@@ -47,22 +60,36 @@ def test_the_expected_pulloff_load_is_a_power_of_lam_through_two_folds(first, la
     assert rolling.power_law_load(first, last, tabor) == pytest.approx(expected)
 
 
-def test_a_pulloff_whose_continuation_along_the_fold_stalls_is_walked_down_to_the_lowest_load(stall_once):
-    """lam = 9, k = 1e-3 at the held V = 2.574: walked down from W = 0 at lam = 9, the branch passes its internal
-    fold (a minimum at -5.2037 and a maximum 9e-4 above it) to its lowest load, -5.8667 on the traced branch
-    (test_solver's shallow internal fold)."""
+@pytest.fixture
+def route_fails(monkeypatch):
+    """The branch unloaded from W = 1 at the case's lam fails, so a stalled pull-off is walked down from W = 0."""
+    def unloaded_from_route_load(self, goal, half):
+        raise SolveFailure("forced: the unloading fails")
+
+    monkeypatch.setattr(rolling.CaseSolver, "unloaded_from_route_load", unloaded_from_route_load)
+
+
+@pytest.mark.parametrize("route", ["unloaded", "walked"])
+def test_a_pulloff_whose_continuation_along_the_fold_stalls_is_searched_at_its_lam(stall_along_the_fold, request,
+                                                                                    route):
+    """lam = 9, k = 1e-3 at the held V = 2.574: unloaded from W = 1 at lam = 9, or (where that fails) walked down
+    from W = 0, the branch passes its internal fold (a minimum at -5.2037 and a maximum 9e-4 above it) to its
+    lowest load, -5.8667 on the traced branch (test_solver's shallow internal fold)."""
+    if route == "walked":
+        request.getfixturevalue("route_fails")
     res = solve(Problem(9.0, 1e-3, "pulloff", V=2.574))
     assert res.converged and res.accuracy_met, res.reason
-    assert "walked down" in res.reason
+    assert ("walked down from W = 0 at the case's lam (unloading it from W = 1 failed: forced" if route == "walked"
+            else "unloaded from W = 1 at the case's lam") in res.reason
     assert res.W == pytest.approx(-5.8667, rel=1e-3)
 
 
-def test_a_walked_pulloff_at_a_given_V0_walks_again_until_V_matches_its_load(stall_once, monkeypatch):
-    """lam = 9, k = 1e-3, V0 = 1, stalled at lam = 1: the first walk runs at the V of lam = 1's pull-off (1.63,
-    against 2.75 at the answer), and two more settle V = V0 a0(W)/beta to 2e-3 in ln V, the third at the secant
-    load (measured mismatches 0.47, 0.05, -9e-4; at the loads found instead, 0.47, 0.05, 4.5e-3, 4e-4, to the same
-    load within 2e-6); the pull-off is the one the continuation along the fold finds, -5.93692 (the internal
-    folds' section of the README)."""
+def test_a_walked_pulloff_at_a_given_V0_walks_again_until_V_matches_its_load(stall_once, route_fails, monkeypatch):
+    """lam = 9, k = 1e-3, V0 = 1, stalled at lam = 1 and the unloading from W = 1 failing: the first walk runs at
+    the V of lam = 1's pull-off (1.63, against 2.75 at the answer), and two more settle V = V0 a0(W)/beta to 2e-3
+    in ln V, the third at the secant load (measured mismatches 0.47, 0.05, -9e-4; at the loads found instead, 0.47,
+    0.05, 4.5e-3, 4e-4, to the same load within 2e-6); the pull-off is the one the continuation along the fold
+    finds, -5.93692 (the internal folds' section of the README)."""
     walks = []
     walk_down = rolling.CaseSolver.walk_down
     monkeypatch.setattr(rolling.CaseSolver, "walk_down", lambda self, *args: walks.append(self.speed) or walk_down(
@@ -134,32 +161,25 @@ def test_the_route_load_keeps_a_held_speed(monkeypatch):
 
 
 @pytest.mark.parametrize("fold_found", [True, False], ids=["fold-found", "no-fold-found"])
-def test_a_pulloff_whose_walk_fails_is_unloaded_from_the_route_load(monkeypatch, fold_found):
-    """lam = 9, k = 1e-3, V0 = 1 with the continuation along the fold stalled at lam = 1 and the walk failing: the
-    branch at W = 1 is unloaded at lam = 9 to where it ends, past the internal pair to its lowest load, at the V
-    of each load found until V matches it; the pull-off is the one the continuation along the fold finds,
+def test_a_stalled_pulloff_is_unloaded_from_the_route_load_before_any_walk(stall_along_the_fold, monkeypatch,
+                                                                           fold_found):
+    """lam = 9, k = 1e-3, V0 = 1 with the continuation along the fold stalled at lam = 1: the branch at W = 1 is
+    unloaded at lam = 9 to where it ends, past the internal pair to its lowest load, at the V of each expected load
+    until V matches it, and no walk is made; the pull-off is the one the continuation along the fold finds,
     -5.93692 (as in the walked case above).  Where no fold is found from the last state unloaded, the branch is
     followed on from that state, to the same load."""
-    original = rolling.CaseSolver.continue_in_tabor
-
-    def continue_in_tabor(self, stage, level, tabor, half):
-        if stage.pulloff:
-            raise TaborStall(stage.tabor, level)
-        return original(self, stage, level, tabor, half)
-
     def walk_down(self, goal, start, stall, half):
-        raise SolveFailure("forced: the walk fails")
+        raise AssertionError("walked although the unloading from W = 1 was to come first")
 
     def fold(self, tabor, mesh, guess, quick=False):
         raise SolveFailure("forced: no fold")
 
-    monkeypatch.setattr(rolling.CaseSolver, "continue_in_tabor", continue_in_tabor)
     monkeypatch.setattr(rolling.CaseSolver, "walk_down", walk_down)
     if not fold_found:  # (the route's last step is the only fold solve left: the steps along the fold stall)
         monkeypatch.setattr(rolling.PulloffSearch, "fold", fold)
     res = solve(Problem(9.0, 1e-3, "pulloff", 1.0))
     assert res.converged and res.accuracy_met, res.reason
-    assert "unloaded from W = 1 at the case's lam (walking it down from W = 0 failed: forced" in res.reason
+    assert "so the branch was unloaded from W = 1 at the case's lam" in res.reason
     assert res.W == pytest.approx(-5.93692, abs=res.W_error_estimate + 1e-3 * 5.93692)
 
 

@@ -85,7 +85,7 @@ LEVEL_MULTIPLIERS = tuple(FIRST_LEVEL * LEVEL_RATIO ** i for i in range(64))
 #: 1.063431 +- 1.5e-3, the cap was 3400) and met at the next level, 4183 (1.063012 +- 4.2e-4; a dense LU at 4200
 #: elements takes about 1.6 s, its matrices 0.4 GB).
 MAX_ELEMENTS = 4200
-#: a pull-off walked down the branch (:meth:`CaseSolver.pulloff_walked_down`) is unloaded under load control
+#: a pull-off walked down the branch (:meth:`CaseSolver.walk_down`) is unloaded under load control
 #: to this fraction of its expected load first (WALK_RESTART_FRACTION of the load the last walk found, when it
 #: walks again at that load's V) ...
 WALK_START_FRACTION = 0.25
@@ -435,7 +435,7 @@ class CaseSolver:
                 level = self.continue_in_tabor(stage, level, goal.tabor, half)
             except TaborStall as stall:
                 if stage.pulloff and self.pulloff.descends:  # (a viscoelastic pull-off off the low-speed path)
-                    return self.pulloff_walked_down(goal, (stage.tabor, level.load), stall, half)
+                    return self.pulloff_at_goal_tabor(goal, (stage.tabor, level.load), stall, half)
                 if stage.pulloff or not 0.0 < goal.target < ROUTE_LOAD:
                     raise
                 return self.down_from_route_load(goal, stall, half)
@@ -460,7 +460,7 @@ class CaseSolver:
     def traced_start(self, goal, reference, half):
         """(stage, level): the curve traced at lam0 = min(lam, TRACE_TABOR) and solved at the goal's target, or
         with ``reference`` at the reference load (a pull-off on moving meshes or walked down,
-        :meth:`pulloff_walked_down`; or a tensile load beyond lam0's pull-off), adapted."""
+        :meth:`pulloff_at_goal_tabor`; or a tensile load beyond lam0's pull-off), adapted."""
         stage = replace(goal, tabor=min(goal.tabor, TRACE_TABOR),
                         target=PULLOFF_REFERENCE_LOAD if reference else goal.target)
         try:
@@ -496,32 +496,36 @@ class CaseSolver:
         self.pulloff.estimate = level.load
         return level
 
-    def pulloff_walked_down(self, goal, first, stall, half):
-        """The pull-off at the goal's lam where the continuation along the fold stalled (``stall``): the branch
-        walked down from W = 0 at the goal's lam to its lowest load (:meth:`walk_down`), at the V of an expected
-        pull-off load, then again at the V of the load found until V = V0 a0(W)/beta holds to WALK_SPEED_RTOL.
+    def pulloff_at_goal_tabor(self, goal, first, stall, half):
+        """The pull-off at the goal's lam where the continuation along the fold stalled (``stall``), searched at
+        that lam itself: the branch at W = ROUTE_LOAD unloaded to its lowest load (:meth:`unloaded_from_route_load`),
+        at the V of an expected pull-off load, then again at the V of the next expected load until V = V0 a0(W)/beta
+        holds to WALK_SPEED_RTOL (:meth:`_at_its_own_speed`).  Where that fails, the same rounds walk the branch down
+        from W = 0 instead (:meth:`walk_down`).
 
         The first expected load is the power of lam through the continuation's first fold ``first`` =
-        (lam, W) and its last (:func:`power_law_load`).  V is made consistent by walking again, not by continuing
+        (lam, W) and its last (:func:`power_law_load`).  V is made consistent by searching again, not by continuing
         the fold in V: the folds here are near-cusps, and from the walked fold at lam = 30 and 50, k = 1e-3,
-        V0 = 0.1 the extended system failed at every step in ln V down to 1e-4.  Each walk divides the mismatch in
+        V0 = 0.1 the extended system failed at every step in ln V down to 1e-4.  Each round divides the mismatch in
         ln V by about seven (W_po grows like V^0.28 there, and a0 like |W|^0.5), and the Richardson levels'
         secant on V then starts close to its answer (:meth:`PulloffSearch.solve`).
 
+        The unloading comes first because it was the faster and the surer of the two at the lam where the
+        continuation stalls (k = 1e-3): at lam = 50, V0 = 0.1 its three rounds took 485 s against 913 s for the
+        three walks, to the same pull-off (-8.774707 +- 3.6e-5 against -8.774695 +- 1.4e-4); at lam = 30 and 50,
+        V0 = 1e-3 and at lam = 100, V0 = 0.1 the walk failed after 1056, about 200 and 1147 s, and the unloading
+        found the fold.  (At lam = 9, V0 = 1, with the stall forced in the tests, the walks are the quicker: 20 s
+        against 28 s.)
         Not on the low-speed path, where the branch is not followed past its folds (:attr:`PulloffSearch.descends`).
-        Where the walks fail, the same rounds are made by unloading the branch from W = ROUTE_LOAD instead
-        (:meth:`unloaded_from_route_load`).  The walks failed at lam = 30, k = 1e-3, V0 = 1e-3 (stalled at
-        lam = 26.75; meshes graded on V, its V being above the low-speed threshold): the first walk took 1056 s,
-        and the second round's unloading met a fold at W = -0.167.
         """
         expected = power_law_load(first, (stall.tabor, stall.level.load), goal.tabor)
         try:
+            lowest = self._at_its_own_speed(expected, lambda load, again: self.unloaded_from_route_load(goal, half))
+            how = f"unloaded from W = {ROUTE_LOAD:g} at the case's lam"
+        except NumericalFailure as exc:
             lowest = self._at_its_own_speed(expected, lambda load, again: self.walk_down(
                 goal, (WALK_RESTART_FRACTION if again else WALK_START_FRACTION) * load, stall, half))
-            how = "walked down from W = 0 at the case's lam"
-        except NumericalFailure as exc:
-            lowest = self._at_its_own_speed(expected, lambda load, again: self.unloaded_from_route_load(goal, half))
-            how = f"unloaded from W = {ROUTE_LOAD:g} at the case's lam (walking it down from W = 0 failed: {exc})"
+            how = f"walked down from W = 0 at the case's lam (unloading it from W = {ROUTE_LOAD:g} failed: {exc})"
         self.notes.append(f"pull-off: the continuation along the fold stalled at lam = {stall.tabor:.4g}, so the "
                           f"branch was {how}")
         return lowest
