@@ -970,8 +970,9 @@ def next_expected_load(rounds):
     times the step to the load found (a contraction of slope dW/dy in (-1, 3/4)); else the load found.  At
     lam = 100, k = 1e-3, V0 = 0.1 (unloaded from W = 1, about 600 s a round) the rounds at the loads found ran at
     V = 0.3995, 0.4509, 0.4594, 0.4607, mismatches of 0.121, 0.0187 and 2.9e-3 in ln V, each 0.154 times the last;
-    the secant through the first two rounds gives V = 0.46095, where that ratio puts the settled V (4e-6 in ln V),
-    and the third round would meet WALK_SPEED_RTOL instead of the fourth.
+    the secant through the first two rounds gives V = 0.46095, where that ratio puts the settled V (4e-6 in ln V).
+    Run with the secant, the third round (at the secant's -16.6881) found -16.688434 and met WALK_SPEED_RTOL,
+    where the rounds at the loads found had needed a fourth.
     """
     expected, found = rounds[-1]
     if len(rounds) < 2:
