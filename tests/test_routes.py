@@ -183,7 +183,7 @@ def test_a_stalled_pulloff_is_unloaded_from_the_route_load_before_any_walk(stall
     assert res.W == pytest.approx(-5.93692, abs=res.W_error_estimate + 1e-3 * 5.93692)
 
 
-def contracting_rounds(ratio, settled=-16.68, first=-12.534):
+def contracting_rounds(ratio, settled=-16.68):
     """lowest_at(expected, again) for rounds whose load found is ln|W| = ln|settled| + ratio (ln|expected| -
     ln|settled|), as the rounds at lam = 100, k = 1e-3, V0 = 0.1 contract (ratio 0.154), with the rounds' V."""
     def lowest_at(expected, again):
