@@ -48,6 +48,8 @@ from .level import Level, SolveFailure, guess_measures, measure, measure_state
 PULLOFF_REFERENCE_LOAD = 0.0
 #: relative accuracy of the pull-off load.
 PULLOFF_RTOL = 1e-7
+#: the slopes of the secant on ln V that :meth:`PulloffSearch.solve` takes (else the fixed-point step)
+SPEED_SECANT_SLOPES = (0.1, 10.0)
 #: first unloading step, relative to max(1, |W|).
 PULLOFF_FIRST_STEP = 0.1
 #: a warm pull-off search starts this fraction above the expected pull-off load.
@@ -126,6 +128,18 @@ def _left_zone(anchor, measures):
 def _risen_past(lowest, load, rise=DESCENT_RISE):
     """True when the walk has risen ``rise`` |W| above the lowest (tensile) load it met: past the pull-off."""
     return lowest < 0 and load > lowest + rise * abs(lowest)
+
+
+def guarded_secant_step(x, residual, slopes):
+    """The next iterate of a root search for residual(x) = 0 whose fixed-point iteration has slope 1: the secant
+    step through the last two iterates ``x`` with their ``residual`` when its slope lies strictly within
+    ``slopes`` (low, high), else the fixed-point step x - residual."""
+    slope = 1.0
+    if len(x) > 1 and x[-1] != x[-2]:
+        secant = (residual[-1] - residual[-2]) / (x[-1] - x[-2])
+        low, high = slopes
+        slope = secant if low < secant < high else slope
+    return x[-1] - residual[-1] / slope
 
 
 class PulloffSearch:
@@ -632,9 +646,6 @@ class PulloffSearch:
             self.estimate = out.load
             if abs(resid[-1]) < 10 * PULLOFF_RTOL or self.owner.elastic:
                 return out
-            slope = 1.0  # fixed-point step V <- V0 a0(W_po(V))/beta until a secant is available
-            if len(resid) > 1 and lnV[-1] != lnV[-2]:
-                secant = (resid[-1] - resid[-2]) / (lnV[-1] - lnV[-2])
-                slope = secant if 0.1 < secant < 10.0 else slope
-            lnV.append(lnV[-1] - resid[-1] / slope)
+            # the fixed-point step V <- V0 a0(W_po(V))/beta until a secant is available
+            lnV.append(guarded_secant_step(lnV, resid, SPEED_SECANT_SLOPES))
         raise SolveFailure(f"pull-off: V = V0 a0(W)/beta did not settle (ln V residual {best_resid:.1e})")

@@ -60,7 +60,7 @@ from ..model import JKR_PULLOFF_LOAD, gap_from_logy, logy_from_gap
 from .base import guarded, settings_from
 from .level import Level, SolveFailure, TaborStall, guess_measures, measure
 from .lowspeed import spectral_friction
-from .pulloff import PULLOFF_REFERENCE_LOAD, PulloffSearch
+from .pulloff import PULLOFF_REFERENCE_LOAD, PulloffSearch, guarded_secant_step
 from .result import Fields, SolveResult
 from .richardson import RestartFiner, StopRefinement, estimate_with_check, extrapolate, refine
 
@@ -93,9 +93,9 @@ WALK_RESTART_FRACTION = 0.8
 #: ... until its V matches its load to this in ln V, at most WALK_MAX_ROUNDS times.
 WALK_SPEED_RTOL = 2e-3
 WALK_MAX_ROUNDS = 4
-#: from the third round on, the secant step on the rounds' mismatch is taken when it lies within these
-#: multiples of the step to the last load found (:func:`next_expected_load`)
-SECANT_STEP_RANGE = (0.5, 4.0)
+#: from the third round on, the secant on the rounds' mismatch is taken when its slope lies within these, so that
+#: its step is 0.5-4 times the step to the last load found (:func:`next_expected_load`)
+ROUND_SECANT_SLOPES = (0.25, 2.0)
 #: the cold start traces the load-approach curve at lam = min(lam, TRACE_TABOR).
 TRACE_TABOR = 1.0
 #: largest factor on lam per step of the cold start's continuation in lam, with the edges tracked ...
@@ -965,27 +965,21 @@ def next_expected_load(rounds):
     pairs (expected load, lowest load found at its V).
 
     After one round, the load found (the fixed point of the rounds).  After more, the secant on the mismatch
-    h(y) = ln|W(y)| - y, with y = ln|expected| (V0 a0(W)/beta goes as |W|^(1/2), so h is twice the mismatch in
-    ln V), through the last two rounds, when its step from the last expected load lies within SECANT_STEP_RANGE
-    times the step to the load found (a contraction of slope dW/dy in (-1, 3/4)); else the load found.  At
+    r(y) = y - ln|W(y)|, with y = ln|expected| (V0 a0(W)/beta goes as |W|^(1/2), so r is twice the mismatch in
+    ln V), through the last two rounds, when its slope lies within ROUND_SECANT_SLOPES, so that its step from the
+    last expected load is 0.5-4 times the step to the load found (a contraction of slope dW/dy in (-1, 3/4));
+    else the load found (:func:`~rollsweep.solvers.pulloff.guarded_secant_step`).  At
     lam = 100, k = 1e-3, V0 = 0.1 (unloaded from W = 1, about 600 s a round) the rounds at the loads found ran at
     V = 0.3995, 0.4509, 0.4594, 0.4607, mismatches of 0.121, 0.0187 and 2.9e-3 in ln V, each 0.154 times the last;
     the secant through the first two rounds gives V = 0.46095, where that ratio puts the settled V (4e-6 in ln V).
     Run with the secant, the third round (at the secant's -16.6881) found -16.688434 and met WALK_SPEED_RTOL,
     where the rounds at the loads found had needed a fourth.
     """
-    expected, found = rounds[-1]
     if len(rounds) < 2:
-        return found
-    y0, y1 = math.log(abs(rounds[-2][0])), math.log(abs(expected))
-    h0, h1 = math.log(abs(rounds[-2][1])) - y0, math.log(abs(found)) - y1
-    if h1 == h0 or h1 == 0.0:
-        return found
-    step = -h1 * (y1 - y0) / (h1 - h0)
-    low, high = SECANT_STEP_RANGE
-    if not low <= step / h1 <= high:
-        return found
-    return math.copysign(math.exp(y1 + step), found)
+        return rounds[-1][1]
+    y = [math.log(abs(expected)) for expected, _ in rounds[-2:]]
+    mismatch = [y_i - math.log(abs(found)) for y_i, (_, found) in zip(y, rounds[-2:])]
+    return math.copysign(math.exp(guarded_secant_step(y, mismatch, ROUND_SECANT_SLOPES)), rounds[-1][1])
 
 
 def low_speed_first_level(tabor):
