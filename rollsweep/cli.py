@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import io
 import json
+import logging
 import math
 import os
 import sys
@@ -168,8 +169,32 @@ def _finite(name):
 
 @click.group(cls=OneLineErrors, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="rollsweep")
-def main():
+@click.option("-v", "--verbose", count=True,
+              help="Log the solver's progress to stderr: -v the route of each case (stalls, rounds of a pull-off "
+                   "search, Richardson levels), -vv also debug detail.")
+def main(verbose):
     """Rolling friction of a rigid cylinder on or under an adhesive viscoelastic half-plane."""
+    if verbose:
+        _log_to_stderr(logging.INFO if verbose == 1 else logging.DEBUG)
+
+
+class _StderrLog(logging.Handler):
+    """Log records on stderr through click (so that a test's runner sees them), each stamped with the seconds
+    since the command started: these logs are for runs of hours."""
+
+    def emit(self, record):
+        try:
+            click.echo(f"[{record.relativeCreated / 1000.0:9.1f} s] {record.name}: {record.getMessage()}", err=True)
+        except Exception:
+            self.handleError(record)
+
+
+def _log_to_stderr(level):
+    """Send the ``rollsweep`` loggers' records at ``level`` and above to stderr (one handler per process)."""
+    logger = logging.getLogger("rollsweep")
+    logger.setLevel(level)
+    if not any(isinstance(handler, _StderrLog) for handler in logger.handlers):
+        logger.addHandler(_StderrLog())
 
 
 @main.command("solve")

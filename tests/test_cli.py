@@ -87,3 +87,20 @@ def test_a_case_that_cannot_be_solved_exits_1_with_its_reason():
     out = invoke(["solve", "--lam", "1", "--k", "1", "--W", "-5", "--V0", "1", "--json"])
     data = json.loads(out.stdout)
     assert out.exit_code == 1 and data["converged"] is False and "pull-off" in data["reason"]
+
+
+def test_verbose_logs_the_solvers_progress_on_stderr_and_leaves_stdout_alone():
+    """``rollsweep -v`` logs each Richardson level (time-stamped) on stderr; the JSON on stdout is unchanged."""
+    import logging
+
+    logger = logging.getLogger("rollsweep")
+    handlers, level = list(logger.handlers), logger.level
+    try:
+        out = invoke(["-v", "solve", *FAST_CASE, "--json"])
+    finally:
+        logger.handlers[:], logger.level = handlers, level
+    assert out.exit_code == 0, out.stderr
+    data = json.loads(out.stdout)
+    lines = [line for line in out.stderr.splitlines() if "Richardson level" in line]
+    assert len(lines) >= 4 and lines[-1].startswith("[") and " s] rollsweep.solvers.rolling: lam = 1:" in lines[-1]
+    assert f"N = {data['N']}," in lines[-1]

@@ -29,6 +29,7 @@ neighbour at another speed can leave an edge trapped far from its place).
 """
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass, replace
 from typing import Union
@@ -63,6 +64,9 @@ from .lowspeed import spectral_friction
 from .pulloff import PULLOFF_REFERENCE_LOAD, PulloffSearch, guarded_secant_step
 from .result import Fields, SolveResult
 from .richardson import RestartFiner, StopRefinement, estimate_with_check, extrapolate, refine
+
+#: progress of a case (INFO: the route taken, each round of a pull-off search, each Richardson level; ``rollsweep -v``)
+log = logging.getLogger(__name__)
 
 #: refinement ratio between Richardson levels.
 LEVEL_RATIO = math.sqrt(2.0)
@@ -273,6 +277,11 @@ class CaseSolver:
     def count(self, iterations):
         self.iterations += iterations
 
+    def note(self, text):
+        """Keep a caveat for the result's reason, and log it (INFO) as it happens."""
+        self.notes.append(text)
+        log.info("lam = %.4g: %s", self.problem.tabor, text)
+
     def system(self, tabor, mesh, speed=None):
         """The discrete equations on ``mesh`` at lam = ``tabor`` (V from the speed load by default).
 
@@ -434,6 +443,7 @@ class CaseSolver:
             try:
                 level = self.continue_in_tabor(stage, level, goal.tabor, half)
             except TaborStall as stall:
+                log.info("lam = %.4g: %s", goal.tabor, stall)
                 if stage.pulloff and self.pulloff.descends:  # (a viscoelastic pull-off off the low-speed path)
                     return self.pulloff_at_goal_tabor(goal, (stage.tabor, level.load), stall, half)
                 if stage.pulloff or not 0.0 < goal.target < ROUTE_LOAD:
@@ -451,7 +461,7 @@ class CaseSolver:
             level = self.pulloff.lowest_beyond(level, keep=goal.tabor > TRACKING_TABOR)
             self.pulloff.estimate = level.load
             if self.pulloff.unchecked is not None:
-                self.notes.append(f"pull-off: {self.pulloff.unchecked}, so the branch was not followed past it "
+                self.note(f"pull-off: {self.pulloff.unchecked}, so the branch was not followed past it "
                                   "(the pull-off may be an internal fold)")
         elif stage.target != goal.target:  # a tensile load traced at the reference load
             level = self.pulloff.unload(level, remesh=True, stop_at=goal.target)
@@ -494,6 +504,8 @@ class CaseSolver:
             self.count(below.iterations)
         self.notes.extend(below.notes)
         self.pulloff.estimate = level.load
+        log.info("lam = %.4g: pull-off at lam = %.4g: %.7g (N = %d)", self.problem.tabor, tabor, level.load,
+                 level.mesh.size)
         return level
 
     def pulloff_at_goal_tabor(self, goal, first, stall, half):
@@ -523,10 +535,12 @@ class CaseSolver:
             lowest = self._at_its_own_speed(expected, lambda load, again: self.unloaded_from_route_load(goal, half))
             how = f"unloaded from W = {ROUTE_LOAD:g} at the case's lam"
         except NumericalFailure as exc:
+            log.info("lam = %.4g: pull-off unloaded from W = %g failed (%s): walked down from W = 0 instead",
+                     goal.tabor, ROUTE_LOAD, exc)
             lowest = self._at_its_own_speed(expected, lambda load, again: self.walk_down(
                 goal, (WALK_RESTART_FRACTION if again else WALK_START_FRACTION) * load, stall, half))
             how = f"walked down from W = 0 at the case's lam (unloading it from W = {ROUTE_LOAD:g} failed: {exc})"
-        self.notes.append(f"pull-off: the continuation along the fold stalled at lam = {stall.tabor:.4g}, so the "
+        self.note(f"pull-off: the continuation along the fold stalled at lam = {stall.tabor:.4g}, so the "
                           f"branch was {how}")
         return lowest
 
@@ -540,7 +554,11 @@ class CaseSolver:
             lowest = lowest_at(expected, again > 0)
             rounds.append((expected, lowest.load))
             self.pulloff.estimate = lowest.load
-            if abs(math.log(self.speed / lowest.system.speed)) < WALK_SPEED_RTOL:
+            mismatch = math.log(self.speed / lowest.system.speed)
+            log.info("lam = %.4g: pull-off round %d at V = %.6g (expected W = %.7g): lowest load %.7g, "
+                     "mismatch %.2e in ln V", self.problem.tabor, again + 1, lowest.system.speed, expected,
+                     lowest.load, mismatch)
+            if abs(mismatch) < WALK_SPEED_RTOL:
                 return lowest
             expected = next_expected_load(rounds)
         raise SolveFailure(f"pull-off: searched {WALK_MAX_ROUNDS} times, V = V0 a0(W)/beta did not settle (last "
@@ -580,7 +598,7 @@ class CaseSolver:
         unloaded from there makes one route per round on V)."""
         for note in route.notes:
             note = f"at W = {ROUTE_LOAD:g}: {note}"
-            if note not in self.notes:
+            if note not in self.notes:  # (logged by the route solver as it happened)
                 self.notes.append(note)
 
     def walk_down(self, goal, start, stall, half):
@@ -620,7 +638,7 @@ class CaseSolver:
             self.count(route.iterations)
         self.route_notes(route)
         level = self.continue_in_load(level, goal.target, 0.5 * level.mesh.length)
-        self.notes.append(f"{stall}: continued in lam at W = {ROUTE_LOAD:g} instead, then in W at lam = "
+        self.note(f"{stall}: continued in lam at W = {ROUTE_LOAD:g} instead, then in W at lam = "
                           f"{goal.tabor:.4g}")
         return level
 
@@ -672,6 +690,8 @@ class CaseSolver:
                 step *= 0.5
                 continue
             path.add(trial, measure(level), level.approach)
+            log.debug("unloading at lam = %.4g: W = %.7g, N = %d, %d iterations", tabor, trial,
+                      level.mesh.size, level.iterations)
             half = 0.5 * level.mesh.length
             if level.iterations <= EASY_STEP_ITERATIONS:
                 step = min(1.5 * step, UNLOAD_MAX_STEP)
@@ -684,7 +704,7 @@ class CaseSolver:
 
     def _leave_moving_meshes(self, exc):
         """Search the pull-off by the bracketing search from here on, saying why in the notes."""
-        self.notes.append(f"pull-off on meshes that move with the edges failed ({exc}): found by the "
+        self.note(f"pull-off on meshes that move with the edges failed ({exc}): found by the "
                           "bracketing search instead, whose estimate need not cover the lattice trapping of the "
                           "edges (at lam = 100, k = 1 it lay 1.2e-3 from JKR under an estimate of 1.5e-5)")
         self.pulloff.moving_meshes = False
@@ -752,14 +772,18 @@ class CaseSolver:
                         path = EdgePath(stage.tabor, measure(level), level.approach)
                         continue
                 factor = retry
+                log.debug("continuation in lam: the step from %.6g to %.6g failed; factor %.4g next",
+                          stage.tabor, trial.tabor, factor)
                 if factor < MIN_TABOR_STEP:
                     if not tracked or extrapolated or stage.pulloff or previous is None:
                         raise TaborStall(stage.tabor, level) from None
                     # a loaded continuation: go on from the state extrapolated from its last two steps
                     extrapolated, factor = True, largest
-                    self.notes.append(f"continuation in lam: the state extrapolated from lam = {stage.tabor:.4g} on")
+                    self.note(f"continuation in lam: the state extrapolated from lam = {stage.tabor:.4g} on")
                 continue
             stage = trial
+            log.debug("continuation in lam: lam = %.6g, W = %.7g, N = %d, %d iterations", stage.tabor,
+                      level.load, level.mesh.size, level.iterations)
             if not tracked:
                 factor = min(factor * 1.2, largest)
                 continue
@@ -866,7 +890,7 @@ class CaseSolver:
                 return self._levels_from(self._first_level(half, None))
             if start is None or not self.problem.pulloff or self.elastic or not self.pulloff.moving_meshes:
                 raise
-            self.notes.append(f"pull-off: the levels with the folds found directly failed ({exc}), so they were "
+            self.note(f"pull-off: the levels with the folds found directly failed ({exc}), so they were "
                               "searched on meshes that move with the edges")
             self.pulloff.levels_moving = True
             return self._levels_from(start)
@@ -895,6 +919,12 @@ class CaseSolver:
         family_mesh = graded_mesh(feats, half, 1.0)
 
         def solve_multiplier(mult, levels):
+            level = family_level(mult, levels)
+            log.info("lam = %.4g: Richardson level m = %.3g: N = %d, W = %.8g, Delta = %.8g", self.stage.tabor,
+                     mult, level.mesh.size, level.load, level.approach)
+            return level
+
+        def family_level(mult, levels):
             if mult < self.first_level - 1e-9:
                 raise RestartFiner
             if abs(mult - 1.0) < 1e-9 and np.array_equal(adapted.mesh.boundaries, family_mesh.boundaries):
@@ -906,7 +936,7 @@ class CaseSolver:
                     raise RestartFiner from None
                 if len(levels) < 3:
                     raise
-                self.notes.append(f"refinement stopped at N = {levels[-1].mesh.size}: {exc}")
+                self.note(f"refinement stopped at N = {levels[-1].mesh.size}: {exc}")
                 raise StopRefinement from None
 
         return refine(LEVEL_MULTIPLIERS, solve_multiplier, self.observable, self.accepts, min_levels=4,
