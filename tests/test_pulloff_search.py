@@ -1,4 +1,5 @@
-"""The descent past a fold (rollsweep.solvers.pulloff.PulloffSearch.descend): where a walk that fails ends."""
+"""The descent past a fold (rollsweep.solvers.pulloff.PulloffSearch.descend): where a walk that fails ends; and
+the other searches of PulloffSearch that need no full solve (fold steps, the fold walked to on one mesh)."""
 from types import SimpleNamespace
 
 import numpy as np
@@ -123,3 +124,64 @@ def test_the_stable_side_of_a_near_cusp_fold_comes_from_a_walk_where_steps_in_de
     assert fold.load < above.load < fold.load + 1e-5 * abs(fold.load)
     F, *_ = system.residual(above.s, above.approach)
     assert np.max(np.abs(F)) < 1e-9 and sum(work) > 0
+
+
+def test_the_fold_at_the_tip_of_a_near_cusp_is_found_by_walking_the_branch_on_its_own_mesh(stored_state):
+    """lam = 100, k = 1e-3, V0 = 0.1: the m = 0.71 Richardson level's mesh (N = 542) with the state of the
+    continuation's pull-off (W = -16.688497 on its own mesh) interpolated onto it.  The extended system from it
+    fails (W(Delta) falls with slope -0.69 up to where Delta turns, so there is no fold of W(Delta) near the
+    guess); walked on this mesh, the branch has its lowest load at the turn, -16.689518 (measured), a fold of W
+    on the same mesh, within 3e-4 |W| of the guess's."""
+    from rollsweep.bem.fold import fold_near
+
+    system, s0, approach = stored_state("cusp_tip_fold_lam100.npz")
+    assert not fold_near(system, s0, approach, arclength=True).converged
+    work = []
+    owner = SimpleNamespace(elastic=False, low_speed=False, count=work.append)
+    search = pulloff.PulloffSearch(owner=owner, estimate=-16.688497)
+    fold = search.fold_walked_on_mesh(system, (system.mesh.nodes, s0, approach))  # (the guess is on this mesh)
+    assert fold is not None and fold.system is system
+    assert fold.load == pytest.approx(-16.689518, abs=2e-6)
+    F, *_ = system.residual(fold.s, fold.approach)
+    assert np.max(np.abs(F)) < 1e-9
+    # a fold of W: displacement control a little either side of it finds higher loads
+    for D in (fold.approach - 1e-4, fold.approach + 1e-4):
+        out = system.newton(fold.s, D, Constraint.displacement_control(D))
+        assert not out.converged or out.load > fold.load
+    assert sum(work) > 0
+
+
+def fallback_search(monkeypatch, walked, descends=True):
+    """A PulloffSearch whose other ways to a fold from a guess all fail; its walk on the mesh gives ``walked``."""
+    owner = SimpleNamespace(elastic=not descends, low_speed=False, count=lambda iterations: None)
+
+    def no_load(system, target, guess, cold=True):
+        raise SolveFailure(f"Newton did not converge at W = {target:g}")
+
+    def no_bracket(*args, **kwargs):
+        raise pulloff.ContinuationFailure("pull-off refinement: the branch ends before the load minimum")
+
+    owner.solve_load = no_load
+    search = pulloff.PulloffSearch(owner=owner, estimate=-16.7)
+    search.moving_meshes = False
+    monkeypatch.setattr(pulloff, "interpolate_state", lambda mesh, tabor, X, s, approach: s)
+    monkeypatch.setattr(pulloff, "refine_pulloff", no_bracket)
+    search._direct_fold = lambda system, s0, guess: None
+    calls = []
+    search.fold_walked_on_mesh = lambda system, guess: calls.append(guess) or walked
+    return search, calls
+
+
+def test_a_pulloff_on_a_mesh_is_walked_to_only_after_every_other_way_from_the_guess_failed(monkeypatch):
+    system = SimpleNamespace(mesh="mesh", tabor=100.0)
+    guess = ("X", "s", 18.58)
+    search, calls = fallback_search(monkeypatch, walked="the fold walked to")
+    assert search._pulloff_on(system, guess, cold=False) == "the fold walked to" and calls == [guess]
+    search, calls = fallback_search(monkeypatch, walked=None)
+    with pytest.raises(SolveFailure, match="at W = 0"):  # the last resort's own failure
+        search._pulloff_on(system, guess, cold=False)
+    assert calls == [guess]
+    search, calls = fallback_search(monkeypatch, walked="the fold walked to", descends=False)
+    with pytest.raises(SolveFailure, match="at W = 0"):  # not for a solid whose branch is not followed
+        search._pulloff_on(system, guess, cold=False)
+    assert calls == []

@@ -97,6 +97,8 @@ DESCENT_STATE_WEIGHT = 1.0
 #: ... and where the continuation collapses on a mesh, the walk goes on from its last point on zones with elements
 #: half the size, down to this.
 DESCENT_FINEST_ELEMENT = 0.0625
+#: most points of a walk to the fold on one mesh (:meth:`PulloffSearch.fold_walked_on_mesh`; 22-24 measured)
+MESH_WALK_MAX_POINTS = 200
 
 
 class Owner(Protocol):
@@ -214,8 +216,52 @@ class PulloffSearch:
                 return self.unload(start, remesh=False)
             except (SolveFailure, ContinuationFailure):
                 pass
-        start = self.owner.solve_load(system, PULLOFF_REFERENCE_LOAD, guess, cold)
+        try:
+            start = self.owner.solve_load(system, PULLOFF_REFERENCE_LOAD, guess, cold)
+        except SolveFailure:
+            walked = (self.fold_walked_on_mesh(system, guess)
+                      if guess is not None and self.estimate < 0 and self.descends else None)
+            if walked is None:
+                raise
+            return walked
         return self.lowest_beyond(self.unload(start, remesh=True))
+
+    def fold_walked_on_mesh(self, system, guess):
+        """The fold of W next to a pull-off ``guess`` on this mesh, reached by walking the branch on it: the
+        state at the guess's Delta (displacement control), followed towards decreasing W in the descent's
+        arclength (:func:`~rollsweep.bem.continuation.follow_curve`, the state counted) until W has risen
+        DESCENT_MIN_RISE |W| above the lowest load met, the fold then solved from the lowest point
+        (:meth:`_fold_at_lowest`); None where the walk does not start or fails.  The mesh is kept, so the fold is
+        the level's own (a Richardson level needs it on its family's mesh; :meth:`descend` re-meshes).
+
+        For a fold at the tip of a near-cusp, where the extended system from the guess and the bracketing search
+        on Delta both fail: at lam = 100, k = 1e-3, V0 = 0.1 the contact at the pull-off is an island 0.006 wide
+        at X = -7.47, and on each mesh of the Richardson family W(Delta) falls with slope -0.69 up to where Delta
+        turns, comes back along the same line, and has its lowest load at the turn (4e-3 in Delta from the
+        fold of the continuation's mesh).  The walks took 22-24 points (1-6 s) on N = 542-1080.
+        """
+        s0 = interpolate_state(system.mesh, system.tabor, *guess)
+        out = system.newton(s0, guess[2], Constraint.displacement_control(guess[2]))
+        self.owner.count(out.iterations)
+        if not out.converged:
+            return None
+        trace, lowest = Trace(), None
+        try:
+            for point in follow_curve(system, Level(system, out.s, out.approach, out.load, out.iterations), trace,
+                                      unload=True, max_steps=MESH_WALK_MAX_POINTS,
+                                      metric=state_metric(system.mesh, DESCENT_STATE_WEIGHT)):
+                if lowest is None or point.load < lowest.load:
+                    lowest = point
+                if _risen_past(lowest.load, point.load, DESCENT_MIN_RISE):
+                    break
+        except ContinuationFailure:  # (also when it has not risen within MESH_WALK_MAX_POINTS)
+            return None
+        finally:
+            self.owner.count(trace.newton_iterations)
+        try:
+            return self._fold_at_lowest(system, lowest)
+        except SolveFailure:
+            return None
 
     @property
     def comoving(self):

@@ -525,7 +525,7 @@ class CaseSolver:
         The unloading comes first because it was the faster and the surer of the two at the lam where the
         continuation stalls (k = 1e-3): at lam = 50, V0 = 0.1 its three rounds took 485 s against 913 s for the
         three walks, to the same pull-off (-8.774707 +- 3.6e-5 against -8.774695 +- 1.4e-4); at lam = 30 and 50,
-        V0 = 1e-3 and at lam = 100, V0 = 0.1 the walk failed after 1056, about 200 and 1147 s, and the unloading
+        V0 = 1e-3 and at lam = 100, V0 = 0.1 the walk failed after 1056, 190-200 and 1147 s, and the unloading
         found the fold.  (At lam = 9, V0 = 1, with the stall forced in the tests, the walks are the quicker: 20 s
         against 28 s.)
         Not on the low-speed path, where the branch is not followed past its folds (:attr:`PulloffSearch.descends`).
