@@ -462,7 +462,7 @@ class CaseSolver:
             self.pulloff.estimate = level.load
             if self.pulloff.unchecked is not None:
                 self.note(f"pull-off: {self.pulloff.unchecked}, so the branch was not followed past it "
-                                  "(the pull-off may be an internal fold)")
+                          "(the pull-off may be an internal fold)")
         elif stage.target != goal.target:  # a tensile load traced at the reference load
             level = self.pulloff.unload(level, remesh=True, stop_at=goal.target)
         return level
@@ -541,7 +541,7 @@ class CaseSolver:
                 goal, (WALK_RESTART_FRACTION if again else WALK_START_FRACTION) * load, stall, half))
             how = f"walked down from W = 0 at the case's lam (unloading it from W = {ROUTE_LOAD:g} failed: {exc})"
         self.note(f"pull-off: the continuation along the fold stalled at lam = {stall.tabor:.4g}, so the "
-                          f"branch was {how}")
+                  f"branch was {how}")
         return lowest
 
     def _at_its_own_speed(self, expected, lowest_at):
@@ -639,7 +639,7 @@ class CaseSolver:
         self.route_notes(route)
         level = self.continue_in_load(level, goal.target, 0.5 * level.mesh.length)
         self.note(f"{stall}: continued in lam at W = {ROUTE_LOAD:g} instead, then in W at lam = "
-                          f"{goal.tabor:.4g}")
+                  f"{goal.tabor:.4g}")
         return level
 
     def continue_in_load(self, level, target, half):
@@ -705,8 +705,8 @@ class CaseSolver:
     def _leave_moving_meshes(self, exc):
         """Search the pull-off by the bracketing search from here on, saying why in the notes."""
         self.note(f"pull-off on meshes that move with the edges failed ({exc}): found by the "
-                          "bracketing search instead, whose estimate need not cover the lattice trapping of the "
-                          "edges (at lam = 100, k = 1 it lay 1.2e-3 from JKR under an estimate of 1.5e-5)")
+                  "bracketing search instead, whose estimate need not cover the lattice trapping of the "
+                  "edges (at lam = 100, k = 1 it lay 1.2e-3 from JKR under an estimate of 1.5e-5)")
         self.pulloff.moving_meshes = False
 
     def continue_in_tabor(self, stage, level, tabor, half):
@@ -891,7 +891,7 @@ class CaseSolver:
             if start is None or not self.problem.pulloff or self.elastic or not self.pulloff.moving_meshes:
                 raise
             self.note(f"pull-off: the levels with the folds found directly failed ({exc}), so they were "
-                              "searched on meshes that move with the edges")
+                      "searched on meshes that move with the edges")
             self.pulloff.levels_moving = True
             return self._levels_from(start)
 
