@@ -228,11 +228,10 @@ class PulloffSearch:
 
     def fold_walked_on_mesh(self, system, guess):
         """The fold of W next to a pull-off ``guess`` on this mesh, reached by walking the branch on it: the
-        state at the guess's Delta (displacement control), followed towards decreasing W in the descent's
-        arclength (:func:`~rollsweep.bem.continuation.follow_curve`, the state counted) until W has risen
-        DESCENT_MIN_RISE |W| above the lowest load met, the fold then solved from the lowest point
-        (:meth:`_fold_at_lowest`); None where the walk does not start or fails.  The mesh is kept, so the fold is
-        the level's own (a Richardson level needs it on its family's mesh; :meth:`descend` re-meshes).
+        state at the guess's Delta (displacement control), descended on this mesh (:meth:`descend` by
+        :meth:`_walk_on_mesh`) until W has risen DESCENT_MIN_RISE |W| above the lowest load met, the fold then
+        solved from the lowest point; None where the walk does not start or fails.  The mesh is kept, so the fold
+        is the level's own (a Richardson level needs it on its family's mesh; :meth:`_walk` re-meshes).
 
         For a fold at the tip of a near-cusp, where the extended system from the guess and the bracketing search
         on Delta both fail: at lam = 100, k = 1e-3, V0 = 0.1 the contact at the pull-off is an island 0.006 wide
@@ -245,23 +244,25 @@ class PulloffSearch:
         self.owner.count(out.iterations)
         if not out.converged:
             return None
-        trace, lowest = Trace(), None
         try:
-            for point in follow_curve(system, Level(system, out.s, out.approach, out.load, out.iterations), trace,
-                                      unload=True, max_steps=MESH_WALK_MAX_POINTS,
-                                      metric=state_metric(system.mesh, DESCENT_STATE_WEIGHT)):
-                if lowest is None or point.load < lowest.load:
-                    lowest = point
-                if _risen_past(lowest.load, point.load, DESCENT_MIN_RISE):
-                    break
-        except ContinuationFailure:  # (also when it has not risen within MESH_WALK_MAX_POINTS)
-            return None
-        finally:
-            self.owner.count(trace.newton_iterations)
-        try:
-            return self._fold_at_lowest(system, lowest)
+            return self.descend(Level(system, out.s, out.approach, out.load, out.iterations),
+                                walk=self._walk_on_mesh, rise=DESCENT_MIN_RISE)
         except SolveFailure:
             return None
+
+    def _walk_on_mesh(self, level):
+        """Yield (system, CurvePoint) along the branch from ``level`` towards decreasing W on ``level``'s own
+        mesh, in the descent's arclength (:func:`~rollsweep.bem.continuation.follow_curve`, the state counted), at
+        most MESH_WALK_MAX_POINTS points; its failure is raised as a SolveFailure."""
+        trace = Trace()
+        try:
+            for point in follow_curve(level.system, level, trace, unload=True, max_steps=MESH_WALK_MAX_POINTS,
+                                      metric=state_metric(level.mesh, DESCENT_STATE_WEIGHT)):
+                yield level.system, point
+        except ContinuationFailure as exc:  # (also when it has not risen within MESH_WALK_MAX_POINTS)
+            raise SolveFailure(f"pull-off: the walk on one mesh failed ({exc})") from None
+        finally:
+            self.owner.count(trace.newton_iterations)
 
     @property
     def comoving(self):
@@ -478,12 +479,12 @@ class PulloffSearch:
                 return Level(system, out.s, out.approach, out.load, out.iterations)
         return None
 
-    def descend(self, level):
+    def descend(self, level, walk=None, rise=DESCENT_RISE):
         """The lowest load of the branch from ``level`` on, followed towards decreasing W through internal folds
-        (:meth:`_descent`); the fold is then solved from the lowest point (directly, else by the bracketing
-        search)."""
+        (:meth:`_descent`, by ``walk``, :meth:`_walk` by default, until W has risen ``rise`` |W|); the fold is then
+        solved from the lowest point (directly, else by the bracketing search)."""
         lowest = None
-        for system, point in self._descent(level):
+        for system, point in self._descent(level, walk, rise):
             if lowest is None or point.load < lowest[1].load:
                 lowest = (system, point)
         return self._fold_at_lowest(*lowest)
@@ -504,17 +505,17 @@ class PulloffSearch:
             lowest = point.load if lowest is None else min(lowest, point.load)
         raise SolveFailure(below_pulloff_reason(target, lowest))
 
-    def _descent(self, level):
-        """Yield the points of :meth:`_walk` from ``level`` until W has risen DESCENT_RISE |W| above the lowest
-        load met (past the pull-off); a walk that fails ends there once it has risen DESCENT_MIN_RISE |W|, and
-        before that its failure is raised."""
+    def _descent(self, level, walk=None, rise=DESCENT_RISE):
+        """Yield the points of ``walk`` (:meth:`_walk` by default) from ``level`` until W has risen ``rise`` |W|
+        above the lowest load met (past the pull-off); a walk that fails ends there once it has risen
+        DESCENT_MIN_RISE |W|, and before that its failure is raised."""
         lowest = last = None
         try:
-            for system, point in self._walk(level):
+            for system, point in (walk or self._walk)(level):
                 yield system, point
                 last = point.load
                 lowest = point.load if lowest is None else min(lowest, point.load)
-                if _risen_past(lowest, point.load):
+                if _risen_past(lowest, point.load, rise):
                     return
         except SolveFailure:
             if lowest is None or not _risen_past(lowest, last, DESCENT_MIN_RISE):

@@ -920,7 +920,7 @@ class CaseSolver:
 
         def solve_multiplier(mult, levels):
             level = family_level(mult, levels)
-            log.info("lam = %.4g: Richardson level m = %.3g: N = %d, W = %.8g, Delta = %.8g", self.stage.tabor,
+            log.info("lam = %.4g: Richardson level m = %.3g: N = %d, W = %.8g, Delta = %.8g", self.problem.tabor,
                      mult, level.mesh.size, level.load, level.approach)
             return level
 
