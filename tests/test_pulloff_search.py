@@ -185,3 +185,38 @@ def test_a_pulloff_on_a_mesh_is_walked_to_only_after_every_other_way_from_the_gu
     with pytest.raises(SolveFailure, match="at W = 0"):  # not for a solid whose branch is not followed
         search._pulloff_on(system, guess, cold=False)
     assert calls == []
+
+
+def search_at_own_speed(fixed_speed=False, elastic=False):
+    """A PulloffSearch of a case at V0 = 1 (V = a0(W)) whose stable side and descent at its own speed are faked."""
+    problem = SimpleNamespace(fixed_speed=fixed_speed, speed=lambda load: 2.0 * abs(load) ** 0.5)
+    search = pulloff.PulloffSearch(owner=SimpleNamespace(elastic=elastic, low_speed=False, problem=problem),
+                                   estimate=-1.0)
+    search._stable_side = lambda fold: "above"
+    search.descend_at_own_speed = lambda above: SimpleNamespace(load=-5.9)
+    return search
+
+
+def test_a_fold_at_another_speed_is_walked_to_its_own_speed_where_the_branch_is_followed():
+    fold = SimpleNamespace(load=-5.3)
+    assert search_at_own_speed().at_own_speed(fold).load == -5.9
+    for held in (search_at_own_speed(fixed_speed=True), search_at_own_speed(elastic=True)):
+        assert held.at_own_speed(fold) is fold
+    search = search_at_own_speed()
+    search._stable_side = lambda fold: None
+    assert search.at_own_speed(fold) is fold
+
+    def descend(above):
+        raise SolveFailure("pull-off: the descent along the branch failed (continuation step collapsed)")
+
+    search = search_at_own_speed()
+    search.descend_at_own_speed = descend
+    assert search.at_own_speed(fold) is fold
+
+
+@pytest.mark.parametrize("load, expected", [(-1.0, 2.0), (-1.0201, 2.02), (-4.0, 2.0 * np.exp(0.01)),
+                                            (-0.25, 2.0 * np.exp(-0.01))])
+def test_a_walk_at_its_own_speed_moves_v_towards_that_of_its_load_by_at_most_its_step(load, expected):
+    """V = 2 sqrt|W| here, and the walk's mesh is at V = 2 (that of W = -1)."""
+    speed = search_at_own_speed()._walk_speed(SimpleNamespace(speed=2.0), SimpleNamespace(load=load), 0.01)
+    assert speed == pytest.approx(expected, rel=1e-12)

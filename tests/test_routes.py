@@ -84,21 +84,32 @@ def test_a_pulloff_whose_continuation_along_the_fold_stalls_is_searched_at_its_l
     assert res.W == pytest.approx(-5.8667, rel=1e-3)
 
 
-def test_a_walked_pulloff_at_a_given_V0_walks_again_until_V_matches_its_load(stall_once, route_fails, monkeypatch):
-    """lam = 9, k = 1e-3, V0 = 1, stalled at lam = 1 and the unloading from W = 1 failing: the first walk runs at
-    the V of lam = 1's pull-off (1.63, against 2.75 at the answer), and two more settle V = V0 a0(W)/beta to 2e-3
-    in ln V, the third at the secant load (measured mismatches 0.47, 0.05, -9e-4; at the loads found instead, 0.47,
-    0.05, 4.5e-3, 4e-4, to the same load within 2e-6); the pull-off is the one the continuation along the fold
-    finds, -5.93692 (the internal folds' section of the README)."""
-    walks = []
-    walk_down = rolling.CaseSolver.walk_down
-    monkeypatch.setattr(rolling.CaseSolver, "walk_down", lambda self, *args: walks.append(self.speed) or walk_down(
+def _counted(monkeypatch, name):
+    """The V of each call of CaseSolver.``name`` (one round on V of a stalled pull-off's search)."""
+    speeds = []
+    original = getattr(rolling.CaseSolver, name)
+    monkeypatch.setattr(rolling.CaseSolver, name, lambda self, *args: speeds.append(self.speed) or original(
         self, *args))
+    return speeds
+
+
+@pytest.mark.parametrize("route", ["unloaded", "walked"])
+def test_a_stalled_pulloff_at_a_given_V0_is_walked_to_its_own_speed_in_one_round(route, request, monkeypatch):
+    """lam = 9, k = 1e-3, V0 = 1, stalled at lam = 1: the first search (unloaded from W = 1, or walked down from W = 0
+    where that fails) runs at the V of lam = 1's pull-off (1.63) and finds -5.3201 there, 0.47 from its own V in ln V;
+    walked on from that fold with V kept at V0 a0(W)/beta of its load, the branch has its lowest load at its own V
+    (measured mismatch 2.6e-4 and 2.7e-4), so one round settles V, where at the V held it took three, the third at
+    the secant's V (mismatches 0.47, 0.05, -9e-4); the pull-off is the one the continuation along the fold finds,
+    -5.93692 (the internal folds' section of the README), and the rounds' -5.937227 +- 2.5e-5 and -5.937230 +- 5e-5."""
+    for fixture in (["stall_once", "route_fails"] if route == "walked" else ["stall_along_the_fold"]):
+        request.getfixturevalue(fixture)
+    rounds = _counted(monkeypatch, "walk_down" if route == "walked" else "unloaded_from_route_load")
     res = solve(Problem(9.0, 1e-3, "pulloff", 1.0))
     assert res.converged and res.accuracy_met, res.reason
-    assert "walked down" in res.reason
-    assert len(walks) == 3
+    assert ("walked down" if route == "walked" else "unloaded from W = 1 at the case's lam") in res.reason
+    assert len(rounds) == 1
     assert res.W == pytest.approx(-5.93692, abs=res.W_error_estimate + 1e-3 * 5.93692)
+    assert res.W == pytest.approx(-5.937228, abs=res.W_error_estimate + 5e-5)
 
 
 @pytest.fixture
@@ -208,9 +219,10 @@ def test_the_next_round_of_a_pulloff_search_runs_at_the_secant_load_once_it_can(
 def test_rounds_on_V_settle_in_fewer_rounds_on_the_secant(monkeypatch, ratio, secant_rounds, fixed_rounds):
     """Rounds that contract as those at lam = 100, V0 = 0.1 do (0.154 a round) settle in three rounds on the
     secant against four at the loads found; an oscillating contraction (-0.5) and a slow one (0.6) settle in three
-    on the secant and not within WALK_MAX_ROUNDS at the loads found."""
+    on the secant and not within WALK_MAX_ROUNDS at the loads found (the rounds alone: no walk to the folds' own V)."""
     def rounds_taken():
         cs = rolling.CaseSolver(Problem(30.0, 1e-3, "pulloff", 0.1), Material(1e-3), settings_from(None))
+        cs.pulloff.at_own_speed = lambda fold: fold
         found = []
         lowest_at = contracting_rounds(ratio)
         try:

@@ -28,6 +28,7 @@ of the pull-off load, which sets V.
 """
 from __future__ import annotations
 
+import functools
 import math
 from typing import Protocol
 
@@ -82,8 +83,10 @@ DESCENT_DEEPER = 5e-3
 DESCENT_STEPS = (1e-5, 1e-4, 0.001, 0.003, 0.01)
 #: ... and it re-meshes at most this many times: each mesh has a fine zone (elements of DESCENT_ZONE_ELEMENT peak
 #: widths) DESCENT_ZONE_WIDTHS peak widths either side of each tensile peak, and is rebuilt when a peak has
-#: travelled half of that.
-DESCENT_MAX_REMESH = 200
+#: travelled half of that (or, at the case's own speed, when V has moved DESCENT_SPEED_RTOL).  At lam = 100,
+#: k = 1e-3, V0 = 1e-3 the descent from the end of the unloading (-2.304) had reached -2.850 of about -2.87 when it
+#: met a cap of 200, after 5200 s (one re-mesh per 0.0045 in W, as its island of contact slid).
+DESCENT_MAX_REMESH = 600
 DESCENT_ZONE_WIDTHS = 20.0
 DESCENT_ZONE_ELEMENT = 0.25
 #: ... and its arclength counts the state as well as (Delta, W) (weights this times the element widths,
@@ -97,6 +100,19 @@ DESCENT_STATE_WEIGHT = 1.0
 #: ... and where the continuation collapses on a mesh, the walk goes on from its last point on zones with elements
 #: half the size, down to this.
 DESCENT_FINEST_ELEMENT = 0.0625
+#: ... and a descent at the case's own speed (:meth:`PulloffSearch.descend_at_own_speed`) re-meshes, at the V of
+#: the load it has reached, whenever that V has moved this much in ln V from the one its mesh was built at: a
+#: quarter of the rounds' tolerance on V (WALK_SPEED_RTOL), so that a fold found from its lowest point is at its own
+#: V within that tolerance
+DESCENT_SPEED_RTOL = 5e-4
+#: ... moving V by at most this in ln V per mesh at first (the walk starts at the V of the fold found at another V),
+#: twice as far after each change of V that converged, up to DESCENT_MAX_SPEED_STEP, and half as far after one
+#: that failed (at the end of an unloading at lam = 100, k = 1e-3, V0 = 1e-3 a change of 4e-3 took 28 Newton
+#: iterations and one of 0.02 failed; from round 1's fold at V0 = 0.1, steps of 0.005 took 24 meshes to 0.12)
+DESCENT_SPEED_STEP = 0.005
+DESCENT_MAX_SPEED_STEP = 0.08
+#: ... with this many more Newton iterations for a solve that is still converging (a change of 4e-3 took 28)
+DESCENT_SPEED_PATIENCE = 40
 #: most points of a walk to the fold on one mesh (:meth:`PulloffSearch.fold_walked_on_mesh`; 22-24 measured)
 MESH_WALK_MAX_POINTS = 200
 
@@ -489,6 +505,39 @@ class PulloffSearch:
                 lowest = (system, point)
         return self._fold_at_lowest(*lowest)
 
+    def at_own_speed(self, fold):
+        """The pull-off at its own V, V0 a0(W)/beta, walked to from the ``fold`` of W found at another V: the
+        branch is followed from the stable side next to it (:meth:`_stable_side`) with V kept at that of the load
+        the walk reaches (:meth:`descend_at_own_speed`); ``fold`` itself where that fails, at a V held fixed, and
+        where the branch is not followed past its folds (:attr:`descends`).
+
+        It settles V in one walk where the rounds on V of a stalled pull-off
+        (:meth:`rollsweep.solvers.rolling.CaseSolver.pulloff_at_goal_tabor`) took two or three searches: at
+        lam = 100, k = 1e-3, V0 = 0.1, from round 1's fold (-15.96662 at V = 0.3995, 0.12 from its own V in ln V)
+        it found -16.69177 at V = 0.46093 in 85 s, where rounds 2 and 3 took 1280 s to -16.68843 at 0.460955.
+        The walk starts from the deepest fold the search at the round's V found, not from the branch before it:
+        on the curve with V = V(W) an internal pair of folds is much deeper than at a V held (where W rises, its V
+        falls, and the branch at that V lies higher still), and from the internal fold at -14.018 of that case the
+        walk at its own speed was 1.5 % above its lowest load and still rising at the internal maximum, where at
+        the V held it had gone on past it to -15.9666.
+        """
+        if self.owner.problem.fixed_speed or not self.descends:
+            return fold
+        above = self._stable_side(fold)
+        if above is None:
+            return fold
+        try:
+            return self.descend_at_own_speed(above)
+        except SolveFailure:
+            return fold
+
+    def descend_at_own_speed(self, level):
+        """:meth:`descend` with V kept at V0 a0(W)/beta of the load the walk has reached (to DESCENT_SPEED_RTOL in
+        ln V, by re-meshing at the new V): the lowest load of that walk is the pull-off at its own V, because on
+        the curve W(Delta) with V = V(W), dW/dDelta = (dW/dDelta at fixed V) / (1 - dW/dV dV/dW) vanishes where
+        the fold at fixed V is (:meth:`at_own_speed`)."""
+        return self.descend(level, walk=functools.partial(self._walk, own_speed=True))
+
     def descend_to(self, level, target):
         """The state at the tensile load ``target`` beyond an internal fold, reached from ``level`` by
         :meth:`_descent` (load control from the first point at or below it); "load below pull-off" when the
@@ -521,7 +570,7 @@ class PulloffSearch:
             if lowest is None or not _risen_past(lowest, last, DESCENT_MIN_RISE):
                 raise
 
-    def _walk(self, level):
+    def _walk(self, level, own_speed=False):
         """Yield (system, CurvePoint) along the branch from ``level`` towards decreasing W, through its folds.
 
         The branch is followed by pseudo-arclength continuation
@@ -533,12 +582,14 @@ class PulloffSearch:
         arclength counts the state (DESCENT_STATE_WEIGHT), which passes a point
         where Delta turns together with W and takes a sharp fold in a few
         steps.  Where a step collapses anyway, the walk goes on from the last
-        point on finer zones.  The caller ends the walk.
+        point on finer zones.  With ``own_speed`` each new mesh is built at the V of the load reached
+        (:meth:`descend_at_own_speed`), and V moving by DESCENT_SPEED_RTOL in ln V also rebuilds it.  The caller
+        ends the walk.
         """
         system, half = level.system, 0.5 * level.mesh.length
         anchor = measure(level)
         start, orientation = level, None
-        element = DESCENT_ZONE_ELEMENT
+        element, speed_step = DESCENT_ZONE_ELEMENT, DESCENT_SPEED_STEP
         for _ in range(DESCENT_MAX_REMESH):
             moved = last = None
             trace = Trace()
@@ -548,15 +599,20 @@ class PulloffSearch:
                     yield system, point
                     measures = measure_state(system, point.s)
                     last = (point, measures)
-                    if _left_zone(anchor, measures) or start is level:
-                        moved = self._carry_point_over(system, point, measures, half, element)
+                    speed = self._walk_speed(system, point, speed_step) if own_speed else system.speed
+                    if (_left_zone(anchor, measures) or start is level
+                            or abs(math.log(speed / system.speed)) > DESCENT_SPEED_RTOL):
+                        moved = self._carry_point_over(system, point, measures, half, element, speed)
                         if moved is not None:
+                            if speed != system.speed:
+                                speed_step = (min(2.0 * speed_step, DESCENT_MAX_SPEED_STEP) if moved[0].speed == speed
+                                              else 0.5 * speed_step)
                             break
             except ContinuationFailure as exc:
                 # the continuation collapsed on this mesh: go on from its last point on finer zones, twice at most
                 element *= 0.5
                 if last is not None and element >= DESCENT_FINEST_ELEMENT:
-                    moved = self._carry_point_over(system, *last, half, element)
+                    moved = self._carry_point_over(system, *last, half, element, system.speed)
                 if moved is None:
                     raise SolveFailure(f"pull-off: the descent along the branch failed ({exc})") from None
             finally:
@@ -566,21 +622,39 @@ class PulloffSearch:
             system, anchor, start, orientation = moved
         raise SolveFailure("pull-off: the descent along the branch re-meshed too often")
 
-    def _carry_point_over(self, system, point, measures, half, element=DESCENT_ZONE_ELEMENT):
+    def _walk_speed(self, system, point, step):
+        """The V of a walk at its own speed at ``point``: V0 a0(W)/beta of its load, reached from the V of
+        ``system`` by at most ``step`` in ln V."""
+        change = math.log(self.owner.problem.speed(point.load) / system.speed)
+        return system.speed * math.exp(max(-step, min(step, change)))
+
+    def _carry_point_over(self, system, point, measures, half, element, speed):
         """(system, measures, state, orientation) of a curve point on a mesh with fine zones (elements of
-        ``element`` peak widths) about its tensile peaks, or None.  The state is solved on the hyperplane normal
-        to the curve at the point in the descent's arclength (DESCENT_STATE_WEIGHT), its ds interpolated."""
-        feats = tracking_features(self.owner.features(measures, system.speed), measures, widths=DESCENT_ZONE_WIDTHS,
+        ``element`` peak widths) about its tensile peaks, then at V = ``speed``, or None.  The state is solved on
+        the hyperplane normal to the curve at the point in the descent's arclength (DESCENT_STATE_WEIGHT), its ds
+        interpolated; a new V is a second solve on the same hyperplane from that one (both at once failed at
+        lam = 100, k = 1e-3, V0 = 1e-3 for a change of 4e-3 in ln V, which alone took 28 iterations).  Where
+        only the change of V fails, the point is carried over at the old V."""
+        feats = tracking_features(self.owner.features(measures, speed), measures, widths=DESCENT_ZONE_WIDTHS,
                                   element=element)
         new = self.owner.system(system.tabor, graded_mesh(feats, half, 1.0), system.speed)
         s0 = interpolate_state(new.mesh, new.tabor, system.mesh.nodes, point.s, point.approach)
         ds = np.interp(new.mesh.nodes, system.mesh.nodes, point.t_state)
+        row = state_metric(new.mesh, DESCENT_STATE_WEIGHT) * ds
         out = new.newton(s0, point.approach, Constraint(point.t_load, point.t_approach, load=point.load,
-                                                        approach=point.approach,
-                                                        row=state_metric(new.mesh, DESCENT_STATE_WEIGHT) * ds,
-                                                        state=s0))
+                                                        approach=point.approach, row=row, state=s0))
         self.owner.count(out.iterations)
-        return (new, measures, out, (point.t_approach, point.t_load, ds)) if out.converged else None
+        if not out.converged:
+            return None
+        if speed != system.speed:
+            faster = self.owner.system(system.tabor, new.mesh, speed)
+            sped = faster.newton(out.s, out.approach, Constraint(point.t_load, point.t_approach, load=out.load,
+                                                                 approach=out.approach, row=row, state=out.s),
+                                 patience=DESCENT_SPEED_PATIENCE)
+            self.owner.count(sped.iterations)
+            if sped.converged:
+                new, out = faster, sped
+        return new, measures, out, (point.t_approach, point.t_load, ds)
 
     def _fold_at_lowest(self, system, point):
         """The fold of W from the lowest point of a descent: directly, else by the bracketing search."""

@@ -545,13 +545,20 @@ class CaseSolver:
         return lowest
 
     def _at_its_own_speed(self, expected, lowest_at):
-        """The lowest load that ``lowest_at(expected, again)`` finds at the V of the ``expected`` load, found again
+        """The lowest load that ``lowest_at(expected, again)`` finds at the V of the ``expected`` load, walked from
+        there to its own V (:meth:`~rollsweep.solvers.pulloff.PulloffSearch.at_own_speed`), and found again
         (``again`` True) at the V of the next expected load (:func:`next_expected_load`) until V = V0 a0(W)/beta
         holds to WALK_SPEED_RTOL in ln V, at most WALK_MAX_ROUNDS times."""
         rounds = []
         for again in range(WALK_MAX_ROUNDS):
             self.pulloff.estimate = expected
-            lowest = lowest_at(expected, again > 0)
+            found = lowest_at(expected, again > 0)
+            settled = abs(math.log(self.problem.speed(found.load) / found.system.speed)) < WALK_SPEED_RTOL
+            lowest = found if settled else self.pulloff.at_own_speed(found)
+            if lowest is not found:
+                log.info("lam = %.4g: pull-off round %d: from W = %.7g at V = %.6g walked at its own speed to "
+                         "W = %.7g at V = %.6g", self.problem.tabor, again + 1, found.load, found.system.speed,
+                         lowest.load, lowest.system.speed)
             rounds.append((expected, lowest.load))
             self.pulloff.estimate = lowest.load
             mismatch = math.log(self.speed / lowest.system.speed)
