@@ -143,6 +143,12 @@ def _left_zone(anchor, measures):
                > 0.5 * DESCENT_ZONE_WIDTHS * anchor[f"width_{side}"] for side in ("left", "right"))
 
 
+def speed_mismatch(problem, load, speed):
+    """ln(V(W)/V): how far the V = ``speed`` a state was solved at lies from the V of its own load ``load``,
+    V0 a0(W)/beta (eq. 16; zero at a V held)."""
+    return math.log(problem.speed(load) / speed)
+
+
 def _risen_past(lowest, load, rise=DESCENT_RISE):
     """True when the walk has risen ``rise`` |W| above the lowest (tensile) load it met: past the pull-off."""
     return lowest < 0 and load > lowest + rise * abs(lowest)
@@ -625,7 +631,7 @@ class PulloffSearch:
     def _walk_speed(self, system, point, step):
         """The V of a walk at its own speed at ``point``: V0 a0(W)/beta of its load, reached from the V of
         ``system`` by at most ``step`` in ln V."""
-        change = math.log(self.owner.problem.speed(point.load) / system.speed)
+        change = speed_mismatch(self.owner.problem, point.load, system.speed)
         return system.speed * math.exp(max(-step, min(step, change)))
 
     def _carry_point_over(self, system, point, measures, half, element, speed):

@@ -61,7 +61,7 @@ from ..model import JKR_PULLOFF_LOAD, gap_from_logy, logy_from_gap
 from .base import guarded, settings_from
 from .level import Level, SolveFailure, TaborStall, guess_measures, measure
 from .lowspeed import spectral_friction
-from .pulloff import PULLOFF_REFERENCE_LOAD, PulloffSearch, guarded_secant_step
+from .pulloff import PULLOFF_REFERENCE_LOAD, PulloffSearch, guarded_secant_step, speed_mismatch
 from .result import Fields, SolveResult
 from .richardson import RestartFiner, StopRefinement, estimate_with_check, extrapolate, refine
 
@@ -553,7 +553,7 @@ class CaseSolver:
         for again in range(WALK_MAX_ROUNDS):
             self.pulloff.estimate = expected
             found = lowest_at(expected, again > 0)
-            settled = abs(math.log(self.problem.speed(found.load) / found.system.speed)) < WALK_SPEED_RTOL
+            settled = abs(speed_mismatch(self.problem, found.load, found.system.speed)) < WALK_SPEED_RTOL
             lowest = found if settled else self.pulloff.at_own_speed(found)
             if lowest is not found:
                 log.info("lam = %.4g: pull-off round %d: from W = %.7g at V = %.6g walked at its own speed to "
@@ -561,7 +561,7 @@ class CaseSolver:
                          lowest.load, lowest.system.speed)
             rounds.append((expected, lowest.load))
             self.pulloff.estimate = lowest.load
-            mismatch = math.log(self.speed / lowest.system.speed)
+            mismatch = speed_mismatch(self.problem, lowest.load, lowest.system.speed)
             log.info("lam = %.4g: pull-off round %d at V = %.6g (expected W = %.7g): lowest load %.7g, "
                      "mismatch %.2e in ln V", self.problem.tabor, again + 1, lowest.system.speed, expected,
                      lowest.load, mismatch)
