@@ -18,6 +18,7 @@ import numpy as np
 
 from . import __version__
 from .errors import InputError, RollsweepError
+from .logs import log_to_stderr
 from .model import (
     PULLOFF,
     V0_from_speed,
@@ -175,26 +176,7 @@ def _finite(name):
 def main(verbose):
     """Rolling friction of a rigid cylinder on or under an adhesive viscoelastic half-plane."""
     if verbose:
-        _log_to_stderr(logging.INFO if verbose == 1 else logging.DEBUG)
-
-
-class _StderrLog(logging.Handler):
-    """Log records on stderr through click (so that a test's runner sees them), each stamped with the seconds
-    since the command started: these logs are for runs of hours."""
-
-    def emit(self, record):
-        try:
-            click.echo(f"[{record.relativeCreated / 1000.0:9.1f} s] {record.name}: {record.getMessage()}", err=True)
-        except Exception:
-            self.handleError(record)
-
-
-def _log_to_stderr(level):
-    """Send the ``rollsweep`` loggers' records at ``level`` and above to stderr (one handler per process)."""
-    logger = logging.getLogger("rollsweep")
-    logger.setLevel(level)
-    if not any(isinstance(handler, _StderrLog) for handler in logger.handlers):
-        logger.addHandler(_StderrLog())
+        log_to_stderr(logging.INFO if verbose == 1 else logging.DEBUG)
 
 
 @main.command("solve")

@@ -9,6 +9,7 @@ number of workers, the shard or the interruptions.
 import multiprocessing
 import os
 import random
+import re
 import shutil
 import signal
 import subprocess
@@ -216,6 +217,28 @@ def _finish(proc, timeout=60):
         proc.send_signal(signal.SIGABRT)
         _, stderr = proc.communicate(timeout=30)
         raise AssertionError(f"the run did not end within {timeout} s; its stacks:\n{stderr[-8000:]}") from None
+
+
+def test_verbose_run_logs_each_case_from_the_worker_that_solves_it_and_a_quiet_one_logs_nothing(tmp_path):
+    """``rollsweep -v run -j 2``: the spawned workers log on stderr on the parent's clock, each line naming its
+    worker, each case started and ended once; without ``-v`` they log nothing."""
+    spec = write_spec(tmp_path, n=3)
+    logged = {}
+    for verbose in ([], ["-v"]):
+        proc = subprocess.Popen([sys.executable, "-m", "rollsweep", *verbose, "run", str(spec), "-o",
+                                 str(tmp_path / f"v{len(verbose)}.h5"), "-j", "2", "--no-progress"],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        _, logged[bool(verbose)] = _finish(proc)
+        assert proc.returncode == 0, logged[bool(verbose)]
+    assert "worker" not in logged[False] and "rollsweep." not in logged[False]
+    keys = [case.key for case in load_spec(spec).cases]
+    lines = [line for line in logged[True].splitlines() if "rollsweep.sweeps.tasks: case " in line]
+    assert sorted(line.split("case ")[1].split(":")[0] for line in lines if line.endswith(": started")) == sorted(keys)
+    ended = [line for line in lines if not line.endswith(": started")]
+    assert len(ended) == len(keys) and all(": ok in " in line for line in ended)
+    workers = {re.match(r"\[ *[0-9.]+ s\] worker (\d+): ", line).group(1) for line in lines}
+    assert 1 <= len(workers) <= 2 and str(proc.pid) not in workers
+    assert any("worker " in line and "Richardson level" in line for line in logged[True].splitlines())
 
 
 @pytest.mark.slow

@@ -31,6 +31,7 @@ from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import connection as mp_connection
 
 from ..errors import InputError
+from ..logs import log_to_stderr, stderr_logging
 
 
 def default_jobs():
@@ -41,11 +42,18 @@ def default_jobs():
         return os.cpu_count() or 1
 
 
-def _ignore_stop_signals():
-    """Worker initializer: Ctrl-C and SIGTERM reach the whole process group, but stopping is the
-    parent's to handle (it commits what finished, then kills the workers)."""
+def _start_worker(logging_to_stderr):
+    """Worker initializer.
+
+    Ctrl-C and SIGTERM reach the whole process group, but stopping is the parent's to handle (it commits what
+    finished, then kills the workers), so the worker ignores them.  ``logging_to_stderr`` is the parent's
+    (level, started) from :func:`rollsweep.logs.stderr_logging` (under ``rollsweep -v``): the worker then logs
+    on stderr too, its lines on the parent's clock and named by its pid.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    if logging_to_stderr is not None:
+        log_to_stderr(*logging_to_stderr, label=f"worker {os.getpid()}")
 
 
 class SerialPool:
@@ -110,7 +118,7 @@ class ProcessPool:
     def __init__(self, jobs):
         self.workers = jobs
         self._executor = cf.ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
-                                                initializer=_ignore_stop_signals)
+                                                initializer=_start_worker, initargs=(stderr_logging(),))
         #: the worker processes its submits have spawned (:meth:`check_workers`)
         self._seen = set()
 
@@ -119,7 +127,7 @@ class ProcessPool:
 
         A worker inherits the signal mask of the thread that spawns it.  Ctrl-C
         or SIGTERM sent to the process group while a new worker is still
-        importing (before :func:`_ignore_stop_signals` runs) then stays pending
+        importing (before :func:`_start_worker` runs) then stays pending
         in it and is discarded when the initializer ignores it; unblocked, it
         killed the worker with a KeyboardInterrupt traceback on stderr.  The
         parent receives a signal sent meanwhile as soon as the mask is restored.

@@ -12,6 +12,7 @@ missing is solved whole; its cases already archived only serve as warm starts.
 """
 from __future__ import annotations
 
+import logging
 import math
 import socket
 import time
@@ -24,6 +25,8 @@ SEGMENT_CASES = 8
 #: a sweep is cut into at least this many segments where its cases allow (shorter segments in a small
 #: sweep), so that up to this many workers or shards get balanced shares of it.
 MIN_SEGMENTS = 16
+
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -159,9 +162,12 @@ def _solve_case(case, settings, previous):
     if kind.warm_starts:
         options["initial"] = previous
     material = material_from_settings(settings.material, settings.material_k(case.values))
+    log.info("case %s: started", case.key)
+    started = time.perf_counter()
     result = kind.solver.solve(settings.solver_values(case.values), SolverSettings(**settings.solver),
                                material=material, **options)
     status = "ok" if result.converged else "failed"
+    log.info("case %s: %s in %.2f s", case.key, status, time.perf_counter() - started)
     record = CaseRecord(case.key, status, result.reason, result.to_json_dict(), kind.arrays(result, settings),
                         socket.gethostname(), time.time())
     return record, (result if result.converged and kind.warm_starts else None)
