@@ -12,6 +12,7 @@ import random
 import re
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -219,24 +220,40 @@ def _finish(proc, timeout=60):
         raise AssertionError(f"the run did not end within {timeout} s; its stacks:\n{stderr[-8000:]}") from None
 
 
-def test_verbose_run_logs_each_case_from_the_worker_that_solves_it_and_a_quiet_one_logs_nothing(tmp_path):
-    """``rollsweep -v run -j 2``: the spawned workers log on stderr on the parent's clock, each line naming its
-    worker, each case started and ended once; without ``-v`` they log nothing."""
+def _run_command(executor, *args):
+    """The command line of ``rollsweep *args`` on ``executor``'s workers (two of them)."""
+    if executor == "mpi":
+        mpiexec = _mpiexec()
+        if mpiexec is None:
+            pytest.skip("needs mpiexec and mpi4py (.ci/run installs OpenMPI)")
+        return [*mpiexec, "-n", "3", sys.executable, "-m", "mpi4py.futures", "-m", "rollsweep", *args, "--executor",
+                "mpi"]
+    if executor == "dask":
+        pytest.importorskip("distributed")
+    return [sys.executable, "-m", "rollsweep", *args, "--executor", executor, "-j", "2"]
+
+
+@pytest.mark.parametrize("executor", ["process", pytest.param("dask", marks=pytest.mark.slow),
+                                      pytest.param("mpi", marks=pytest.mark.slow)])
+def test_verbose_run_logs_each_case_from_the_worker_that_solves_it_and_a_quiet_one_logs_nothing(tmp_path, executor):
+    """``rollsweep -v run`` on two workers: they log on stderr on the parent's clock, each line naming its
+    worker (host:pid), each case started and ended once; without ``-v`` they log nothing."""
     spec = write_spec(tmp_path, n=3)
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     logged = {}
     for verbose in ([], ["-v"]):
-        proc = subprocess.Popen([sys.executable, "-m", "rollsweep", *verbose, "run", str(spec), "-o",
-                                 str(tmp_path / f"v{len(verbose)}.h5"), "-j", "2", "--no-progress"],
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        _, logged[bool(verbose)] = _finish(proc)
+        command = _run_command(executor, *verbose, "run", str(spec), "-o", str(tmp_path / f"v{len(verbose)}.h5"),
+                               "--no-progress")
+        proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+        _, logged[bool(verbose)] = _finish(proc, timeout=300)
         assert proc.returncode == 0, logged[bool(verbose)]
-    assert "worker" not in logged[False] and "rollsweep." not in logged[False]
+    assert "rollsweep." not in logged[False]
     keys = [case.key for case in load_spec(spec).cases]
     lines = [line for line in logged[True].splitlines() if "rollsweep.sweeps.tasks: case " in line]
     assert sorted(line.split("case ")[1].split(":")[0] for line in lines if line.endswith(": started")) == sorted(keys)
     ended = [line for line in lines if not line.endswith(": started")]
     assert len(ended) == len(keys) and all(": ok in " in line for line in ended)
-    workers = {re.match(r"\[ *[0-9.]+ s\] worker (\d+): ", line).group(1) for line in lines}
+    workers = {re.match(rf"\[ *[0-9.]+ s\] worker {socket.gethostname()}:(\d+): ", line).group(1) for line in lines}
     assert 1 <= len(workers) <= 2 and str(proc.pid) not in workers
     assert any("worker " in line and "Richardson level" in line for line in logged[True].splitlines())
 

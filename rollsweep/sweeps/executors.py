@@ -26,6 +26,7 @@ import concurrent.futures as cf
 import multiprocessing
 import os
 import signal
+import socket
 import time
 from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import connection as mp_connection
@@ -42,18 +43,24 @@ def default_jobs():
         return os.cpu_count() or 1
 
 
-def _start_worker(logging_to_stderr):
-    """Worker initializer.
-
-    Ctrl-C and SIGTERM reach the whole process group, but stopping is the parent's to handle (it commits what
-    finished, then kills the workers), so the worker ignores them.  ``logging_to_stderr`` is the parent's
-    (level, started) from :func:`rollsweep.logs.stderr_logging` (under ``rollsweep -v``): the worker then logs
-    on stderr too, its lines on the parent's clock and named by its pid.
-    """
+def _ignore_stop_signals():
+    """Worker initializer: Ctrl-C and SIGTERM reach the whole process group, but stopping is the
+    parent's to handle (it commits what finished, then kills the workers)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+
+
+def _logging_like_the_parent(logging_to_stderr, fn, *args):
+    """Run the task ``fn(*args)`` in a worker that logs as its parent does.
+
+    ``logging_to_stderr`` is the parent's (level, started) from :func:`rollsweep.logs.stderr_logging`
+    (under ``rollsweep -v``; None otherwise).  The worker then logs on its own stderr, its lines on the
+    parent's clock and named by its host and pid: the terminal for local processes and for MPI ranks
+    (mpiexec forwards their stderr), the job's log file for a Dask worker started as a batch job.
+    """
     if logging_to_stderr is not None:
-        log_to_stderr(*logging_to_stderr, label=f"worker {os.getpid()}")
+        log_to_stderr(*logging_to_stderr, label=f"worker {socket.gethostname()}:{os.getpid()}")
+    return fn(*args)
 
 
 class SerialPool:
@@ -118,7 +125,7 @@ class ProcessPool:
     def __init__(self, jobs):
         self.workers = jobs
         self._executor = cf.ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn"),
-                                                initializer=_start_worker, initargs=(stderr_logging(),))
+                                                initializer=_ignore_stop_signals)
         #: the worker processes its submits have spawned (:meth:`check_workers`)
         self._seen = set()
 
@@ -127,7 +134,7 @@ class ProcessPool:
 
         A worker inherits the signal mask of the thread that spawns it.  Ctrl-C
         or SIGTERM sent to the process group while a new worker is still
-        importing (before :func:`_start_worker` runs) then stays pending
+        importing (before :func:`_ignore_stop_signals` runs) then stays pending
         in it and is discarded when the initializer ignores it; unblocked, it
         killed the worker with a KeyboardInterrupt traceback on stderr.  The
         parent receives a signal sent meanwhile as soon as the mask is restored.
@@ -142,7 +149,7 @@ class ProcessPool:
 
     def _submit(self, fn, *args):
         before = set(multiprocessing.active_children())
-        future = self._executor.submit(fn, *args)
+        future = self._executor.submit(_logging_like_the_parent, stderr_logging(), fn, *args)
         # the pool spawns its workers in submit; other children of this process are not its workers
         self._seen.update(set(multiprocessing.active_children()) - before)
         return future
@@ -217,7 +224,7 @@ class DaskPool:
         self._executor = self._client.get_executor(pure=False)
 
     def submit(self, fn, *args):
-        return self._executor.submit(fn, *args)
+        return self._executor.submit(_logging_like_the_parent, stderr_logging(), fn, *args)
 
     def abort(self):
         self._executor.shutdown(wait=False)
@@ -258,7 +265,7 @@ class MpiPool:
         self.workers = self._executor.num_workers
 
     def submit(self, fn, *args):
-        return self._executor.submit(fn, *args)
+        return self._executor.submit(_logging_like_the_parent, stderr_logging(), fn, *args)
 
     def abort(self):
         self._executor.shutdown(wait=False, cancel_futures=True)
