@@ -214,3 +214,18 @@ def test_contact_measures_of_a_known_profile():
     assert m["pmin_left"] < m["pmin_right"] < 0
     separated = contact_measures(X, -np.exp(-X ** 2), 0.5 * X ** 2 + 0.1)
     assert separated["gap_left"] is None and separated["gap_right"] is None
+
+
+def test_the_second_order_predictor_finds_the_same_points_in_fewer_newton_iterations(system):
+    """At a fixed step the corrector solves on the same hyperplanes (normal to the tangent through x + h t) with or
+    without the curvature term, so the points agree to the path tolerance; started O(h^3) from the curve instead of
+    O(h^2), it needs fewer iterations for them (78 against 94 over these 40 points)."""
+    points, iterations = {}, {}
+    for curvature in (False, True):
+        trace = Trace()
+        walk = follow_curve(system, separated_state(system), trace, step=0.1, max_step=0.1, curvature=curvature)
+        points[curvature] = [next(walk) for _ in range(40)]
+        iterations[curvature] = trace.newton_iterations
+    for old, new in zip(points[False], points[True]):
+        assert new.load == pytest.approx(old.load, abs=1e-6) and new.approach == pytest.approx(old.approach, abs=1e-6)
+    assert iterations[True] < iterations[False], iterations

@@ -82,12 +82,24 @@ def separated_state(system, gap_ratios=(6.0, 12.0, 30.0)):
 
 
 def follow_curve(system, start, trace, step=0.05, max_step=None, max_steps=2000, max_log_change=0.7,
-                 unload=False, orientation=None, metric=None):
+                 unload=False, orientation=None, metric=None, *, curvature=True):
     """Yield CurvePoints along W(Delta) from ``start``, recording them (and the Newton work) in ``trace``.
 
     The curve is followed towards increasing Delta (approach), or with
     ``unload`` towards decreasing W, or along ``orientation`` = (dDelta, dW)
     (the direction it had when a walk resumes on another mesh).
+
+    Predictor: the tangent step, with ``curvature`` (from the second step
+    on) plus (h^2/2) times the turn of the unit tangent per unit arclength over
+    the last step, x + h t + (h^2/2) (t - t_prev)/h_prev: a second-order
+    predictor, which starts the corrector O(h^3) from the curve instead of
+    O(h^2).  The corrector solves on the hyperplane normal to t through
+    x + h t, as without it.  On the lam = 100, k = 1e-3, V0 = 1e-3 pull-off's
+    descent (a wiggling branch followed through thousands of short steps),
+    in two pairs of 300 s runs from the same state at W = -2.3043, it went
+    32 % and 41 % farther down in W (0.070 against 0.053, 0.086 against
+    0.061); on the loaded and pull-off cases of scripts/bench_predictor.py,
+    whose curves are short, the times are the same and so are the results.
 
     Step control: the step grows by 1.5 after an easy corrector (<= 4 Newton
     iterations), halves after a failed one; the predicted change of s = ln(h/eps)
@@ -116,6 +128,7 @@ def follow_curve(system, start, trace, step=0.05, max_step=None, max_steps=2000,
     trace.points.append(point)
     yield point
     h = step
+    turn = None
     for _ in range(max_steps):
         h = min(h, max_log_change / max(float(np.max(np.abs(ds))), 1e-300))
         while True:
@@ -124,7 +137,10 @@ def follow_curve(system, start, trace, step=0.05, max_step=None, max_steps=2000,
             pred_s, pred_D, pred_W = s + h * ds, approach + h * tD, load + h * tW
             constraint = Constraint(tW, tD, load=pred_W, approach=pred_D,
                                     row=None if metric is None else metric * ds, state=pred_s)
-            out = system.newton(pred_s, pred_D, constraint, max_iter=12, tol=PATH_TOL)
+            guess_s, guess_D = pred_s, pred_D
+            if turn is not None:
+                guess_s, guess_D = pred_s + 0.5 * h * h * turn[0], pred_D + 0.5 * h * h * turn[1]
+            out = system.newton(guess_s, guess_D, constraint, max_iter=12, tol=PATH_TOL)
             trace.newton_iterations += out.iterations
             if out.converged and _distance(metric, out, (pred_s, pred_D, pred_W)) < 0.5 * h + 1e-12:
                 break
@@ -132,6 +148,8 @@ def follow_curve(system, start, trace, step=0.05, max_step=None, max_steps=2000,
         new_ds, new_tD, new_tW = system.tangent(out.s, out.approach, (tD, tW, ds), metric)
         if _along(metric, (new_tD, new_tW, new_ds), (tD, tW, ds)) < 0:
             new_ds, new_tD, new_tW = -new_ds, -new_tD, -new_tW
+        if curvature:
+            turn = ((new_ds - ds) / h, (new_tD - tD) / h)
         s, approach, load = out.s, out.approach, out.load
         ds, tD, tW = new_ds, new_tD, new_tW
         point = CurvePoint(s, approach, load, tD, tW, ds)
