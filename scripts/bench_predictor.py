@@ -2,8 +2,9 @@
 
 Each case is solved twice in this process, with ``follow_curve``'s
 ``curvature`` predictor (the default) and without it (its default switched
-off for the whole solver), in alternating order so that a slower second
-run is not blamed on either.  Printed: both times, their ratio, both
+off for the whole solver), in alternating order, so that whatever the
+second run of a case gains from the first (caches, a warm machine) falls
+to each predictor in turn.  Printed: both times, their ratio, both
 results with the larger of the two error estimates, and whether their
 difference lies within it.  The predictor only moves the corrector's
 starting point, so the results must agree to their error estimates.
