@@ -16,20 +16,18 @@ from __future__ import annotations
 
 import argparse
 import itertools
-import time
+
+from bench_pulloff import timed
 
 from rollsweep.bem.continuation import follow_curve
 from rollsweep.model import Problem
-from rollsweep.solvers.rolling import solve
 
 
 def solved_with(problem, curvature):
     """(result, seconds) of ``problem`` with the curvature predictor on or off."""
     follow_curve.__kwdefaults__["curvature"] = curvature
     try:
-        start = time.perf_counter()
-        result = solve(problem)
-        return result, time.perf_counter() - start
+        return timed(problem)
     finally:
         follow_curve.__kwdefaults__["curvature"] = True
 
