@@ -128,6 +128,72 @@ def test_a_viscoelastic_pulloff_whose_levels_fail_with_direct_folds_is_solved_ag
     assert "searched on meshes that move with the edges" in cs.notes[0] and "Newton" in cs.notes[0]
 
 
+#: level loads measured at k = 1e-3 (coarsest first, m = 0.5 on): lam = 10, V0 = 1e-3 on fixed meshes (Delta
+#: moved by 0.1 among them) and on moving ones; lam = 10, V0 = 0.1 and lam = 20, V0 = 1 on fixed meshes
+WANDERING = [-1.7558348, -1.7581559, -1.7582274, -1.7604451, -1.7623388, -1.7622291, -1.762224, -1.7622452]
+MOVING = [-1.7615174, -1.7619062, -1.7620942, -1.7621895, -1.7622346, -1.7622575, -1.7622689]
+CONVERGING = ([-3.1426642, -3.1512187, -3.1574503, -3.1608642, -3.16254, -3.163371],
+              [-10.183883, -10.187041, -10.188649, -10.189446])
+
+
+@pytest.mark.parametrize("loads, upto, wanders", [(WANDERING, 3, False), (WANDERING, 4, True), (MOVING, 7, False),
+                                                  (CONVERGING[0], 6, False), (CONVERGING[1], 4, False),
+                                                  # a turn back below the floor (2e-5 |W|) is noise, not wandering
+                                                  ([-1.0, -1.001, -1.0015, -1.00149], 4, False),
+                                                  ([-1.0, -1.001, -1.0015, -1.00145], 4, True)])
+def test_level_loads_wander_when_a_step_turns_back_or_grows(loads, upto, wanders):
+    assert rolling.loads_wander(loads[:upto], 2e-5) is wanders
+
+
+@pytest.mark.parametrize("moving_fails", [False, True])
+def test_a_viscoelastic_pulloff_whose_fixed_levels_wander_is_searched_again_on_moving_meshes(monkeypatch,
+                                                                                              moving_fails):
+    """The wandering levels are searched again on moving meshes from the same start; where those fail, the
+    fixed ones are taken to their end without the check, and the result carries the caveat."""
+    cs = rolling.CaseSolver(Problem(10.0, 1e-3, "pulloff", V0=1e-3), Material(1e-3), settings_from(None))
+    assert cs.checks_wander
+    start, calls = SimpleNamespace(load=-1.7558), []
+
+    def levels(start):
+        calls.append((cs.pulloff.comoving, cs.checks_wander))
+        if cs.checks_wander:
+            raise rolling.LevelsWander("the loads of the levels on fixed meshes wandered (m = 1.41)")
+        if moving_fails and cs.pulloff.comoving:
+            raise NumericalFailure("Newton did not converge in 40 iterations")
+        return ["moving" if cs.pulloff.comoving else "fixed"]
+
+    monkeypatch.setattr(cs, "_first_level", lambda half, guess: start)
+    monkeypatch.setattr(cs, "_levels_from", levels)
+    if moving_fails:
+        assert cs.graded_levels(5.0, None) == ["fixed"]
+        assert calls == [(False, True), (True, False), (False, False)]
+        assert "wandered" in cs.notes[0] and "Newton" in cs.notes[0] and "may not cover" in cs.notes[0]
+    else:
+        assert cs.graded_levels(5.0, None) == ["moving"]
+        assert calls == [(False, True), (True, False)] and cs.notes == []
+
+
+def test_only_a_viscoelastic_pulloff_on_fixed_graded_meshes_watches_its_levels_wander():
+    settings = settings_from(None)
+    assert not rolling.CaseSolver(Problem(10.0, 1e-3, 0.1, V0=1e-3), Material(1e-3), settings).checks_wander
+    assert not rolling.CaseSolver(Problem(10.0, 1.0, "pulloff", V0=1.0), Material(1.0), settings).checks_wander
+    assert not rolling.CaseSolver(Problem(10.0, 1e-3, "pulloff", V0=1e-3), Material(1e-3),
+                                  settings_from(None, N=400)).checks_wander
+    low = rolling.CaseSolver(Problem(20.0, 1e-3, "pulloff", V0=1e-3), Material(1e-3), settings, low_speed=True)
+    assert low.pulloff.comoving and not low.checks_wander
+
+
+@pytest.mark.slow
+def test_the_lam_10_pulloff_at_v0_1e_3_converges_on_moving_meshes_to_the_held_speed_one():
+    """Its fixed levels wander (-1.762245 +- 2.1e-5 where they were taken to their end, 4e-5 from the pull-off at
+    the same V held); on moving meshes the levels converge, to within the estimates of that one."""
+    res = solve(Problem(10.0, 1e-3, "pulloff", V0=1e-3))
+    held = solve(Problem(10.0, 1e-3, "pulloff", V=res.V))
+    assert res.converged and res.accuracy_met and held.converged and held.accuracy_met
+    assert abs(res.W - held.W) < max(res.W_error_estimate, held.W_error_estimate)
+    assert res.W_error_estimate < 1e-5
+
+
 def test_a_viscoelastic_pulloff_searches_on_moving_meshes_only_on_the_low_speed_path():
     """k = 1e-3, V0 = 1e-3 at lam = 20: V = 1.5e-3 at the JKR load puts the case on meshes graded on V, where
     the folds are found directly; on the low-speed path (nearly the relaxed solid) on moving meshes."""

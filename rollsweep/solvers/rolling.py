@@ -89,6 +89,17 @@ LEVEL_MULTIPLIERS = tuple(FIRST_LEVEL * LEVEL_RATIO ** i for i in range(64))
 #: 1.063431 +- 1.5e-3, the cap was 3400) and met at the next level, 4183 (1.063012 +- 4.2e-4; a dense LU at 4200
 #: elements takes about 1.6 s, its matrices 0.4 GB).
 MAX_ELEMENTS = 4200
+#: the Richardson levels of a viscoelastic pull-off on fixed meshes wander (:func:`loads_wander`) when the step of
+#: their load from one level to the next turns back, or grows more than WANDER_GROWTH times, by more than
+#: WANDER_FRACTION of the tolerance on |W|: on one mesh W(Delta) has lattice minima about a flat bottom, and each
+#: level may land on another.  They are then searched on meshes that move with the edges.  At lam = 10,
+#: k = 1e-3, V0 = 1e-3 the fixed levels' loads went -1.7558348, -1.7581559, -1.7582274, -1.7604451, -1.7623388,
+#: -1.7622291, -1.762224, -1.7622452 (m = 0.5 to 5.66; Delta moved by 0.1 among them) and the case reported
+#: -1.762245 +- 2.1e-5 in 111 s; on moving meshes the loads fell at order 2 (steps 3.9e-4, 1.9e-4, ..., 1.1e-5,
+#: Delta the same to 2e-5) to -1.7622803 +- 9e-7 in 115 s.  The converging sequences measured step by 0.49-0.72
+#: times the last (lam = 10, V0 = 0.1, 1, 10; lam = 20, V0 = 1, 10).
+WANDER_FRACTION = 0.02
+WANDER_GROWTH = 2.0
 #: a pull-off walked down the branch (:meth:`CaseSolver.walk_down`) is unloaded under load control
 #: to this fraction of its expected load first (WALK_RESTART_FRACTION of the load the last walk found, when it
 #: walks again at that load's V) ...
@@ -263,6 +274,8 @@ class CaseSolver:
         self.iterations = 0
         self.notes = []
         self._matrices = {}
+        #: False once the levels that wandered on fixed meshes have failed on moving ones (:attr:`checks_wander`)
+        self.wander_check = True
 
     @property
     def speed_load(self):
@@ -882,7 +895,9 @@ class CaseSolver:
         with the edges, from the same start: at lam = 30, k = 1e-3, V0 = 1e-3 the contact at the pull-off is an
         island 5e-4 wide that slides as Delta falls, over a bottom of W(Delta) flat to 1e-3 |W|; on one mesh W
         has minima there 1.3e-3 |W| deep wherever the island leaves its fine elements, each level landed on
-        another, and the m = 1 level failed; on the moving meshes the levels converge at order 2.
+        another, and the m = 1 level failed; on the moving meshes the levels converge at order 2.  Levels that do
+        not fail but wander (:func:`loads_wander`, WANDER_FRACTION) are searched again on the moving
+        meshes the same way (:meth:`_levels_moving_after_wander`).
         """
         comoving = self.problem.pulloff and self.pulloff.comoving
         start = None
@@ -891,6 +906,8 @@ class CaseSolver:
             if self.problem.pulloff:
                 self.pulloff.found = start.load
             return self._levels_from(start)
+        except LevelsWander as exc:
+            return self._levels_moving_after_wander(start, exc)
         except NumericalFailure as exc:
             if comoving and self.pulloff.comoving:  # (or left in the cold start, and failed after it)
                 self._leave_moving_meshes(exc)
@@ -900,6 +917,26 @@ class CaseSolver:
             self.note(f"pull-off: the levels with the folds found directly failed ({exc}), so they were "
                       "searched on meshes that move with the edges")
             self.pulloff.levels_moving = True
+            return self._levels_from(start)
+
+    @property
+    def checks_wander(self):
+        """True when the levels are watched for wandering (:func:`loads_wander`): those of a viscoelastic
+        pull-off on fixed meshes (its folds found directly), on the graded family, before they have moved."""
+        return (self.problem.pulloff and not self.elastic and not self.settings.uniform and self.wander_check
+                and self.pulloff.moving_meshes and not self.pulloff.comoving)
+
+    def _levels_moving_after_wander(self, start, exc):
+        """The levels from ``start`` on meshes that move with the edges, after those on fixed meshes wandered
+        (``exc``); where the moving ones fail, the fixed ones again, to their end, with a caveat."""
+        log.info("lam = %.4g: %s, so they are searched on meshes that move with the edges", self.problem.tabor, exc)
+        self.pulloff.levels_moving = True
+        try:
+            return self._levels_from(start)
+        except NumericalFailure as moving:
+            self.pulloff.levels_moving, self.wander_check = False, False
+            self.note(f"pull-off: {exc}, and on meshes that move with the edges they failed ({moving}): the "
+                      "fixed ones are kept, and their estimate may not cover the wandering")
             return self._levels_from(start)
 
     def _first_level(self, half, guess):
@@ -929,6 +966,9 @@ class CaseSolver:
             level = family_level(mult, levels)
             log.info("lam = %.4g: Richardson level m = %.3g: N = %d, W = %.8g, Delta = %.8g", self.problem.tabor,
                      mult, level.mesh.size, level.load, level.approach)
+            if self.checks_wander and loads_wander([lvl.load for lvl in levels + [level]],
+                                                   WANDER_FRACTION * self.settings.tol):
+                raise LevelsWander(f"the loads of the levels on fixed meshes wandered (m = {mult:.3g})")
             return level
 
         def family_level(mult, levels):
@@ -968,6 +1008,21 @@ class CaseSolver:
         """True when the pull-off load extrapolated over ``levels`` meets the settings."""
         value, error, _ = extrapolate([level.load for level in levels], LEVEL_RATIO)
         return self.settings.met(value, error)
+
+
+class LevelsWander(Exception):
+    """Raised inside the Richardson levels when their loads wander (:func:`loads_wander`); caught in
+    :meth:`CaseSolver.graded_levels`, never out of the solver."""
+
+
+def loads_wander(loads, fraction):
+    """True when a sequence of level loads (coarsest first) wanders rather than converges: a step between
+    neighbouring levels larger than ``fraction`` |W| that turns back against the step before it, or is more than
+    WANDER_GROWTH times as large.  A sequence converging at order p on the graded family steps by ratio^-p times
+    the last (1/2 at order 2)."""
+    steps = np.diff(loads)
+    floor = fraction * abs(loads[-1]) if len(loads) else 0.0
+    return any(abs(b) > floor and (a * b < 0 or abs(b) > WANDER_GROWTH * abs(a)) for a, b in zip(steps, steps[1:]))
 
 
 def is_low_speed(problem, material, speed_load, settings):
