@@ -96,8 +96,9 @@ MAX_ELEMENTS = 4200
 #: k = 1e-3, V0 = 1e-3 the fixed levels' loads went -1.7558348, -1.7581559, -1.7582274, -1.7604451, -1.7623388,
 #: -1.7622291, -1.762224, -1.7622452 (m = 0.5 to 5.66; Delta moved by 0.1 among them) and the case reported
 #: -1.762245 +- 2.1e-5 in 111 s; on moving meshes the loads fell at order 2 (steps 3.9e-4, 1.9e-4, ..., 1.1e-5,
-#: Delta the same to 2e-5) to -1.7622803 +- 9e-7 in 115 s.  The converging sequences measured step by 0.49-0.72
-#: times the last (lam = 10, V0 = 0.1, 1, 10; lam = 20, V0 = 1, 10).
+#: Delta the same to 2e-5) to -1.7622803 +- 9e-7: 115 s with the moving levels forced from the start, 145 s through
+#: this check (beside another solve).  The converging sequences measured step by 0.49-0.72 times the last (lam = 10,
+#: V0 = 0.1, 1, 10; lam = 20, V0 = 1, 10; lam = 30, V0 = 1, 1e3; lam = 50, V0 = 1, 10; k = 1e-3).
 WANDER_FRACTION = 0.02
 WANDER_GROWTH = 2.0
 #: a pull-off walked down the branch (:meth:`CaseSolver.walk_down`) is unloaded under load control
