@@ -1,4 +1,7 @@
-"""The pull-off above lam = 10 on meshes that move with the contact edges (elastic solids).
+"""The pull-off above lam = 10 on meshes that move with the contact edges (the low-speed path).
+
+An elastic solid's pull-off pins its edges instead (:mod:`rollsweep.solvers.pinned`), which
+these meshes could not do at lam = 100; the measurements below were made on elastic solids.
 
 At large lam the cohesive zones at the contact edges are narrow, and on one
 fixed mesh the load W(Delta) wiggles wherever an edge crosses an element
@@ -118,17 +121,8 @@ class ComovingBranch:
                    system.mesh.multiplier if multiplier is None else multiplier)
 
     def features(self, measures):
-        """The mesh features of this branch about ``measures``: the solver's, with the finest elements at each
-        peak spread uniformly over CORE_WIDTHS peak widths either side of it, so that where the edge lies in
-        that core matters only through the lattice of its elements (a single fine point at the peak made W
-        change by 4e-4 |W| per peak width the edge lay away from it, lam = 20, k = 1, multiplier 1)."""
-        out = []
-        for feat in self.owner.features(measures, self.speed):
-            if feat.name.startswith("peak_"):
-                reach = CORE_WIDTHS * measures[f"width_{feat.name[5:]}"]
-                feat = replace(feat, left=feat.left - reach, right=feat.right + reach)
-            out.append(feat)
-        return out
+        """The mesh features of this branch about ``measures`` (:func:`core_features`)."""
+        return core_features(self.owner, measures, self.speed)
 
     def mesh_for(self, measures, size=None):
         """The mesh of this branch's family resolving ``measures``."""
@@ -344,7 +338,7 @@ class ComovingBranch:
             solved[where] = sample
             return sample.load
 
-        tol = _tolerance([(along(smp), smp.load) for smp in triple])
+        tol = minimum_tolerance([(along(smp), smp.load) for smp in triple], MINIMUM_RTOL)
         out = optimize.minimize_scalar(load, bounds=(0.0, length), method="bounded", options={"xatol": tol})
         best = solved[out.x] if out.x in solved else min(solved.items(), key=lambda kv: abs(kv[0] - out.x))[1]
         return best.level
@@ -355,12 +349,26 @@ def _unit(x, y):
     return x / norm, y / norm
 
 
-def _tolerance(points):
-    """The tolerance on the abscissa that keeps W within MINIMUM_RTOL |W| of its minimum, by the curvature of
-    the parabola through three (x, W) ``points`` (1e-6 of their span when it has none)."""
+def core_features(owner, measures, speed):
+    """The mesh features of ``owner`` (the solver) about ``measures`` at V = ``speed``, with the finest elements
+    at each peak spread uniformly over CORE_WIDTHS peak widths either side of it, so that where the edge lies in
+    that core matters only through the lattice of its elements (a single fine point at the peak made W change by
+    4e-4 |W| per peak width the edge lay away from it, lam = 20, k = 1, multiplier 1)."""
+    out = []
+    for feat in owner.features(measures, speed):
+        if feat.name.startswith("peak_"):
+            reach = CORE_WIDTHS * measures[f"width_{feat.name[5:]}"]
+            feat = replace(feat, left=feat.left - reach, right=feat.right + reach)
+        out.append(feat)
+    return out
+
+
+def minimum_tolerance(points, rtol):
+    """The tolerance on the abscissa that keeps W within ``rtol`` |W| of its minimum, by the curvature of the
+    parabola through three (x, W) ``points`` (1e-6 of their span when it has none)."""
     (x0, y0), (x1, y1), (x2, y2) = points
     curvature = 2.0 * ((y2 - y1) / (x2 - x1) - (y1 - y0) / (x1 - x0)) / (x2 - x0)
     span = abs(x2 - x0)
     if not curvature > 0:
         return 1e-6 * span
-    return min(math.sqrt(2.0 * MINIMUM_RTOL * abs(y1) / curvature), 1e-2 * span)
+    return min(math.sqrt(2.0 * rtol * abs(y1) / curvature), 1e-2 * span)

@@ -8,9 +8,11 @@ it, by load-controlled unloading (re-meshing as the contact edges move) until
 a step fails, and then directly from the last state.  Where the direct solve
 is not used (``direct=False``) or fails, a bracketing search on the slope of
 W(Delta) refines it (:func:`rollsweep.bem.continuation.refine_pulloff`).
-Above lam = 10 an elastic pull-off is searched on meshes that move with the
-edges instead (:mod:`rollsweep.solvers.comoving`), where W(Delta) has no
-lattice wiggles.  V = V0 a0(W_po)/beta depends on the answer and is made
+Above lam = 2 an elastic pull-off is the minimum of W(a) with the contact's
+edges pinned at +-a instead (:mod:`rollsweep.solvers.pinned`), and above
+lam = 10 one on the low-speed path is searched on meshes that move with the
+edges (:mod:`rollsweep.solvers.comoving`); on both W has no lattice wiggles.
+V = V0 a0(W_po)/beta depends on the answer and is made
 consistent with it by a secant on ln V; a case given by V itself (a pull-off
 at a given speed, as the SI entry points ask) holds it.
 
@@ -44,6 +46,7 @@ from ..errors import below_pulloff_reason
 from ..model import speed_from_V0
 from .comoving import MARCH_MULTIPLIERS, ComovingBranch
 from .level import Level, SolveFailure, guess_measures, measure, measure_state
+from .pinned import PinnedBranch
 
 #: a pull-off case is prepared on the physical branch at this load, then unloaded.
 PULLOFF_REFERENCE_LOAD = 0.0
@@ -202,6 +205,8 @@ class PulloffSearch:
         self.levels_moving = False
         #: the load the levels start from (the cold start's lowest, past the internal folds), once found
         self.found = None
+        #: the contact measures every mesh of an elastic pull-off with its edges pinned is built from (:mod:`.pinned`)
+        self.edge_base = None
 
     def _pulloff_on(self, system, guess, cold=True, xtol=PULLOFF_XTOL, quick=False):
         """Pull-off at fixed V on the given mesh; returns the Level at the load minimum.
@@ -288,8 +293,9 @@ class PulloffSearch:
 
     @property
     def comoving(self):
-        """True when the pull-off is searched on meshes that move with the edges (:mod:`.comoving`): above
-        DIRECT_FOLD_TABOR, for an elastic solid and for a viscoelastic one on the low-speed path (nearly the
+        """True when the pull-off is searched on meshes built about the edges: above PINNED_TABOR for an elastic
+        solid, with its edges pinned (:mod:`.pinned`), and above DIRECT_FOLD_TABOR on meshes that move with the
+        edges (:mod:`.comoving`) for a viscoelastic one on the low-speed path (nearly the
         relaxed solid, its edges as sharp; lam = 20, k = 1e-3, V0 = 1e-3: -1.869616 +- 4e-6 in 190 s, where
         on meshes graded on V the levels failed).  A viscoelastic one off the low-speed path finds its folds
         directly (on the moving meshes the march failed at lam = 20, k = 1e-3, V0 = 0.1, 1 and 1e3,
@@ -305,6 +311,8 @@ class PulloffSearch:
         the current estimate of the load: at another V the datum of Delta moves); else, and where those fail,
         from the physical branch at the reference load (:meth:`march_from`).
         """
+        if self.owner.elastic:
+            return self._pinned(system, guess, cold)
         branch = ComovingBranch.like(self.owner, system)
         if guess is not None and self.estimate < 0:
             mesh = branch.mesh_for(guess_measures(guess, system.tabor))  # the family's mesh about the guess
@@ -322,10 +330,32 @@ class PulloffSearch:
                 pass
         return self.march_from(self.owner.solve_load(system, PULLOFF_REFERENCE_LOAD, guess, cold))
 
+    def _pinned(self, system, guess, cold):
+        """Elastic pull-off above DIRECT_FOLD_TABOR with the edges pinned (:mod:`.pinned`): from a guess, the
+        minimum of W(a) next to its half-width a; else, and where that fails, from the physical branch at the
+        reference load (:meth:`march_from`).  Every mesh of the case is built from the contact measures of the
+        first state the search starts from (:attr:`edge_base`)."""
+        if guess is not None and self.estimate < 0:
+            measures = guess_measures(guess, system.tabor)
+            if self.edge_base is None:
+                self.edge_base = measures
+            branch = PinnedBranch.like(self.owner, system, self.edge_base)
+            try:
+                first = branch.first((*guess, measures))
+                if first is not None:
+                    return branch.minimum(branch.bracket_near(first))
+            except SolveFailure:
+                pass
+        return self.march_from(self.owner.solve_load(system, PULLOFF_REFERENCE_LOAD, guess, cold))
+
     def march_from(self, level):
-        """The pull-off from a state on the physical branch, by unloading on meshes that move with the edges
-        (:meth:`rollsweep.solvers.comoving.ComovingBranch.march`), on the family of the first of
-        MARCH_MULTIPLIERS where it goes through: the coarse one only guides the Richardson levels."""
+        """The pull-off from a state on the physical branch, on the family of the first of MARCH_MULTIPLIERS
+        where it goes through (the coarse one only guides the Richardson levels): for an elastic solid by
+        shrinking the contact with its edges pinned (:meth:`rollsweep.solvers.pinned.PinnedBranch.march`),
+        else by unloading on meshes that move with the edges
+        (:meth:`rollsweep.solvers.comoving.ComovingBranch.march`)."""
+        if self.owner.elastic and self.edge_base is None:
+            self.edge_base = measure(level)
         for multiplier in MARCH_MULTIPLIERS[:-1]:
             try:
                 return self._march_on(level, multiplier)
@@ -334,6 +364,13 @@ class PulloffSearch:
         return self._march_on(level, MARCH_MULTIPLIERS[-1])
 
     def _march_on(self, level, multiplier):
+        if self.owner.elastic:
+            branch = PinnedBranch(self.owner, level.system.tabor, level.system.speed, 0.5 * level.mesh.length,
+                                  multiplier, self.edge_base)
+            first = branch.first((*level.guess(), measure(level)))
+            if first is None:
+                raise SolveFailure(f"pull-off: no state with its edges pinned next to W = {level.load:.6g}")
+            return branch.minimum(branch.march(first))
         branch = ComovingBranch.like(self.owner, level.system, multiplier)
         return branch.minimum(branch.march(level))
 

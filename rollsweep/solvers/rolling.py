@@ -152,6 +152,13 @@ DIRECT_FOLD_TABOR = 10.0
 #: narrow for the distance the fold search moves the edges (lam = 20: -1.73722 +- 7e-4 against -1.74307 +- 8e-4
 #: with the continuation's zones)
 PULLOFF_ZONE_TABOR = 3.0
+#: an elastic pull-off above this lam is the minimum of W(a) with the contact's edges pinned at +-a
+#: (:mod:`rollsweep.solvers.pinned`), on meshes built about them, and its folds are not found directly: its
+#: levels converge at order 2 without the lattice noise of a fixed mesh (k = 1, V0 = 1, with against without:
+#: lam = 3 -1.727178 +- 5e-6 against -1.72729 +- 1.5e-3; lam = 5 -1.737118 +- 3e-7 against -1.73789 +- 7e-4;
+#: lam = 10 -1.741863 +- 2e-7 against -1.74145 +- 6e-4).  Up to it the direct folds are as accurate and cheaper
+#: (lam = 1: -1.635372 +- 1.3e-6 in 0.8 s pinned, -1.635377 +- 2e-5 in 0.3 s directly)
+PINNED_TABOR = 2.0
 PULLOFF_ZONE_WIDTHS = 3.0
 PULLOFF_ZONE_ELEMENT = 0.25
 #: a continuation along the fold whose next factor would fall below this looks for a deeper fold first
@@ -263,8 +270,13 @@ class CaseSolver:
         self.elastic = not self.material.terms(1.0)
         self.pulloff = PulloffSearch(self, JKR_PULLOFF_LOAD if pulloff_estimate is None else pulloff_estimate)
         self.low_speed = is_low_speed(problem, material, self.speed_load, settings) if low_speed is None else low_speed
-        # folds found directly (DIRECT_FOLD_TABOR); the low-speed test needs the search's load estimate first
-        self.pulloff.direct = problem.tabor <= DIRECT_FOLD_TABOR or not (self.elastic or self.low_speed)
+        # folds found directly (PINNED_TABOR, DIRECT_FOLD_TABOR); the low-speed test needs the search's load
+        # estimate first.  On a user's uniform mesh an elastic pull-off up to DIRECT_FOLD_TABOR is searched on
+        # it, as before the edges were pinned (above, the bracketing search there took over 600 s at lam = 20,
+        # N = 3000, L = 8, so it is searched on the solver's meshes, as it was on the moving ones)
+        pinned = self.elastic and not settings.uniform
+        self.pulloff.direct = problem.tabor <= (PINNED_TABOR if pinned else DIRECT_FOLD_TABOR) or not (
+            self.elastic or self.low_speed)
         #: refine until the observable shows a measured order on a monotone sequence (the low-speed
         #: functionals, whose coarse levels can be pre-asymptotic at large lam, :meth:`accepts`)
         self.require_order = self.low_speed if require_order is None else require_order
@@ -357,7 +369,11 @@ class CaseSolver:
         loaded case adds them to the levels at its target lam only, not to the
         meshes of its ``continuation`` below it (the trace at lam = 1 and the
         steps, :meth:`tracked_step`, which add their own zones over the peaks'
-        travel), so its continuation is meshed as before they were added.
+        travel), so its continuation is meshed as before they were added.  So
+        does an elastic pull-off, whose continuation at W = 0 only starts the
+        search with the edges pinned, which meshes on its own (lam = 30: 6.6 s
+        against 11.8 s with the zones, lam = 100: 13.0 s against 21.3 s, the
+        same loads to 3e-7).
 
         A pull-off needs it because the search for the minimum of W(Delta)
         moves the edges, and where they cross coarse elements W(Delta) wiggles
@@ -376,7 +392,7 @@ class CaseSolver:
         cost (docs/model.md §4).
         """
         feats = features_from_solution(measures, math.inf if self.low_speed else speed, self.elastic)
-        if self.stage.tabor > TRACKING_TABOR and (self.problem.pulloff or not continuation):
+        if self.stage.tabor > TRACKING_TABOR and (self.problem.pulloff and not self.elastic or not continuation):
             feats = tracking_features(feats, measures)
         elif self.problem.pulloff and self.stage.tabor > PULLOFF_ZONE_TABOR:
             feats = tracking_features(feats, measures, widths=PULLOFF_ZONE_WIDTHS, element=PULLOFF_ZONE_ELEMENT)
@@ -437,8 +453,9 @@ class CaseSolver:
         against 3.9 s continued at W = 0 and unloaded).  The fold it reaches is
         then followed past, to the branch's lowest load
         (:meth:`rollsweep.solvers.pulloff.PulloffSearch.lowest_beyond`).
-        An elastic pull-off above DIRECT_FOLD_TABOR (and one on the low-speed
-        path) is continued at W = 0 and unloaded on meshes that move with the edges
+        An elastic pull-off above PINNED_TABOR is continued at W = 0 and its contact
+        shrunk with the edges pinned, one on the low-speed path above DIRECT_FOLD_TABOR
+        unloaded on meshes that move with the edges
         (:meth:`rollsweep.solvers.pulloff.PulloffSearch.march_from`); where that
         fails, the start is made again along the fold.  Any other viscoelastic
         pull-off above TRACKING_TABOR starts from the pull-off at that lam
@@ -725,7 +742,7 @@ class CaseSolver:
 
     def _leave_moving_meshes(self, exc):
         """Search the pull-off by the bracketing search from here on, saying why in the notes."""
-        self.note(f"pull-off on meshes that move with the edges failed ({exc}): found by the "
+        self.note(f"pull-off on meshes built about the edges failed ({exc}): found by the "
                   "bracketing search instead, whose estimate need not cover the lattice trapping of the "
                   "edges (at lam = 100, k = 1 it lay 1.2e-3 from JKR under an estimate of 1.5e-5)")
         self.pulloff.moving_meshes = False
