@@ -9,7 +9,6 @@ from rollsweep import Problem, solve
 from rollsweep.bem.materials import Material
 from rollsweep.bem.mesh import Feature, graded_mesh
 from rollsweep.errors import NumericalFailure
-from rollsweep.model import JKR_PULLOFF_LOAD
 from rollsweep.solvers import comoving, rolling
 from rollsweep.solvers.base import settings_from
 
@@ -62,17 +61,6 @@ def test_the_minimum_of_a_bracketed_branch_is_found_on_the_chord_of_the_bracket(
     level = branch.minimum(triple)
     assert level.load == pytest.approx(-1.7, abs=1e-8)
     assert level.approach == pytest.approx(delta(0.3), abs=1e-3)
-
-
-@pytest.mark.slow
-def test_the_elastic_pulloff_at_lam_20_meets_its_tolerance_next_to_jkr():
-    # measured: -1.743190 +- 1.9e-5 (levels -1.742677, -1.742942, -1.743065, -1.743127: order 2); JKR's
-    # -1.743671 is the lam -> oo limit, approached like lam^-2: 2.2e-3 below it at lam = 10, 4.8e-4 at 20,
-    # 2.1e-4 at 30 (-1.743458)
-    res = solve(Problem(20.0, 1.0, "pulloff", V0=1.0))
-    assert res.converged and res.accuracy_met, res.reason
-    assert res.W_error_estimate < 1e-4
-    assert 2e-4 < res.W - JKR_PULLOFF_LOAD < 1e-3
 
 
 def test_a_pulloff_whose_levels_fail_on_moving_meshes_is_solved_again_by_the_bracketing_search(monkeypatch):

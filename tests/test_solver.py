@@ -49,10 +49,12 @@ def test_pulloff_approaches_jkr_as_lambda_grows():
     assert _jkr_pulloff_error(1.0) > _jkr_pulloff_error(3.0)
 
 
-#: the elastic pull-off at lam = 10 converged on meshes finer about the tensile peaks than the default (zones of
-#: 3 peak widths with elements of 1/8 width: -1.74159 +- 3e-4; of 10 widths: -1.74163 +- 1.1e-3)
-PULLOFF_LAM_10 = -1.7416
-PULLOFF_LAM_10_ERROR = 3e-4
+#: the elastic pull-off at lam = 10 on another family than the default's (scripts/reference_pulloff.py: the edges
+#: pinned at y = 1.5, every growth rate halved, multipliers 1 to 2.83: -1.74185138, -1.74185741, -1.74186039,
+#: -1.74186188, order 2); the default lay 1.6e-7 from it with an estimate of 1.6e-7 (at lam = 20-100, 1.0-1.2
+#: times its estimate)
+PULLOFF_LAM_10 = -1.7418633
+PULLOFF_LAM_10_ERROR = 2e-8
 
 
 @pytest.mark.slow
@@ -62,11 +64,12 @@ def test_pulloff_at_lam_10_is_within_one_percent_of_jkr():
 
 
 def test_pulloff_at_lam_10_meets_tol_against_a_finer_reference():
-    """The default pull-off (found directly, lam = 10, k = 1) lies within tol of the reference, and its own
-    estimate says it meets tol."""
+    """The default pull-off (the edges pinned, lam = 10, k = 1) lies within tol of the reference, and within
+    three times its own estimate of it, which says it meets tol."""
     res = solve(Problem(10.0, 1.0, "pulloff", 1.0))
     assert res.converged and res.accuracy_met
     assert abs(res.W - PULLOFF_LAM_10) <= 1e-3 * abs(PULLOFF_LAM_10) + PULLOFF_LAM_10_ERROR
+    assert abs(res.W - PULLOFF_LAM_10) <= 3.0 * res.W_error_estimate + PULLOFF_LAM_10_ERROR
     assert res.W_error_estimate <= 1e-3 * abs(res.W)
 
 
