@@ -86,3 +86,15 @@ def test_the_elastic_pulloff_approaches_jkr_like_lam_to_the_minus_two_up_to_lam_
     assert 6.0 < errors[10.0] / errors[30.0] < 12.0
     assert 7.0 < errors[30.0] / errors[100.0] < 15.0
     assert errors[100.0] < 2e-5
+
+
+@pytest.mark.slow
+def test_a_pinned_pulloff_warm_started_from_another_lam_builds_its_meshes_for_its_own_peaks():
+    # measured: lam = 25 from the lam = 15 result -1.7433593 +- 6.2e-7, cold -1.7433588 +- 9.2e-7; with the
+    # family built for the guess's (lam = 15) peak widths it was -1.743458 +- 6.1e-4
+    neighbour = solve(Problem(15.0, 1.0, "pulloff", V0=1.0), fields=True)
+    warm = solve(Problem(25.0, 1.0, "pulloff", V0=1.0), initial=neighbour)
+    cold = pulloff(25.0)
+    assert warm.converged and warm.accuracy_met, warm.reason
+    assert warm.W_error_estimate < 1e-5
+    assert abs(warm.W - cold.W) < warm.W_error_estimate + cold.W_error_estimate + 1e-7

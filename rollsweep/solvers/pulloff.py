@@ -48,6 +48,9 @@ from .comoving import MARCH_MULTIPLIERS, ComovingBranch
 from .level import Level, SolveFailure, guess_measures, measure, measure_state
 from .pinned import PinnedBranch
 
+#: a pinned family built for a guess's peak widths is built again from its first state this many times
+#: (:meth:`PulloffSearch._pinned_base_from`): each round measures the widths on a mesh finer for them
+PINNED_BASE_ROUNDS = 2
 #: a pull-off case is prepared on the physical branch at this load, then unloaded.
 PULLOFF_REFERENCE_LOAD = 0.0
 #: relative accuracy of the pull-off load.
@@ -337,16 +340,29 @@ class PulloffSearch:
         first state the search starts from (:attr:`edge_base`)."""
         if guess is not None and self.estimate < 0:
             measures = guess_measures(guess, system.tabor)
-            if self.edge_base is None:
-                self.edge_base = measures
-            branch = PinnedBranch.like(self.owner, system, self.edge_base)
+            branch = PinnedBranch.like(self.owner, system, self.edge_base or measures)
             try:
                 first = branch.first((*guess, measures))
+                if first is not None and self.edge_base is None:
+                    first, branch = self._pinned_base_from(first, system)
                 if first is not None:
                     return branch.minimum(branch.bracket_near(first))
             except SolveFailure:
                 pass
         return self.march_from(self.owner.solve_load(system, PULLOFF_REFERENCE_LOAD, guess, cold))
+
+    def _pinned_base_from(self, first, system):
+        """(the first sample, its branch) again on a family built from ``first``'s own measures, which become
+        :attr:`edge_base`: a guess from a neighbour at another lam (a warm start) has its peak widths, and a
+        family built for them left the levels under-resolved (lam = 25 from lam = 15: -1.743458 +- 6e-4,
+        against -1.743359 +- 9e-7 from a cold start)."""
+        for _ in range(PINNED_BASE_ROUNDS):
+            self.edge_base = measure(first.level)
+            branch = PinnedBranch.like(self.owner, system, self.edge_base)
+            first = branch.first(first.guess())
+            if first is None:
+                break
+        return first, branch
 
     def march_from(self, level):
         """The pull-off from a state on the physical branch, on the family of the first of MARCH_MULTIPLIERS
