@@ -334,7 +334,7 @@ class PulloffSearch:
         return self.march_from(self.owner.solve_load(system, PULLOFF_REFERENCE_LOAD, guess, cold))
 
     def _pinned(self, system, guess, cold):
-        """Elastic pull-off above DIRECT_FOLD_TABOR with the edges pinned (:mod:`.pinned`): from a guess, the
+        """Elastic pull-off above PINNED_TABOR with the edges pinned (:mod:`.pinned`): from a guess, the
         minimum of W(a) next to its half-width a; else, and where that fails, from the physical branch at the
         reference load (:meth:`march_from`).  Every mesh of the case is built from the contact measures of the
         first state the search starts from (:attr:`edge_base`)."""

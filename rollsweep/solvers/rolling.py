@@ -152,6 +152,8 @@ DIRECT_FOLD_TABOR = 10.0
 #: narrow for the distance the fold search moves the edges (lam = 20: -1.73722 +- 7e-4 against -1.74307 +- 8e-4
 #: with the continuation's zones)
 PULLOFF_ZONE_TABOR = 3.0
+PULLOFF_ZONE_WIDTHS = 3.0
+PULLOFF_ZONE_ELEMENT = 0.25
 #: an elastic pull-off above this lam is the minimum of W(a) with the contact's edges pinned at +-a
 #: (:mod:`rollsweep.solvers.pinned`), on meshes built about them, and its folds are not found directly: its
 #: levels converge at order 2 without the lattice noise of a fixed mesh (k = 1, V0 = 1, with against without:
@@ -159,8 +161,6 @@ PULLOFF_ZONE_TABOR = 3.0
 #: lam = 10 -1.741863 +- 2e-7 against -1.74145 +- 6e-4).  Up to it the direct folds are as accurate and cheaper
 #: (lam = 1: -1.635372 +- 1.3e-6 in 0.8 s pinned, -1.635377 +- 2e-5 in 0.3 s directly)
 PINNED_TABOR = 2.0
-PULLOFF_ZONE_WIDTHS = 3.0
-PULLOFF_ZONE_ELEMENT = 0.25
 #: a continuation along the fold whose next factor would fall below this looks for a deeper fold first
 #: (:meth:`CaseSolver.deeper_fold`): the fold followed may end there.  Looked for at the first failure at each
 #: lam instead, the descents found nothing in most, and lam = 30, k = 1e-3, V0 = 1 took 1335 s against 609 s
