@@ -1,4 +1,4 @@
-"""The elastic pull-off above lam = 10 on meshes built about a pinned contact edge.
+"""The elastic pull-off above lam = 2 on meshes built about its pinned contact edges.
 
 An elastic contact is symmetric, and its branch W(Delta) can be followed in
 the half-width a of the contact instead of in Delta or W: the state is held
@@ -20,7 +20,8 @@ march from W = 0 failed, and the case fell back to the bracketing search
 the previous state warped onto the new edges is an O(step) guess wherever the
 edge goes: steps of 2-5 % of a converge in about 4 Newton iterations, and the
 m = 1 pull-off at lam = 100 takes 4 s (docs/model.md §4, "Elastic pull-offs
-above λ = 10, with the edge pinned").
+above λ = 2, with the edges pinned").  Up to lam = 2 the direct folds are as
+accurate and cheaper (rollsweep.solvers.rolling.PINNED_TABOR).
 
 :meth:`PinnedBranch.march` shrinks a from a state on the physical branch
 until W rises, :meth:`PinnedBranch.bracket_near` brackets the minimum next
