@@ -35,11 +35,10 @@ from rollsweep.bem.adapt import interpolate_state
 from rollsweep.bem.contact import contact_measures
 from rollsweep.bem.equations import MAX_LOG_STEP, STEP_TOL, BemSystem
 from rollsweep.bem.materials import Material
-from rollsweep.bem.mesh import Mesh, graded_mesh
+from rollsweep.bem.mesh import Mesh
 from rollsweep.bem.tracking import warp_nodes
 from rollsweep.model import gap_from_logy, lj_pressure, logy_from_gap, speed_from_V0
 from rollsweep.solvers.base import settings_from
-from rollsweep.solvers.comoving import core_features
 from rollsweep.solvers.level import Level, friction
 from rollsweep.solvers.pinned import (
     MARCH_GROWTH,
@@ -49,6 +48,7 @@ from rollsweep.solvers.pinned import (
     PEAK_LOG_GAP,
     EdgeSample,
     PinnedBranch,
+    interpolation_row,
 )
 from rollsweep.solvers.richardson import extrapolate
 from rollsweep.solvers.rolling import CaseSolver
@@ -74,23 +74,16 @@ class TwoEdgeBranch(PinnedBranch):
 
     def __init__(self, owner, tabor, speed, half, multiplier, base):
         super().__init__(owner, tabor, speed, half, multiplier, base)
-        self.middle = 0.5 * (base["peak_left"] + base["peak_right"])
+        self.centre = 0.5 * (base["peak_left"] + base["peak_right"])  # the meshes are centred on the contact
         self.span = base["peak_right"] - base["peak_left"]
 
     def measures_at(self, edge):
-        b, m = self.base, self.middle
+        b, m = self.base, self.centre
         out = {**b, "peak_left": m - 0.5 * edge, "peak_right": m + 0.5 * edge}
         if b["gap_left"] is not None and b["gap_right"] is not None:
             scale = edge / self.span
             out["gap_left"], out["gap_right"] = m + (b["gap_left"] - m) * scale, m + (b["gap_right"] - m) * scale
         return out
-
-    def mesh_at(self, edge):
-        mesh = graded_mesh(core_features(self.owner, self.measures_at(edge), self.speed), self.half,
-                           self.multiplier, centre=self.middle, size=self.size)
-        if self.size is None:
-            self.size = mesh.size
-        return mesh
 
     def march(self, start):
         """The bracketing triple about the lowest load of the branch below ``start``: unlike the elastic
@@ -131,15 +124,6 @@ class TwoEdgeBranch(PinnedBranch):
         sample = ShiftedSample(edge, Level(system, s, approach, system.load(s), its), measures, shift)
         self.samples.append(sample)
         return sample
-
-
-def interpolation_row(X, where):
-    """The row that interpolates nodal values linearly at ``where``."""
-    i = int(np.clip(np.searchsorted(X, where), 1, X.size - 1))
-    t = (where - X[i - 1]) / (X[i] - X[i - 1])
-    row = np.zeros(X.size)
-    row[i - 1], row[i] = 1.0 - t, t
-    return row
 
 
 def two_edge_newton(system, s, approach, shift, rows, max_iter=40):

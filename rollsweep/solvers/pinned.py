@@ -100,6 +100,8 @@ class PinnedBranch:
 
     #: the gap s = ln(h/eps) the state is pinned to at the edges (a reference family pins another one)
     pin = PEAK_LOG_GAP
+    #: the centre of every mesh's domain
+    centre = 0.0
 
     def __init__(self, owner, tabor, speed, half, multiplier, base):
         self.owner = owner
@@ -111,9 +113,11 @@ class PinnedBranch:
         self.samples = []
 
     @classmethod
-    def like(cls, owner, system, base):
-        """The branch of ``system``'s lam and V on the members of its mesh's family."""
-        return cls(owner, system.tabor, system.speed, 0.5 * system.mesh.length, system.mesh.multiplier, base)
+    def like(cls, owner, system, base, multiplier=None):
+        """The branch of ``system``'s lam and V on the members of its mesh's family (or of another
+        ``multiplier``)."""
+        return cls(owner, system.tabor, system.speed, 0.5 * system.mesh.length,
+                   system.mesh.multiplier if multiplier is None else multiplier, base)
 
     def measures_at(self, edge):
         """The contact measures the mesh about edges at +-``edge`` is built for: those of :attr:`base`, made
@@ -132,7 +136,7 @@ class PinnedBranch:
 
     def mesh_at(self, edge):
         """The mesh of this branch's family about edges at +-``edge``."""
-        mesh = graded_mesh(self.features_at(edge), self.half, self.multiplier, size=self.size)
+        mesh = graded_mesh(self.features_at(edge), self.half, self.multiplier, centre=self.centre, size=self.size)
         if self.size is None:
             self.size = mesh.size
         return mesh
@@ -220,11 +224,15 @@ class PinnedBranch:
         return min(self.samples, key=lambda smp: smp.load).level
 
 
-def pinned_edge(mesh, edge, log_gap=PEAK_LOG_GAP):
-    """The constraint s(edge) = ``log_gap``, s interpolated linearly between the two nodes about ``edge``."""
-    X = mesh.nodes
-    i = int(np.clip(np.searchsorted(X, edge), 1, X.size - 1))
-    t = (edge - X[i - 1]) / (X[i] - X[i - 1])
+def interpolation_row(X, where):
+    """The row that interpolates values at the nodes ``X`` linearly at ``where`` (between the two nodes about it)."""
+    i = int(np.clip(np.searchsorted(X, where), 1, X.size - 1))
+    t = (where - X[i - 1]) / (X[i] - X[i - 1])
     row = np.zeros(X.size)
     row[i - 1], row[i] = 1.0 - t, t
-    return Constraint(0.0, 0.0, row=row, state=np.full(X.size, log_gap))
+    return row
+
+
+def pinned_edge(mesh, edge, log_gap=PEAK_LOG_GAP):
+    """The constraint s(edge) = ``log_gap``, s interpolated linearly between the two nodes about ``edge``."""
+    return Constraint(0.0, 0.0, row=interpolation_row(mesh.nodes, edge), state=np.full(mesh.size, log_gap))

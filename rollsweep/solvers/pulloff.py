@@ -381,8 +381,7 @@ class PulloffSearch:
 
     def _march_on(self, level, multiplier):
         if self.owner.elastic:
-            branch = PinnedBranch(self.owner, level.system.tabor, level.system.speed, 0.5 * level.mesh.length,
-                                  multiplier, self.edge_base)
+            branch = PinnedBranch.like(self.owner, level.system, self.edge_base, multiplier)
             first = branch.first((*level.guess(), measure(level)))
             if first is None:
                 raise SolveFailure(f"pull-off: no state with its edges pinned next to W = {level.load:.6g}")

@@ -272,8 +272,8 @@ class CaseSolver:
         self.low_speed = is_low_speed(problem, material, self.speed_load, settings) if low_speed is None else low_speed
         # folds found directly (PINNED_TABOR, DIRECT_FOLD_TABOR); the low-speed test needs the search's load
         # estimate first.  On a user's uniform mesh an elastic pull-off up to DIRECT_FOLD_TABOR is searched on
-        # it, as before the edges were pinned (above, the bracketing search there took over 600 s at lam = 20,
-        # N = 3000, L = 8, so it is searched on the solver's meshes, as it was on the moving ones)
+        # it by the direct folds, as before the edges were pinned; above it on the pinned meshes, as it was on the
+        # moving ones (the bracketing search on the uniform mesh took over 600 s at lam = 20, N = 3000, L = 8)
         pinned = self.elastic and not settings.uniform
         self.pulloff.direct = problem.tabor <= (PINNED_TABOR if pinned else DIRECT_FOLD_TABOR) or not (
             self.elastic or self.low_speed)
