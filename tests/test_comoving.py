@@ -91,6 +91,7 @@ def test_a_viscoelastic_pulloff_whose_levels_fail_with_direct_folds_is_solved_ag
     start already found, and a failure there is raised, not retried again."""
     cs = rolling.CaseSolver(Problem(30.0, 1e-3, "pulloff", V0=1e-3), Material(1e-3), settings_from(None))
     assert cs.pulloff.direct and not cs.pulloff.comoving
+    cs.two_edge = False  # the descent in Delta, where the search with both edges pinned has failed
     starts, calls = [], []
 
     start = SimpleNamespace(load=-2.01585)

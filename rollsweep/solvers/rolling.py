@@ -64,6 +64,7 @@ from .lowspeed import spectral_friction
 from .pulloff import PULLOFF_REFERENCE_LOAD, PulloffSearch, guarded_secant_step, speed_mismatch
 from .result import Fields, SolveResult
 from .richardson import RestartFiner, StopRefinement, estimate_with_check, extrapolate, refine
+from .two_edge import TWO_EDGE_TABOR, TwoEdgeSearch
 
 #: progress of a case (INFO: the route taken, each round of a pull-off search, each Richardson level; ``rollsweep -v``)
 log = logging.getLogger(__name__)
@@ -277,6 +278,10 @@ class CaseSolver:
         pinned = self.elastic and not settings.uniform
         self.pulloff.direct = problem.tabor <= (PINNED_TABOR if pinned else DIRECT_FOLD_TABOR) or not (
             self.elastic or self.low_speed)
+        #: a viscoelastic pull-off above TWO_EDGE_TABOR on automatic meshes is searched with both edges pinned
+        #: (:mod:`.two_edge`), and by the descent in Delta only where that fails
+        self.two_edge = (problem.pulloff and not self.elastic and not settings.uniform
+                         and problem.tabor > TWO_EDGE_TABOR)
         #: refine until the observable shows a measured order on a monotone sequence (the low-speed
         #: functionals, whose coarse levels can be pre-asymptotic at large lam, :meth:`accepts`)
         self.require_order = self.low_speed if require_order is None else require_order
@@ -907,6 +912,10 @@ class CaseSolver:
     def graded_levels(self, half, guess):
         """Richardson levels on the graded family of the adapted mesh, until the estimate meets tol.
 
+        A viscoelastic pull-off above TWO_EDGE_TABOR is found with both edges pinned (:meth:`two_edge_levels`,
+        from its own loaded start: a neighbour's state ``guess`` is not used, its load only sets the first V);
+        what follows is its fallback, and the route of every other case.
+
         A pull-off whose levels fail on meshes that move with the edges is solved again by the bracketing
         search, from a cold start (at lam = 50, k = 1 the second level failed, and the case with it).  A
         viscoelastic one whose levels fail with its folds found directly is solved again on meshes that move
@@ -917,6 +926,13 @@ class CaseSolver:
         not fail but wander (:func:`loads_wander`, WANDER_FRACTION) are searched again on the moving
         meshes the same way (:meth:`_levels_moving_after_wander`).
         """
+        if self.two_edge:
+            try:
+                return self.two_edge_levels(half)
+            except NumericalFailure as exc:
+                log.info("lam = %.4g: %s", self.problem.tabor, exc)
+                self.note(f"the search with both edges pinned failed ({exc}), so the branch was descended in "
+                          "Delta (the pull-off may be an internal fold)")
         comoving = self.problem.pulloff and self.pulloff.comoving
         start = None
         try:
@@ -936,6 +952,21 @@ class CaseSolver:
                       "searched on meshes that move with the edges")
             self.pulloff.levels_moving = True
             return self._levels_from(start)
+
+    def two_edge_levels(self, half):
+        """The Richardson levels of a viscoelastic pull-off found with both edges pinned
+        (:class:`rollsweep.solvers.two_edge.TwoEdgeSearch`), from the first level on to where F_T*'s estimate
+        and the pull-off load's meet the settings over at least four levels, or the size cap."""
+        def done(levels):
+            return len(levels) >= 4 and self.accepts(self.observable(levels)) and self.pulloff_load_met(levels)
+
+        multipliers = [m for m in LEVEL_MULTIPLIERS if m > self.first_level - 1e-9]
+        levels = TwoEdgeSearch(self, half).levels(multipliers, done,
+                                                  lambda level: level.mesh.size * LEVEL_RATIO > MAX_ELEMENTS)
+        if len(levels) < 3:
+            raise SolveFailure(f"pull-off: only {len(levels)} levels with both edges pinned below the size cap")
+        self.pulloff.found = levels[0].load
+        return levels
 
     @property
     def checks_wander(self):

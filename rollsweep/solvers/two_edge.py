@@ -1,0 +1,341 @@
+"""The viscoelastic pull-off above lam = 10, with both tensile peaks pinned and the cylinder's axis free.
+
+Steady rolling on a homogeneous half-plane does not change when the whole
+solution is shifted along X, so the two tensile peaks of an asymmetric
+contact can both be held at fixed points of the mesh, X = m -+ c/2, by two
+equations s = ln(3)/6 (the gap of the Lennard-Jones law's largest tension),
+if the cylinder's axis x0 becomes an unknown: the rigid gap is (X - x0)^2/2,
+and the bordered Newton system (:func:`two_edge_newton`) is
+
+    [[J, 1, X - x0], [r_left, 0, 0], [r_right, 0, 0]] (ds, dDelta, dx0) = -(F, pins).
+
+The branch is then W(c) at one V, each solve on the member of one mesh family
+built about the two pinned peaks (as the elastic pull-off's single pin,
+:mod:`.pinned`, whose Brent minimum and bracketing this reuses): no edge
+crosses an element, and Newton never moves one.
+
+Why the route exists: the branch of a viscoelastic pull-off has internal
+minima, and at low speed its lowest one lies far along it.  At lam = 20,
+k = 1e-3, V = 0.2452 (V0 = 0.1) W(c) falls from the loaded state to -4.715 at
+c = 2.48, rises to -4.40, and falls again to -4.9266 at c = 0.021, where the
+contact has shrunk to a bridge of about one peak width held 3.9 behind the
+axis; the descent in Delta of :mod:`.pulloff` stopped at the first minimum
+(-4.7207 at V0 = 0.1), because W had risen past it by more than DESCENT_RISE.
+The fold of W(Delta) found by the extended system on the solver's own graded
+meshes, built from the bridge's measures with the axis fixed, gives -4.9672443
+(m = 5.66 and 8, order 2) against -4.9672357 +- 2.1e-6 pinned
+(``scripts/check_pulloff_state.py``).  At lam = 10, V = 0.2007 the second
+dip only reaches -3.02 against the first minimum's -3.16, so up to lam = 10 the
+descent's answer stands (TWO_EDGE_TABOR).  The march here therefore follows
+W(c) from the loaded state until the contact is gone (MARCH_FLOOR of the
+starting c) and takes the lowest load met.
+
+:class:`TwoEdgeSearch` marches the branch on a coarse member of the family
+(MARCH_MULTIPLIER), each step at the V of the lowest load met so far, then
+finds the minimum of each Richardson level's W_m(c) next to the previous one's
+and makes V consistent with its load (V = V0 a0/beta, eq. 16) by a secant on
+ln V (docs/model.md §4, "Viscoelastic pull-offs above λ = 10, with both edges
+pinned").  F_T* is taken on each level in the frame of the axis
+(:func:`axis_level`).
+"""
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import linalg
+
+from ..bem.adapt import interpolate_state
+from ..bem.contact import contact_measures
+from ..bem.equations import MAX_LOG_STEP, STEP_TOL, BemSystem
+from ..bem.mesh import Mesh
+from ..bem.tracking import warp_nodes
+from ..model import gap_from_logy, lj_pressure
+from .level import Level, SolveFailure
+from .pinned import (
+    MARCH_GROWTH,
+    MARCH_MIN_STEP,
+    MARCH_STEP,
+    PEAK_LOG_GAP,
+    EdgeSample,
+    PinnedBranch,
+    interpolation_row,
+)
+from .pulloff import guarded_secant_step, speed_mismatch
+
+log = logging.getLogger(__name__)
+
+#: a viscoelastic pull-off on automatic meshes takes this route above this lam (see the module docstring)
+TWO_EDGE_TABOR = 10.0
+#: the branch starts from the loaded state at this load and the search's first V
+START_LOAD = 0.1
+#: the march in c goes on until c falls below this fraction of its start (the contact is gone) or Newton fails
+MARCH_FLOOR = 1e-4
+#: the march's largest step in c, a fraction of c (twice the elastic march's, :data:`.pinned.MARCH_MAX_STEP`)
+MARCH_MAX_STEP = 0.1
+#: the march is made on the family's mesh of this times the first level's multiplier
+MARCH_MULTIPLIER = 0.5
+#: the largest number of solves of one branch (a march from the loaded state takes about 90)
+MAX_SOLVES = 400
+#: V = V0 a0(W)/beta holds when |ln(V(W)/V)| is below this (W_po grows about like V^0.3, so that is 3e-7 |W|)
+SPEED_RTOL = 1e-6
+#: a round on V that moves it by more than this in ln V finds the minimum in c again
+#: (:meth:`TwoEdgeSearch.at_own_speed`)
+REMINIMISE_MISMATCH = 1e-4
+#: the largest number of rounds on V
+MAX_ROUNDS = 10
+#: the secant on ln V is taken while its slope lies within these (else the fixed-point step)
+SECANT_SLOPES = (0.25, 2.0)
+#: a state is carried to another V in steps of at most this in ln V, halved while Newton fails
+SPEED_STEP = 0.25
+MIN_SPEED_STEP = 1e-3
+
+
+@dataclass
+class ShiftedSample(EdgeSample):
+    """A solve with both peaks pinned (``edge`` is their distance c) and the cylinder's axis at ``shift``."""
+
+    shift: float = 0.0
+    #: the branch it was solved on (set once it is a minimum, :meth:`TwoEdgeSearch.at_own_speed`)
+    branch: object = None
+
+    def guess(self):
+        return (*self.level.guess(), self.measures, self.shift)
+
+
+class TwoEdgeBranch(PinnedBranch):
+    """The branch W(c) of one lam and V, both tensile peaks pinned about the centre of the ``base`` contact.
+
+    Parameters are those of :class:`rollsweep.solvers.pinned.PinnedBranch`; every mesh is centred on the
+    ``base`` contact, and the axis moves instead.
+    """
+
+    def __init__(self, owner, tabor, speed, half, multiplier, base):
+        super().__init__(owner, tabor, speed, half, multiplier, base)
+        self.centre = 0.5 * (base["peak_left"] + base["peak_right"])
+        self.span = base["peak_right"] - base["peak_left"]
+
+    def at_speed(self, speed, multiplier=None):
+        """The same family (base, centre, size) at another V, or another ``multiplier``."""
+        other = TwoEdgeBranch(self.owner, self.tabor, speed, self.half,
+                              self.multiplier if multiplier is None else multiplier, self.base)
+        if multiplier is None:
+            other.size = self.size
+        return other
+
+    def measures_at(self, edge):
+        """The base measures with the peaks at centre -+ ``edge``/2 and the compressive contact scaled with
+        them."""
+        b, m = self.base, self.centre
+        out = {**b, "peak_left": m - 0.5 * edge, "peak_right": m + 0.5 * edge}
+        if b["gap_left"] is not None and b["gap_right"] is not None:
+            scale = edge / self.span
+            out["gap_left"], out["gap_right"] = m + (b["gap_left"] - m) * scale, m + (b["gap_right"] - m) * scale
+        return out
+
+    def march(self, start, speed_of):
+        """The lowest sample of the branch from ``start``: c shrinks by steps of MARCH_STEP c (growing by
+        MARCH_GROWTH up to MARCH_MAX_STEP, halved after a failure) until Newton fails or c falls below
+        MARCH_FLOOR of its start, past every internal minimum.  Each step is solved at V = ``speed_of(W)`` of
+        the lowest load W met so far (a V that follows the deepest minimum, so that the lowest one at the
+        march's last V is the one found)."""
+        path, step = [start], MARCH_STEP
+        lowest = start
+        while step >= MARCH_MIN_STEP and path[-1].edge > MARCH_FLOOR * start.edge:
+            self.speed = speed_of(lowest.load)
+            new = self.solve(path[-1].edge * (1.0 - step), path[-1].guess())
+            if new is None:
+                step *= 0.5
+                continue
+            path.append(new)
+            lowest = min(lowest, new, key=lambda smp: smp.load)
+            step = min(MARCH_GROWTH * step, MARCH_MAX_STEP)
+        if lowest is start or lowest is path[-1]:
+            raise SolveFailure(f"pull-off: no minimum of W(c) with both edges pinned between c = {start.edge:.6g} "
+                               f"and {path[-1].edge:.6g}")
+        log.info("lam = %.4g: march with both edges pinned, %d solves: lowest W = %.7g at c = %.6g, V = %.6g",
+                 self.tabor, len(path), lowest.load, lowest.edge, lowest.level.system.speed)
+        return lowest
+
+    def first(self, guess):
+        """The sample pinned at the peaks of ``guess`` = (X, s, Delta, measures, shift), or None."""
+        measures = guess[3]
+        return self.solve(measures["peak_right"] - measures["peak_left"], guess)
+
+    def solve(self, edge, guess):
+        """The sample with the peaks pinned ``edge`` apart, from ``guess`` warped onto them, or None."""
+        if len(self.samples) >= MAX_SOLVES:
+            raise SolveFailure(f"pull-off: no minimum of W within {MAX_SOLVES} solves with both edges pinned")
+        mesh = self.mesh_at(edge)
+        system = self.owner.system(self.tabor, mesh, self.speed)
+        measures = self.measures_at(edge)
+        X, s, approach, old, shift = guess
+        s0 = interpolate_state(mesh, self.tabor, warp_nodes(X, old, measures), s, approach)
+        rows = [interpolation_row(mesh.nodes, measures[key]) for key in ("peak_left", "peak_right")]
+        out = two_edge_newton(system, s0, approach, shift, rows)
+        if out is None:
+            return None
+        s, approach, shift, its = out
+        self.owner.count(its)
+        sample = ShiftedSample(edge, Level(system, s, approach, system.load(s), its), measures, shift)
+        self.samples.append(sample)
+        return sample
+
+    def lowest(self):
+        return min(self.samples, key=lambda smp: smp.load)
+
+
+def two_edge_newton(system, s, approach, shift, rows, max_iter=40):
+    """Newton on F = 0 with the rigid gap about X = ``shift`` and both ``rows`` pinned at PEAK_LOG_GAP.
+
+    Returns
+    -------
+    tuple or None
+        (s, Delta, x0, iterations), or None when it does not converge.
+    """
+    X, n = system.mesh.nodes, system.size
+    A = np.zeros((n + 2, n + 2))
+    for it in range(1, max_iter + 1):
+        F, _, dP, dH = system.residual(s, approach)
+        F = F + 0.5 * X ** 2 - 0.5 * (X - shift) ** 2  # the system's rigid gap is about X = 0
+        A[:] = 0.0
+        system.gap_jacobian(dP, dH, out=A[:n, :n])
+        A[:n, n], A[:n, n + 1] = 1.0, X - shift
+        A[n, :n], A[n + 1, :n] = rows
+        rhs = -np.concatenate([F, [rows[0] @ s - PEAK_LOG_GAP, rows[1] @ s - PEAK_LOG_GAP]])
+        delta = linalg.solve(A, rhs, check_finite=False)
+        step = float(np.max(np.abs(delta[:n])))
+        if not math.isfinite(step):
+            return None
+        alpha = min(1.0, MAX_LOG_STEP / step) if step > 0 else 1.0
+        s, approach, shift = s + alpha * delta[:n], approach + alpha * delta[n], shift + alpha * delta[n + 1]
+        if step < STEP_TOL:
+            return s, approach, shift, it
+    return None
+
+
+def axis_level(sample):
+    """The sample's Level on its mesh moved so that the cylinder's axis is at X = 0 (the frame of F_T*, eq. 25,
+    and of every measure of a result)."""
+    level = sample.level
+    mesh = Mesh(level.mesh.boundaries - sample.shift, multiplier=level.mesh.multiplier)
+    system = BemSystem(mesh, level.system.tabor, level.system.material, level.system.speed,
+                       (level.system.G, level.system.D))
+    return Level(system, level.s, level.approach, level.load, level.iterations)
+
+
+class TwoEdgeSearch:
+    """The pull-off of a viscoelastic case as the lowest load of W(c) with both edges pinned.
+
+    Parameters
+    ----------
+    owner : rollsweep.solvers.rolling.CaseSolver
+        The case's solver (its problem, systems, mesh features and Richardson settings).
+    half : float
+        The domain's half-length.
+    """
+
+    def __init__(self, owner, half):
+        self.owner = owner
+        self.problem = owner.problem
+        self.half = half
+
+    def levels(self, multipliers, done, too_large):
+        """The Richardson levels (in the axis frame, :func:`axis_level`), each at the minimum of its W_m(c).
+
+        The coarsest is marched from the loaded start (:meth:`TwoEdgeBranch.march`) and its minimum carried to
+        its own V (:meth:`at_own_speed`); each finer level brackets its minimum next to the previous one's and
+        is carried to its own V the same way.  They stop once ``done(levels)`` (the estimates of F_T* and of the
+        pull-off load) or ``too_large(level)`` (a size cap)."""
+        speed = self.speed_of(math.inf)
+        start = self.loaded_start(speed)
+        branch = TwoEdgeBranch(self.owner, self.problem.tabor, speed, self.half, MARCH_MULTIPLIER * multipliers[0],
+                               start[3])
+        first = branch.first(start)
+        if first is None:
+            raise SolveFailure("pull-off: the loaded start could not be pinned at its peaks")
+        lowest = branch.march(first, self.speed_of)
+        best = self.at_own_speed(branch.at_speed(self.speed_of(lowest.load), multipliers[0]), lowest)
+        levels = [axis_level(best)]
+        for multiplier in multipliers[1:]:
+            if done(levels) or too_large(levels[-1]):
+                break
+            best = self.at_own_speed(best.branch.at_speed(best.branch.speed, multiplier), best)
+            levels.append(axis_level(best))
+            log.info("lam = %.4g: Richardson level m = %.3g with both edges pinned: N = %d, W = %.8g, c = %.6g, "
+                     "x0 = %.6g", self.problem.tabor, multiplier, best.level.mesh.size, best.load, best.edge,
+                     best.shift)
+        return levels
+
+    def speed_of(self, lowest):
+        """The V a march solves at once the ``lowest`` load met is known: that of the lower of it and the
+        search's estimate (the V held, for a case at a held V)."""
+        return self.problem.speed(min(lowest, self.owner.pulloff.estimate))
+
+    def loaded_start(self, speed):
+        """(X, s, Delta, measures, 0): the state at W = START_LOAD and V = ``speed``, held (the solver's cold
+        start of that case)."""
+        owner = self.owner
+        problem = self.problem.at_load(START_LOAD, speed=speed)
+        route = type(owner)(problem, owner.material, owner.settings, low_speed=owner.low_speed)
+        try:
+            level = route.cold_start(self.half)
+        finally:
+            owner.count(route.iterations)
+        self.half = 0.5 * level.mesh.length  # (the continuation in lam grows the domain with the edges)
+        X, s, approach = level.guess()
+        measures = contact_measures(X, lj_pressure(np.exp(s)), gap_from_logy(s, level.system.tabor)[0])
+        return X, s, approach, measures, 0.0
+
+    def at_own_speed(self, branch, near):
+        """The lowest sample of ``branch``'s family at V = V0 a0(W)/beta of its own load, from ``near`` (a sample
+        next to the minimum, of another V or multiplier).
+
+        The minimum at the V of ``branch`` is bracketed next to ``near`` carried to it (:func:`carry`); then a
+        secant on ln V.  A round that moves V by less than REMINIMISE_MISMATCH in ln V only carries the minimum
+        to the new V at the same c: W is stationary in c there, so that c's move, about 0.07 c per unit of
+        ln V (measured at lam = 20, V0 = 0.1), changes W by its square; a larger move brackets again."""
+        branch.minimum(branch.bracket_near(carry(near, branch)))
+        best = branch.lowest()
+        speeds, residuals = [], []
+        for _ in range(MAX_ROUNDS):
+            best.branch = branch
+            mismatch = speed_mismatch(self.problem, best.load, branch.speed)
+            log.info("lam = %.4g: pull-off with both edges pinned at V = %.7g: W = %.8g, c = %.6g, mismatch "
+                     "%.2e in ln V", self.problem.tabor, branch.speed, best.load, best.edge, mismatch)
+            self.owner.pulloff.estimate = best.load
+            if abs(mismatch) < SPEED_RTOL:
+                return best
+            speeds.append(math.log(branch.speed))
+            residuals.append(-mismatch)
+            branch = branch.at_speed(math.exp(guarded_secant_step(speeds, residuals, SECANT_SLOPES)))
+            if abs(mismatch) > REMINIMISE_MISMATCH:
+                branch.minimum(branch.bracket_near(carry(best, branch)))
+                best = branch.lowest()
+            else:
+                best = carry(best, branch)
+        raise SolveFailure(f"pull-off: V = V0 a0(W)/beta did not settle in {MAX_ROUNDS} rounds with both edges "
+                           f"pinned (last W = {best.load:.6g})")
+
+
+def carry(sample, branch):
+    """``sample`` (of another V of the same family) solved on ``branch`` at the same c, in steps of at most
+    SPEED_STEP in ln V (on branches of their own, so that ``branch`` keeps only samples of its V), the step
+    halved while Newton fails."""
+    current, x, goal = sample, math.log(sample.level.system.speed), math.log(branch.speed)
+    step = SPEED_STEP
+    while True:
+        last = abs(goal - x) <= step
+        nxt = goal if last else x + math.copysign(step, goal - x)
+        new = (branch if last else branch.at_speed(math.exp(nxt))).solve(current.edge, current.guess())
+        if new is not None and last:
+            return new
+        if new is None:
+            step *= 0.5
+            if step < MIN_SPEED_STEP:
+                raise SolveFailure(f"pull-off: the state with both edges pinned could not be carried from "
+                                   f"V = {math.exp(x):.6g} to {branch.speed:.6g}")
+            continue
+        current, x = new, nxt

@@ -1,0 +1,150 @@
+"""The viscoelastic pull-off with both tensile peaks pinned and the axis free (rollsweep.solvers.two_edge)."""
+import functools
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from rollsweep import Problem, solve
+from rollsweep.bem.adapt import interpolate_state
+from rollsweep.bem.contact import contact_measures
+from rollsweep.bem.equations import Constraint
+from rollsweep.bem.materials import Material
+from rollsweep.bem.mesh import graded_mesh
+from rollsweep.model import gap_from_logy, lj_pressure, logy_from_gap
+from rollsweep.solvers import rolling, two_edge
+from rollsweep.solvers.base import settings_from
+from rollsweep.solvers.level import friction, measure_state
+from rollsweep.solvers.pinned import interpolation_row
+
+LAM, K, V = 3.0, 1e-3, 1.0
+
+
+@functools.lru_cache(maxsize=None)
+def loaded():
+    """A loaded state (W = 0.1) with its measures, and a pull-off solver of the same lam and V to own meshes."""
+    res = solve(Problem(LAM, K, 0.1, V=V), fields=True)
+    assert res.converged, res.reason
+    X, s = res.fields.X, logy_from_gap(res.fields.H, LAM)
+    measures = contact_measures(X, lj_pressure(np.exp(s)), gap_from_logy(s, LAM)[0])
+    owner = rolling.CaseSolver(Problem(LAM, K, "pulloff", V=V), Material(K), settings_from(None))
+    return res, (X, s, res.Delta, measures, 0.0), owner
+
+
+def crossing(X, s, near):
+    """Where the piecewise-linear s crosses the pinned gap next to ``near``."""
+    i = int(np.argmin(np.abs(X - near)))
+    for lo in (i - 1, i):
+        t = (two_edge.PEAK_LOG_GAP - s[lo]) / (s[lo + 1] - s[lo])
+        if 0.0 <= t <= 1.0:
+            return X[lo] + t * (X[lo + 1] - X[lo])
+    raise AssertionError("no crossing next to the peak")
+
+
+def pinned_at_its_peaks(shift=0.0):
+    """The loaded state solved with both peaks pinned on the first mesh of its branch, everything moved by
+    ``shift``."""
+    res, (X, s, approach, measures, _), owner = loaded()
+    moved = {key: (value + shift if value is not None and key not in ("width_left", "width_right", "pmin_left",
+                                                                      "pmin_right") else value)
+             for key, value in measures.items()}
+    branch = two_edge.TwoEdgeBranch(owner, LAM, V, 0.5 * res.L, 1.0, moved)
+    sample = branch.first((X + shift, s, approach, moved, shift))
+    assert sample is not None
+    return res, sample
+
+
+def test_the_state_solved_with_the_axis_fixed_solves_the_bordered_system_pinned_where_its_peaks_are():
+    """On one mesh: the load-controlled state at W = 0.1 is the solution of the bordered system with both rows
+    pinned where its s crosses the pinned gap, from a perturbed start, with x0 = 0 and the same W and Delta."""
+    res, (X, s, approach, _, _), owner = loaded()
+    _, sample = pinned_at_its_peaks()
+    system = sample.level.system
+    fixed = system.newton(interpolate_state(system.mesh, LAM, X, s, approach), approach,
+                          Constraint.load_control(0.1), patience=40)
+    assert fixed.converged
+    m = measure_state(system, fixed.s)
+    rows = [interpolation_row(system.mesh.nodes, crossing(system.mesh.nodes, fixed.s, m[key]))
+            for key in ("peak_left", "peak_right")]
+    s_out, delta_out, shift, _ = two_edge.two_edge_newton(system, fixed.s + 1e-3 * np.cos(system.mesh.nodes),
+                                                          approach + 0.01, 0.02, rows)
+    assert abs(shift) < 1e-9
+    assert delta_out == pytest.approx(fixed.approach, abs=1e-9)
+    assert system.load(s_out) == pytest.approx(0.1, abs=1e-9)
+
+
+def test_the_pinned_state_in_the_axis_frame_has_the_loaded_results_friction():
+    """The loaded state pinned at its own peaks on its branch's first mesh: x0 within a small fraction of the
+    peak width, W within what the peaks' place on another mesh moves it (measured: 5e-4 in each peak, and
+    dW/dc = 2 there, 0.098), and F_T* by both formulas in the axis frame within the tolerance of the result."""
+    res, sample = pinned_at_its_peaks()
+    width = min(sample.measures["width_left"], sample.measures["width_right"])
+    assert abs(sample.shift) < 0.1 * width
+    assert sample.load == pytest.approx(0.1, abs=4e-3)
+    ft, moment = friction(two_edge.axis_level(sample))
+    assert ft == pytest.approx(res.FT_star, rel=2e-2) and moment == pytest.approx(ft, rel=1e-3)
+
+
+def test_steady_rolling_shifted_along_x_is_the_same_solution_with_the_axis_moved():
+    """Shift invariance, which the route rests on: the same branch built about contact moved by 0.37 gives the
+    same load and Delta, and an axis moved by 0.37."""
+    _, here = pinned_at_its_peaks()
+    _, there = pinned_at_its_peaks(shift=0.37)
+    assert there.shift - here.shift == pytest.approx(0.37, abs=1e-9)
+    assert there.load == pytest.approx(here.load, abs=1e-9)
+    assert there.level.approach == pytest.approx(here.level.approach, abs=1e-9)
+
+
+def test_the_route_is_taken_by_viscoelastic_pulloffs_above_lam_10_on_automatic_meshes_only():
+    def route(tabor, k, load="pulloff", **settings):
+        return rolling.CaseSolver(Problem(tabor, k, load, V0=1.0), Material(k), settings_from(None, **settings)).two_edge
+
+    assert route(20.0, 1e-3) and route(100.0, 1e-4)
+    assert not route(two_edge.TWO_EDGE_TABOR, 1e-3)  # up to lam = 10 the descent in Delta's answer stands
+    assert not route(20.0, 1.0)  # elastic: one pin (rollsweep.solvers.pinned)
+    assert not route(20.0, 1e-3, 0.1)
+    assert not route(20.0, 1e-3, N=2000, L=10.0)
+
+
+@pytest.mark.slow
+def test_the_pulloff_at_lam_20_and_v0_0_1_is_the_bridge_below_the_first_minimum_of_w():
+    """lam = 20, k = 1e-3, V0 = 0.1: W(c) has a first minimum at -4.715 (c = 2.48, V = 0.2452), which the
+    descent in Delta took for the pull-off (-4.720736 +- 1e-3), and its lowest load at a bridge about one peak
+    width wide, far behind the axis.  Measured with both edges pinned: -4.9672357 +- 2.1e-6, F_T* = 6.636194 +-
+    2.0e-5 (moment form 6.636215).
+
+    Checked on another path (``scripts/check_pulloff_state.py``): the finest state carried to the solver's
+    graded mesh built from its measures at m = 5.66 (no pinned core, the axis fixed), and the fold of W(Delta)
+    found there by the extended system.  Measured at lam = 20, V0 = 1 on m = 5.66 and 8: -10.190205 and
+    -10.190228, Richardson -10.190251 against the pinned -10.1902517; a single mesh lies above the limit by
+    its discretisation error, 4.6e-5 at m = 5.66 there."""
+    res = solve(Problem(20.0, 1e-3, "pulloff", V0=0.1), fields=True)
+    assert res.converged and res.accuracy_met, res.reason
+    assert res.W < -4.9  # below the first minimum, by 5 %
+    assert res.W == pytest.approx(-4.9672357, abs=3 * res.W_error_estimate + 1e-6)
+    assert res.FT_star == pytest.approx(res.FT_star_moment, abs=2 * res.error_estimate)
+    assert res.x_leading - res.x_trailing < 0.05 and res.x_trailing < -3.0  # the bridge, behind the axis
+    X, s = res.fields.X, logy_from_gap(res.fields.H, 20.0)
+    owner = rolling.CaseSolver(Problem(20.0, 1e-3, "pulloff", V=res.V), Material(1e-3), settings_from(None))
+    measures = contact_measures(X, lj_pressure(np.exp(s)), gap_from_logy(s, 20.0)[0])
+    mesh = graded_mesh(owner.features(measures, res.V), 0.5 * res.L, 4.0 * 2.0 ** 0.5)
+    system = owner.system(20.0, mesh, res.V)
+    start = system.newton(interpolate_state(mesh, 20.0, X, s, res.Delta), res.Delta,
+                          Constraint.displacement_control(res.Delta), patience=40)
+    assert start.converged
+    fold = owner.pulloff.fold(20.0, mesh, (mesh.nodes, start.s, res.Delta))
+    assert res.W - 1e-6 < fold.load < res.W + 1e-4
+
+
+def test_a_failed_search_with_both_edges_pinned_falls_back_to_the_descent_in_delta_with_a_caveat(monkeypatch):
+    cs = rolling.CaseSolver(Problem(30.0, 1e-3, "pulloff", V0=0.1), Material(1e-3), settings_from(None))
+    assert cs.two_edge
+
+    def failing(self, *args):
+        raise rolling.SolveFailure("pull-off: no minimum of W(c) with both edges pinned")
+
+    monkeypatch.setattr(two_edge.TwoEdgeSearch, "levels", failing)
+    monkeypatch.setattr(cs, "_first_level", lambda half, guess: SimpleNamespace(load=-6.1))
+    monkeypatch.setattr(cs, "_levels_from", lambda start: ["levels of the descent"])
+    assert cs.graded_levels(5.0, None) == ["levels of the descent"]
+    assert "both edges pinned failed" in cs.notes[0] and "internal fold" in cs.notes[0]
