@@ -140,6 +140,7 @@ def test_a_viscoelastic_pulloff_whose_fixed_levels_wander_is_searched_again_on_m
     """The wandering levels are searched again on moving meshes from the same start; where those fail, the
     fixed ones are taken to their end without the check, and the result carries the caveat."""
     cs = rolling.CaseSolver(Problem(10.0, 1e-3, "pulloff", V0=1e-3), Material(1e-3), settings_from(None))
+    cs.two_edge = False  # the descent in Delta, where the search with both edges pinned has failed
     assert cs.checks_wander
     start, calls = SimpleNamespace(load=-1.7558), []
 
@@ -175,7 +176,9 @@ def test_only_a_viscoelastic_pulloff_on_fixed_graded_meshes_watches_its_levels_w
 @pytest.mark.slow
 def test_the_lam_10_pulloff_at_v0_1e_3_converges_on_moving_meshes_to_the_held_speed_one():
     """Its fixed levels wander (-1.762245 +- 2.1e-5 where they were taken to their end, 4e-5 from the pull-off at
-    the same V held); on moving meshes the levels converge, to within the estimates of that one."""
+    the same V held); on moving meshes the levels converge, to within the estimates of that one.  (Since
+    TWO_EDGE_TABOR = 3 both are found with both edges pinned, the descent's route being the fallback, and the
+    same holds: -1.7622798 +- 7.6e-7.)"""
     res = solve(Problem(10.0, 1e-3, "pulloff", V0=1e-3))
     held = solve(Problem(10.0, 1e-3, "pulloff", V=res.V))
     assert res.converged and res.accuracy_met and held.converged and held.accuracy_met

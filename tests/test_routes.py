@@ -31,7 +31,10 @@ def stall_once(monkeypatch):
 
 @pytest.fixture
 def stall_along_the_fold(monkeypatch):
-    """The continuation along the fold (a pull-off's) stalls where it starts; loaded continuations go on."""
+    """The continuation along the fold (a pull-off's) stalls where it starts; loaded continuations go on.  (The
+    descent in Delta's route, which a viscoelastic pull-off above TWO_EDGE_TABOR takes only when the search with
+    both edges pinned fails.)"""
+    monkeypatch.setattr(rolling, "TWO_EDGE_TABOR", 100.0)
     original = rolling.CaseSolver.continue_in_tabor
 
     def continue_in_tabor(self, stage, level, tabor, half):

@@ -1,4 +1,4 @@
-"""The viscoelastic pull-off above lam = 10, with both tensile peaks pinned and the cylinder's axis free.
+"""The viscoelastic pull-off above lam = 3, with both tensile peaks pinned and the cylinder's axis free.
 
 Steady rolling on a homogeneous half-plane does not change when the whole
 solution is shifted along X, so the two tensile peaks of an asymmetric
@@ -24,9 +24,12 @@ axis; the descent in Delta of :mod:`.pulloff` stopped at the first minimum
 The fold of W(Delta) found by the extended system on the solver's own graded
 meshes, built from the bridge's measures with the axis fixed, gives -4.9672443
 (m = 5.66 and 8, order 2) against -4.9672357 +- 2.1e-6 pinned
-(``scripts/check_pulloff_state.py``).  At lam = 10, V = 0.2007 the second
-dip only reaches -3.02 against the first minimum's -3.16, so up to lam = 10 the
-descent's answer stands (TWO_EDGE_TABOR).  The march here therefore follows
+(``scripts/check_pulloff_state.py``).  It is not only large lam: of the 17
+viscoelastic pull-offs above lam = 3 in the stress test's sample, one (lam = 4.40,
+k = 2.37e-3, V0 = 0.437) has its lowest load at -3.0659234 against the descent's
+-2.9456876 (the graded meshes' fold: -3.0659423), and the other 16 agree within the
+estimates.  Up to lam = 3 the 7 sampled agree too, and the direct folds are 5-10
+times cheaper there (TWO_EDGE_TABOR).  The march here therefore follows
 W(c) from the loaded state until the contact is gone (MARCH_FLOOR of the
 starting c) and takes the lowest load met.
 
@@ -34,7 +37,7 @@ starting c) and takes the lowest load met.
 (MARCH_MULTIPLIER), each step at the V of the lowest load met so far, then
 finds the minimum of each Richardson level's W_m(c) next to the previous one's
 and makes V consistent with its load (V = V0 a0/beta, eq. 16) by a secant on
-ln V (docs/model.md §4, "Viscoelastic pull-offs above λ = 10, with both edges
+ln V (docs/model.md §4, "Viscoelastic pull-offs above λ = 3, with both edges
 pinned").  F_T* is taken on each level in the frame of the axis
 (:func:`axis_level`).
 """
@@ -68,7 +71,7 @@ from .pulloff import guarded_secant_step, speed_mismatch
 log = logging.getLogger(__name__)
 
 #: a viscoelastic pull-off on automatic meshes takes this route above this lam (see the module docstring)
-TWO_EDGE_TABOR = 10.0
+TWO_EDGE_TABOR = 3.0
 #: the branch starts from the loaded state at this load and the search's first V
 START_LOAD = 0.1
 #: the march in c goes on until c falls below this fraction of its start (the contact is gone) or Newton fails
