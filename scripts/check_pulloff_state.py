@@ -20,17 +20,15 @@ from __future__ import annotations
 import argparse
 import time
 
-import numpy as np
-
 from rollsweep import Problem, solve
 from rollsweep.bem.adapt import interpolate_state
-from rollsweep.bem.contact import contact_measures
 from rollsweep.bem.equations import Constraint
 from rollsweep.bem.materials import Material
 from rollsweep.bem.mesh import graded_mesh
 from rollsweep.errors import NumericalFailure
-from rollsweep.model import gap_from_logy, lj_pressure, logy_from_gap
+from rollsweep.model import logy_from_gap
 from rollsweep.solvers.base import settings_from
+from rollsweep.solvers.level import guess_measures
 from rollsweep.solvers.richardson import extrapolate
 from rollsweep.solvers.rolling import CaseSolver
 
@@ -44,7 +42,7 @@ def folds_on_graded_meshes(res, tabor, k, centre=0.0):
     first, each started from the last one's state at that Delta (W None where Newton or the fold search fails)."""
     X, s, approach = res.fields.X, logy_from_gap(res.fields.H, tabor), res.Delta
     owner = CaseSolver(Problem(tabor, k, "pulloff", V=res.V), Material(k), settings_from(None))
-    measures = contact_measures(X, lj_pressure(np.exp(s)), gap_from_logy(s, tabor)[0])
+    measures = guess_measures((X, s, approach), tabor)
     folds = []
     for m in reversed(MULTIPLIERS):
         mesh = graded_mesh(owner.features(measures, res.V), 0.5 * res.L, m, centre=centre)

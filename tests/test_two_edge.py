@@ -7,14 +7,13 @@ import pytest
 
 from rollsweep import Problem, solve
 from rollsweep.bem.adapt import interpolate_state
-from rollsweep.bem.contact import contact_measures
 from rollsweep.bem.equations import Constraint
 from rollsweep.bem.materials import Material
 from rollsweep.bem.mesh import graded_mesh
-from rollsweep.model import gap_from_logy, lj_pressure, logy_from_gap
+from rollsweep.model import logy_from_gap
 from rollsweep.solvers import rolling, two_edge
 from rollsweep.solvers.base import settings_from
-from rollsweep.solvers.level import friction, measure_state
+from rollsweep.solvers.level import friction, guess_measures, measure_state
 from rollsweep.solvers.pinned import interpolation_row
 
 LAM, K, V = 3.0, 1e-3, 1.0
@@ -26,7 +25,7 @@ def loaded():
     res = solve(Problem(LAM, K, 0.1, V=V), fields=True)
     assert res.converged, res.reason
     X, s = res.fields.X, logy_from_gap(res.fields.H, LAM)
-    measures = contact_measures(X, lj_pressure(np.exp(s)), gap_from_logy(s, LAM)[0])
+    measures = guess_measures((X, s, res.Delta), LAM)
     owner = rolling.CaseSolver(Problem(LAM, K, "pulloff", V=V), Material(K), settings_from(None))
     return res, (X, s, res.Delta, measures, 0.0), owner
 
@@ -126,7 +125,7 @@ def test_the_pulloff_at_lam_20_and_v0_0_1_is_the_bridge_below_the_first_minimum_
     assert res.x_leading - res.x_trailing < 0.05 and res.x_trailing < -3.0  # the bridge, behind the axis
     X, s = res.fields.X, logy_from_gap(res.fields.H, 20.0)
     owner = rolling.CaseSolver(Problem(20.0, 1e-3, "pulloff", V=res.V), Material(1e-3), settings_from(None))
-    measures = contact_measures(X, lj_pressure(np.exp(s)), gap_from_logy(s, 20.0)[0])
+    measures = guess_measures((X, s, res.Delta), 20.0)
     mesh = graded_mesh(owner.features(measures, res.V), 0.5 * res.L, 4.0 * 2.0 ** 0.5)
     system = owner.system(20.0, mesh, res.V)
     start = system.newton(interpolate_state(mesh, 20.0, X, s, res.Delta), res.Delta,

@@ -221,7 +221,11 @@ class PinnedBranch:
         tol = minimum_tolerance([(smp.edge, smp.load) for smp in ends], MINIMUM_RTOL)
         optimize.minimize_scalar(load, bounds=(ends[0].edge, ends[-1].edge), method="bounded",
                                  options={"xatol": tol})
-        return min(self.samples, key=lambda smp: smp.load).level
+        return self.lowest().level
+
+    def lowest(self):
+        """The sample of the lowest load solved on this branch."""
+        return min(self.samples, key=lambda smp: smp.load)
 
 
 def interpolation_row(X, where):

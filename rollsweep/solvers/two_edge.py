@@ -51,12 +51,10 @@ import numpy as np
 from scipy import linalg
 
 from ..bem.adapt import interpolate_state
-from ..bem.contact import contact_measures
 from ..bem.equations import MAX_LOG_STEP, STEP_TOL, BemSystem
 from ..bem.mesh import Mesh
 from ..bem.tracking import warp_nodes
-from ..model import gap_from_logy, lj_pressure
-from .level import Level, SolveFailure
+from .level import Level, SolveFailure, measure
 from .pinned import (
     MARCH_GROWTH,
     MARCH_MIN_STEP,
@@ -101,8 +99,6 @@ class ShiftedSample(EdgeSample):
     """A solve with both peaks pinned (``edge`` is their distance c) and the cylinder's axis at ``shift``."""
 
     shift: float = 0.0
-    #: the branch it was solved on (set once it is a minimum, :meth:`TwoEdgeSearch.at_own_speed`)
-    branch: object = None
 
     def guess(self):
         return (*self.level.guess(), self.measures, self.shift)
@@ -186,8 +182,6 @@ class TwoEdgeBranch(PinnedBranch):
         self.samples.append(sample)
         return sample
 
-    def lowest(self):
-        return min(self.samples, key=lambda smp: smp.load)
 
 
 def two_edge_newton(system, s, approach, shift, rows, max_iter=40):
@@ -260,12 +254,12 @@ class TwoEdgeSearch:
         if first is None:
             raise SolveFailure("pull-off: the loaded start could not be pinned at its peaks")
         lowest = branch.march(first, self.speed_of)
-        best = self.at_own_speed(branch.at_speed(self.speed_of(lowest.load), multipliers[0]), lowest)
+        branch, best = self.at_own_speed(branch.at_speed(self.speed_of(lowest.load), multipliers[0]), lowest)
         levels = [axis_level(best)]
         for multiplier in multipliers[1:]:
             if done(levels) or too_large(levels[-1]):
                 break
-            best = self.at_own_speed(best.branch.at_speed(best.branch.speed, multiplier), best)
+            branch, best = self.at_own_speed(branch.at_speed(branch.speed, multiplier), best)
             levels.append(axis_level(best))
             log.info("lam = %.4g: Richardson level m = %.3g with both edges pinned: N = %d, W = %.8g, c = %.6g, "
                      "x0 = %.6g", self.problem.tabor, multiplier, best.level.mesh.size, best.load, best.edge,
@@ -288,13 +282,11 @@ class TwoEdgeSearch:
         finally:
             owner.count(route.iterations)
         self.half = 0.5 * level.mesh.length  # (the continuation in lam grows the domain with the edges)
-        X, s, approach = level.guess()
-        measures = contact_measures(X, lj_pressure(np.exp(s)), gap_from_logy(s, level.system.tabor)[0])
-        return X, s, approach, measures, 0.0
+        return (*level.guess(), measure(level), 0.0)
 
     def at_own_speed(self, branch, near):
-        """The lowest sample of ``branch``'s family at V = V0 a0(W)/beta of its own load, from ``near`` (a sample
-        next to the minimum, of another V or multiplier).
+        """(branch, its lowest sample): the member of ``branch``'s family at V = V0 a0(W)/beta of that sample's
+        own load, from ``near`` (a sample next to the minimum, of another V or multiplier).
 
         The minimum at the V of ``branch`` is bracketed next to ``near`` carried to it (:func:`carry`); then a
         secant on ln V.  A round that moves V by less than REMINIMISE_MISMATCH in ln V only carries the minimum
@@ -304,13 +296,12 @@ class TwoEdgeSearch:
         best = branch.lowest()
         speeds, residuals = [], []
         for _ in range(MAX_ROUNDS):
-            best.branch = branch
             mismatch = speed_mismatch(self.problem, best.load, branch.speed)
             log.info("lam = %.4g: pull-off with both edges pinned at V = %.7g: W = %.8g, c = %.6g, mismatch "
                      "%.2e in ln V", self.problem.tabor, branch.speed, best.load, best.edge, mismatch)
             self.owner.pulloff.estimate = best.load
             if abs(mismatch) < SPEED_RTOL:
-                return best
+                return branch, best
             speeds.append(math.log(branch.speed))
             residuals.append(-mismatch)
             branch = branch.at_speed(math.exp(guarded_secant_step(speeds, residuals, SECANT_SLOPES)))
