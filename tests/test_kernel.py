@@ -135,3 +135,21 @@ def test_scaled_exp1_between_the_series_matches_scipy_everywhere():
     z = rng.uniform(0.5, 40.0, 20000) * rng.choice([-1.0, 1.0], 20000)
     ref = np.array([scipy_scaled_exp1(v) for v in z])
     assert np.max(np.abs(scaled_exp1(z) - ref) / np.abs(ref)) < 1e-12
+
+
+@pytest.mark.parametrize("largest", [0.49, 0.05, 5e-3, 1e-5])
+@pytest.mark.parametrize("mixed", [False, True])
+def test_the_power_series_cut_to_the_largest_z_agrees_with_all_its_terms(largest, mixed):
+    """qt on |z| <= 0.5 sums only the terms its largest |z| needs (14 at 0.5, 6 at 5e-3): the same to rounding as
+    the full 18-term series, both where every z is small (high V: no gathering) and among larger ones."""
+    from rollsweep.bem import kernel
+
+    rng = np.random.default_rng(2)
+    z = rng.uniform(-largest, largest, 5000)
+    full = (-np.expm1(z) * (EULER_GAMMA + np.log(np.abs(z)))
+            - np.exp(z) * z * np.polynomial.polynomial.polyval(z, kernel._series_coeff))
+    if mixed:
+        z = np.concatenate([z, [3.0, -70.0]])
+    got = qt(z)[:full.size]
+    assert kernel.series_terms(largest) < kernel._SERIES_TERMS
+    assert np.max(np.abs(got - full) / np.abs(full)) < 1e-15

@@ -98,3 +98,57 @@ def test_a_pinned_pulloff_warm_started_from_another_lam_builds_its_meshes_for_it
     assert warm.converged and warm.accuracy_met, warm.reason
     assert warm.W_error_estimate < 1e-5
     assert abs(warm.W - cold.W) < warm.W_error_estimate + cold.W_error_estimate + 1e-7
+
+
+class _AnalyticBranch(pinned.PinnedBranch):
+    """A branch whose W(c) is a given function: each solve is one evaluation, counted."""
+
+    def __init__(self, load):
+        self.load_of, self.samples = load, []
+
+    def solve(self, edge, guess):
+        sample = pinned.EdgeSample(edge, _Point(self.load_of(edge)), {})
+        self.samples.append(sample)
+        return sample
+
+
+class _Point:
+    def __init__(self, load):
+        self.load = load
+
+    def guess(self):
+        return ()
+
+
+def _start(branch, edge):
+    return branch.solve(edge, None)
+
+
+@pytest.mark.parametrize("offset", [0.0, 3e-5, -2e-4])
+def test_the_parabolas_find_a_minimum_next_to_a_neighbours_in_a_few_solves_to_the_brent_tolerance(offset):
+    """W = -10 + 165 (c - c*)^2/2 + 400 (c - c*)^3 (the two-edge branch at lam = 20, V0 = 1e3 near c* = 0.206):
+    from a start up to 1e-3 c* off, the lowest sample lies where W is within MINIMUM_RTOL |W| of the minimum,
+    after at most 6 solves (bracket and Brent took 8)."""
+    c_star = 0.206
+
+    def load(c):
+        return -10.0 + 82.5 * (c - c_star) ** 2 + 400.0 * (c - c_star) ** 3
+
+    branch = _AnalyticBranch(load)
+    found = branch.parabola_minimum(_start(branch, c_star * (1.0 + offset)))
+    assert found is not None
+    assert found.load - (-10.0) < pinned.MINIMUM_RTOL * 10.0
+    assert len(branch.samples) <= 6
+
+
+def test_the_parabolas_give_way_to_the_bracket_where_w_is_not_convex():
+    """W(c) concave about the start (a maximum between two minima): no parabola, and minimum_near brackets and
+    finds the lower minimum next to it by Brent."""
+    def load(c):
+        return -(c - 1.0) ** 2 + 50.0 * (c - 1.0) ** 4
+
+    branch = _AnalyticBranch(load)
+    assert branch.parabola_minimum(_start(branch, 1.0)) is None
+    found = branch.minimum_near(branch.samples[0])
+    assert abs(abs(min(branch.samples, key=lambda smp: smp.load).edge - 1.0) - 0.1) < 1e-4
+    assert found.load == pytest.approx(-0.005, abs=1e-8)

@@ -39,6 +39,8 @@ EULER_GAMMA = float(np.euler_gamma)
 _SERIES_LIMIT = 0.5
 _ASYMPTOTIC_LIMIT = 40.0
 _SERIES_TERMS = 18
+#: the power series is cut where its first term left out is below this fraction of its first (:func:`series_terms`)
+_SERIES_RTOL = 1e-17
 _ASYMPTOTIC_TERMS = 22
 
 _series_coeff = np.array([(-1.0) ** n / (n * math.factorial(n)) for n in range(1, _SERIES_TERMS + 1)])
@@ -115,10 +117,11 @@ def _qt(z):
     large = a > _ASYMPTOTIC_LIMIT
     mid = ~(small | large)
     if small.any():
-        zs = z[small]
+        everywhere = small.all()  # (at high V every r/V of the mesh is small: no gathering)
+        zs = z if everywhere else z[small]
         # e^z E1(z) = -e^z (gamma + ln|z| + S(z)), S(z) = sum_n>=1 (-z)^n/(n n!)
-        S = zs * np.polynomial.polynomial.polyval(zs, _series_coeff)
-        out[small] = -np.expm1(zs) * (EULER_GAMMA + log_a[small]) - np.exp(zs) * S
+        S = zs * _series_sum(zs, series_terms(float(np.max(a if everywhere else a[small]))))
+        out[small] = -np.expm1(zs) * (EULER_GAMMA + (log_a if everywhere else log_a[small])) - np.exp(zs) * S
     if mid.any():
         out[mid] = log_a[mid] + _scaled_exp1_mid(z[mid], log_a[mid]) + EULER_GAMMA
     if large.any():
@@ -131,6 +134,25 @@ def _qt(z):
             acc += c
         out[large] = log_a[large] + EULER_GAMMA + inv * acc
     return out
+
+
+def series_terms(largest):
+    """The number of terms of S(z)/z = sum_n>=1 (-z)^(n-1)/(n n!) that reach 1e-17 relative to its first at
+    every |z| <= ``largest`` (<= _SERIES_LIMIT): the first term left out, largest^n/((n+1) (n+1)!), is below
+    1e-17 (14 terms at |z| = 0.5, 6 at 5e-3)."""
+    for n in range(1, _SERIES_TERMS):
+        if largest ** n / ((n + 1) * math.factorial(n + 1)) < _SERIES_RTOL:
+            return n
+    return _SERIES_TERMS
+
+
+def _series_sum(z, terms):
+    """sum_n<=terms (-z)^(n-1)/(n n!) by Horner's rule, in place."""
+    acc = np.full_like(z, _series_coeff[terms - 1])
+    for c in _series_coeff[terms - 2::-1]:
+        acc *= z
+        acc += c
+    return acc
 
 
 def qt(z):

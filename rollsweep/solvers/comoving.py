@@ -366,9 +366,19 @@ def core_features(owner, measures, speed):
 def minimum_tolerance(points, rtol):
     """The tolerance on the abscissa that keeps W within ``rtol`` |W| of its minimum, by the curvature of the
     parabola through three (x, W) ``points`` (1e-6 of their span when it has none)."""
-    (x0, y0), (x1, y1), (x2, y2) = points
-    curvature = 2.0 * ((y2 - y1) / (x2 - x1) - (y1 - y0) / (x1 - x0)) / (x2 - x0)
-    span = abs(x2 - x0)
+    _, curvature = parabola_vertex(points)
+    span = abs(points[2][0] - points[0][0])
     if not curvature > 0:
         return 1e-6 * span
-    return min(math.sqrt(2.0 * rtol * abs(y1) / curvature), 1e-2 * span)
+    return min(math.sqrt(2.0 * rtol * abs(points[1][1]) / curvature), 1e-2 * span)
+
+
+def parabola_vertex(points):
+    """(abscissa of the vertex, second derivative) of the parabola through three (x, W) ``points``."""
+    (x0, y0), (x1, y1), (x2, y2) = points
+    d01, d12 = (y1 - y0) / (x1 - x0), (y2 - y1) / (x2 - x1)
+    curvature = 2.0 * (d12 - d01) / (x2 - x0)
+    if curvature == 0.0:
+        return math.nan, curvature
+    # the slope at the midpoint of [x0, x1] is d01; the vertex is where it has fallen to zero
+    return 0.5 * (x0 + x1) - d01 / curvature, curvature

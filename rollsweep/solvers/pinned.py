@@ -40,7 +40,7 @@ from ..bem.adapt import interpolate_state
 from ..bem.equations import Constraint
 from ..bem.mesh import graded_mesh
 from ..bem.tracking import warp_nodes
-from .comoving import MINIMUM_RTOL, NEWTON_PATIENCE, core_features, minimum_tolerance
+from .comoving import MINIMUM_RTOL, NEWTON_PATIENCE, core_features, minimum_tolerance, parabola_vertex
 from .level import Level, SolveFailure
 
 #: the state is pinned at the edge to the gap of the LJ law's largest tension, y^6 = 3 (s = ln y)
@@ -55,6 +55,12 @@ MARCH_MIN_STEP = 1e-4
 #: from a guess (the pull-off of a neighbouring level) the minimum is bracketed by steps of this fraction of a,
 #: growing by MARCH_GROWTH (the levels' minima at lam = 100 lie within 1e-4 a of each other)
 GUESS_STEP = 2e-3
+#: next to a neighbouring minimum, the parabola through samples this fraction of c either side
+#: (:meth:`PinnedBranch.parabola_minimum`), whose vertex is trusted up to PARABOLA_REACH times their span away,
+#: for at most PARABOLA_SOLVES solves of vertices
+PARABOLA_STEP = 1e-4
+PARABOLA_REACH = 10.0
+PARABOLA_SOLVES = 6
 #: the largest number of solves of one search
 MAX_SOLVES = 200
 
@@ -222,6 +228,45 @@ class PinnedBranch:
         optimize.minimize_scalar(load, bounds=(ends[0].edge, ends[-1].edge), method="bounded",
                                  options={"xatol": tol})
         return self.lowest().level
+
+    def minimum_near(self, start):
+        """The Level at the minimum of W next to ``start`` (an EdgeSample within a few PARABOLA_STEP of it, as
+        the minimum of a neighbouring level or V is): by successive parabolas (:meth:`parabola_minimum`) where
+        they settle, else bracketed (:meth:`bracket_near`) and by Brent (:meth:`minimum`)."""
+        found = self.parabola_minimum(start)
+        return found if found is not None else self.minimum(self.bracket_near(self.lowest()))
+
+    def parabola_minimum(self, start):
+        """The Level at the minimum of W next to ``start`` by successive parabolic interpolation, or None.
+
+        Samples at c -+ PARABOLA_STEP c about ``start`` give the parabola through three; its vertex is solved
+        and replaces the farthest of them, until the vertex lies within the Brent tolerance of :meth:`minimum`
+        (MINIMUM_RTOL |W| by the parabola's curvature) of the lowest sample, which is returned.  None (the
+        samples kept for the bracket) when the parabola is not convex, its vertex lies beyond PARABOLA_REACH
+        times the three's span, a solve fails, or PARABOLA_SOLVES are spent.  It replaces bracket and Brent
+        between Richardson levels, whose minima lie within about 1e-4 c of each other: 3-4 solves against 9
+        (lam = 20, k = 1e-3, V0 = 1e3)."""
+        step = PARABOLA_STEP * start.edge
+        three = [start]
+        for sign in (-1.0, 1.0):
+            side = self.solve(start.edge + sign * step, start.guess())
+            if side is None:
+                return None
+            three.append(side)
+        for _ in range(PARABOLA_SOLVES):
+            three.sort(key=lambda smp: smp.edge)
+            points = [(smp.edge, smp.load) for smp in three]
+            vertex, curvature = parabola_vertex(points)
+            best = min(three, key=lambda smp: smp.load)
+            if not curvature > 0 or abs(vertex - best.edge) > PARABOLA_REACH * (three[-1].edge - three[0].edge):
+                return None
+            if abs(vertex - best.edge) <= minimum_tolerance(points, MINIMUM_RTOL):
+                return best.level
+            new = self.solve(vertex, min(three, key=lambda smp: abs(smp.edge - vertex)).guess())
+            if new is None:
+                return None
+            three = sorted(three + [new], key=lambda smp: abs(smp.edge - vertex))[:3]
+        return None
 
     def lowest(self):
         """The sample of the lowest load solved on this branch."""

@@ -346,7 +346,7 @@ class PulloffSearch:
                 if first is not None and self.edge_base is None:
                     first, branch = self._pinned_base_from(first, system)
                 if first is not None:
-                    return branch.minimum(branch.bracket_near(first))
+                    return branch.minimum_near(first)
             except SolveFailure:
                 pass
         return self.march_from(self.owner.solve_load(system, PULLOFF_REFERENCE_LOAD, guess, cold))

@@ -51,7 +51,7 @@ import numpy as np
 from scipy import linalg
 
 from ..bem.adapt import interpolate_state
-from ..bem.equations import MAX_LOG_STEP, STEP_TOL, BemSystem
+from ..bem.equations import CHORD_CONTRACTION, CHORD_STEP, MAX_LOG_STEP, STEP_TOL, BemSystem
 from ..bem.mesh import Mesh
 from ..bem.tracking import warp_nodes
 from .level import Level, SolveFailure, measure
@@ -74,8 +74,13 @@ TWO_EDGE_TABOR = 3.0
 START_LOAD = 0.1
 #: the march in c goes on until c falls below this fraction of its start (the contact is gone) or Newton fails
 MARCH_FLOOR = 1e-4
-#: the march's largest step in c, a fraction of c (twice the elastic march's, :data:`.pinned.MARCH_MAX_STEP`)
+#: the march's largest step in c, a fraction of c (twice the elastic march's, :data:`.pinned.MARCH_MAX_STEP`) ...
 MARCH_MAX_STEP = 0.1
+#: ... and where W is flat, |dW/d ln c| below MARCH_FLAT_SLOPE |W| (the long tail of a shrinking contact); at
+#: lam = 20, V0 = 0.1 W falls by 6-10 % |W| per unit ln c on the way into its deepest minimum, and by 2-3 % on the
+#: plateau before it
+MARCH_FLAT_STEP = 0.3
+MARCH_FLAT_SLOPE = 0.05
 #: the march is made on the family's mesh of this times the first level's multiplier
 MARCH_MULTIPLIER = 0.5
 #: the largest number of solves of one branch (a march from the loaded state takes about 90)
@@ -136,10 +141,10 @@ class TwoEdgeBranch(PinnedBranch):
 
     def march(self, start, speed_of):
         """The lowest sample of the branch from ``start``: c shrinks by steps of MARCH_STEP c (growing by
-        MARCH_GROWTH up to MARCH_MAX_STEP, halved after a failure) until Newton fails or c falls below
-        MARCH_FLOOR of its start, past every internal minimum.  Each step is solved at V = ``speed_of(W)`` of
-        the lowest load W met so far (a V that follows the deepest minimum, so that the lowest one at the
-        march's last V is the one found)."""
+        MARCH_GROWTH up to MARCH_MAX_STEP, or MARCH_FLAT_STEP where W is flat, halved after a failure) until
+        Newton fails or c falls below MARCH_FLOOR of its start, past every internal minimum.  Each step is
+        solved at V = ``speed_of(W)`` of the lowest load W met so far (a V that follows the deepest minimum, so
+        that the lowest one at the march's last V is the one found)."""
         path, step = [start], MARCH_STEP
         lowest = start
         while step >= MARCH_MIN_STEP and path[-1].edge > MARCH_FLOOR * start.edge:
@@ -148,9 +153,10 @@ class TwoEdgeBranch(PinnedBranch):
             if new is None:
                 step *= 0.5
                 continue
+            flat = abs(new.load - path[-1].load) < MARCH_FLAT_SLOPE * abs(path[-1].load) * -math.log1p(-step)
             path.append(new)
             lowest = min(lowest, new, key=lambda smp: smp.load)
-            step = min(MARCH_GROWTH * step, MARCH_MAX_STEP)
+            step = min(MARCH_GROWTH * step, MARCH_FLAT_STEP if flat else MARCH_MAX_STEP)
         if lowest is start or lowest is path[-1]:
             raise SolveFailure(f"pull-off: no minimum of W(c) with both edges pinned between c = {start.edge:.6g} "
                                f"and {path[-1].edge:.6g}")
@@ -187,30 +193,48 @@ class TwoEdgeBranch(PinnedBranch):
 def two_edge_newton(system, s, approach, shift, rows, max_iter=40):
     """Newton on F = 0 with the rigid gap about X = ``shift`` and both ``rows`` pinned at PEAK_LOG_GAP.
 
+    The bordered matrix (:func:`two_edge_matrix`) is factorised afresh until an update falls below
+    CHORD_STEP, and then kept for as long as each update shrinks by CHORD_CONTRACTION (chord steps, as in
+    :meth:`rollsweep.bem.equations.BemSystem.newton`).
+
     Returns
     -------
     tuple or None
         (s, Delta, x0, iterations), or None when it does not converge.
     """
     X, n = system.mesh.nodes, system.size
-    A = np.zeros((n + 2, n + 2))
+    step, factors = math.inf, None
     for it in range(1, max_iter + 1):
         F, _, dP, dH = system.residual(s, approach)
         F = F + 0.5 * X ** 2 - 0.5 * (X - shift) ** 2  # the system's rigid gap is about X = 0
-        A[:] = 0.0
-        system.gap_jacobian(dP, dH, out=A[:n, :n])
-        A[:n, n], A[:n, n + 1] = 1.0, X - shift
-        A[n, :n], A[n + 1, :n] = rows
         rhs = -np.concatenate([F, [rows[0] @ s - PEAK_LOG_GAP, rows[1] @ s - PEAK_LOG_GAP]])
-        delta = linalg.solve(A, rhs, check_finite=False)
-        step = float(np.max(np.abs(delta[:n])))
+        frozen = factors is not None and step < CHORD_STEP
+        try:
+            if not frozen:
+                factors = linalg.lu_factor(two_edge_matrix(system, dP, dH, shift, rows), check_finite=False)
+            delta = linalg.lu_solve(factors, rhs, check_finite=False)
+        except (linalg.LinAlgError, ValueError):
+            return None
+        previous, step = step, float(np.max(np.abs(delta[:n])))
         if not math.isfinite(step):
             return None
+        if frozen and step > CHORD_CONTRACTION * previous:
+            factors = None  # the frozen matrix has stopped contracting: refactorise next time
         alpha = min(1.0, MAX_LOG_STEP / step) if step > 0 else 1.0
         s, approach, shift = s + alpha * delta[:n], approach + alpha * delta[n], shift + alpha * delta[n + 1]
         if step < STEP_TOL:
             return s, approach, shift, it
     return None
+
+
+def two_edge_matrix(system, dP, dH, shift, rows):
+    """[[J, 1, X - x0], [r_left, 0, 0], [r_right, 0, 0]]: the Jacobian of (F, pins) in (s, Delta, x0)."""
+    n = system.size
+    A = np.zeros((n + 2, n + 2))
+    system.gap_jacobian(dP, dH, out=A[:n, :n])
+    A[:n, n], A[:n, n + 1] = 1.0, system.mesh.nodes - shift
+    A[n, :n], A[n + 1, :n] = rows
+    return A
 
 
 def axis_level(sample):
@@ -254,7 +278,8 @@ class TwoEdgeSearch:
         if first is None:
             raise SolveFailure("pull-off: the loaded start could not be pinned at its peaks")
         lowest = branch.march(first, self.speed_of)
-        branch, best = self.at_own_speed(branch.at_speed(self.speed_of(lowest.load), multipliers[0]), lowest)
+        branch, best = self.at_own_speed(branch.at_speed(self.speed_of(lowest.load), multipliers[0]), lowest,
+                                         bracket=True)
         levels = [axis_level(best)]
         for multiplier in multipliers[1:]:
             if done(levels) or too_large(levels[-1]):
@@ -284,15 +309,21 @@ class TwoEdgeSearch:
         self.half = 0.5 * level.mesh.length  # (the continuation in lam grows the domain with the edges)
         return (*level.guess(), measure(level), 0.0)
 
-    def at_own_speed(self, branch, near):
+    def at_own_speed(self, branch, near, bracket=False):
         """(branch, its lowest sample): the member of ``branch``'s family at V = V0 a0(W)/beta of that sample's
         own load, from ``near`` (a sample next to the minimum, of another V or multiplier).
 
-        The minimum at the V of ``branch`` is bracketed next to ``near`` carried to it (:func:`carry`); then a
-        secant on ln V.  A round that moves V by less than REMINIMISE_MISMATCH in ln V only carries the minimum
-        to the new V at the same c: W is stationary in c there, so that c's move, about 0.07 c per unit of
-        ln V (measured at lam = 20, V0 = 0.1), changes W by its square; a larger move brackets again."""
-        branch.minimum(branch.bracket_near(carry(near, branch)))
+        The minimum at the V of ``branch`` is found next to ``near`` carried to it (:func:`carry`): bracketed
+        and by Brent after the march (``bracket``; the coarse march's minimum lies a few % of c away), else by
+        parabolas (:meth:`rollsweep.solvers.pinned.PinnedBranch.minimum_near`); then a secant on ln V.  A round
+        that moves V by less than REMINIMISE_MISMATCH in ln V only carries the minimum to the new V at the same
+        c: W is stationary in c there, so that c's move, about 0.07 c per unit of ln V (measured at lam = 20,
+        V0 = 0.1), changes W by its square; a larger move finds the minimum again."""
+        start = carry(near, branch)
+        if bracket:
+            branch.minimum(branch.bracket_near(start))
+        else:
+            branch.minimum_near(start)
         best = branch.lowest()
         speeds, residuals = [], []
         for _ in range(MAX_ROUNDS):
@@ -306,7 +337,7 @@ class TwoEdgeSearch:
             residuals.append(-mismatch)
             branch = branch.at_speed(math.exp(guarded_secant_step(speeds, residuals, SECANT_SLOPES)))
             if abs(mismatch) > REMINIMISE_MISMATCH:
-                branch.minimum(branch.bracket_near(carry(best, branch)))
+                branch.minimum_near(carry(best, branch))
                 best = branch.lowest()
             else:
                 best = carry(best, branch)
