@@ -40,7 +40,7 @@ def main():
             value, err = float(table["FT_star"][i]), float(table["error_estimate"][i])
             cell = f"{value:.5g} ± {err:.1g}" + ("" if table["accuracy_met"][i] else " (missed)")
             if pulloff:
-                cell += f", W = {float(table['W'][i]):.5g} ± {float(table['W_error_estimate'][i]):.1g}"
+                cell += f", W = {float(table['W'][i]):.8g} ± {float(table['W_error_estimate'][i]):.1g}"
         rows[(lam, label)][V0] = cell
         times[(lam, label)][V0] = float(table["seconds"][i])
     head = "| lam | W | " + " | ".join(f"V0 = {v:g}" for v in speeds) + " |"

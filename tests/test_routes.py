@@ -103,7 +103,7 @@ def test_a_stalled_pulloff_at_a_given_V0_is_walked_to_its_own_speed_in_one_round
     walked on from that fold with V kept at V0 a0(W)/beta of its load, the branch has its lowest load at its own V
     (measured mismatch 2.6e-4 and 2.7e-4), so one round settles V, where at the V held it took three, the third at
     the secant's V (mismatches 0.47, 0.05, -9e-4); the pull-off is the one the continuation along the fold finds,
-    -5.93692 (the internal folds' section of the README), and the rounds' -5.937227 +- 2.5e-5 and -5.937230 +- 5e-5."""
+    -5.93692 (the internal folds in docs/measurements.md), and the rounds' -5.937227 +- 2.5e-5 and -5.937230 +- 5e-5."""
     for fixture in (["stall_once", "route_fails"] if route == "walked" else ["stall_along_the_fold"]):
         request.getfixturevalue(fixture)
     rounds = _counted(monkeypatch, "walk_down" if route == "walked" else "unloaded_from_route_load")
@@ -131,7 +131,7 @@ def plain_steps_fail_above(monkeypatch):
 def test_a_loaded_continuation_that_would_stall_goes_on_from_an_extrapolated_state(plain_steps_fail_above):
     """lam = 20, k = 1e-3, W = 0.1, V0 = 1: with every step from the last state alone failing above lam = 13, the
     continuation extrapolates the state from the last two steps and reaches lam = 20; F_T* is the reference on
-    two other mesh families, 50.3384 (the large-lam section of the README)."""
+    two other mesh families, 50.3384 (the large-lam entries of docs/measurements.md)."""
     res = solve(Problem(20.0, 1e-3, 0.1, 1.0))
     assert res.converged and res.accuracy_met, res.reason
     assert "state extrapolated from lam = " in res.reason

@@ -94,15 +94,27 @@ def test_steady_rolling_shifted_along_x_is_the_same_solution_with_the_axis_moved
     assert there.level.approach == pytest.approx(here.level.approach, abs=1e-9)
 
 
-def test_the_route_is_taken_by_viscoelastic_pulloffs_above_lam_10_on_automatic_meshes_only():
+def test_the_route_is_taken_by_viscoelastic_pulloffs_above_lam_3_on_automatic_meshes_only():
     def route(tabor, k, load="pulloff", **settings):
         return rolling.CaseSolver(Problem(tabor, k, load, V0=1.0), Material(k), settings_from(None, **settings)).two_edge
 
     assert route(20.0, 1e-3) and route(100.0, 1e-4)
-    assert not route(two_edge.TWO_EDGE_TABOR, 1e-3)  # up to lam = 10 the descent in Delta's answer stands
+    assert not route(two_edge.TWO_EDGE_TABOR, 1e-3)  # up to lam = 3 the direct folds' answer stands
     assert not route(20.0, 1.0)  # elastic: one pin (rollsweep.solvers.pinned)
     assert not route(20.0, 1e-3, 0.1)
     assert not route(20.0, 1e-3, N=2000, L=10.0)
+
+
+
+def test_a_warm_start_from_a_neighbour_gives_the_cases_own_pulloff_to_the_last_bit():
+    """A sweep hands each case its neighbour in V0; the route starts from its own loaded state whatever it is
+    handed, so the answer is that of the cold start exactly (a neighbour's load used to set the domain and the
+    family, and moved lam = 10, V0 = 1 by 6e-6 |W|)."""
+    neighbour = solve(Problem(5.0, K, "pulloff", V0=10.0), fields=True)
+    warm = solve(Problem(5.0, K, "pulloff", V0=1e3), initial=neighbour)
+    cold = solve(Problem(5.0, K, "pulloff", V0=1e3))
+    assert warm.converged and cold.converged
+    assert (warm.W, warm.FT_star, warm.N) == (cold.W, cold.FT_star, cold.N)
 
 
 @pytest.mark.slow

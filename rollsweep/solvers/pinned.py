@@ -26,7 +26,9 @@ accurate and cheaper (rollsweep.solvers.rolling.PINNED_TABOR).
 :meth:`PinnedBranch.march` shrinks a from a state on the physical branch
 until W rises, :meth:`PinnedBranch.bracket_near` brackets the minimum next
 to a guess, and :meth:`PinnedBranch.minimum` minimises W(a) in the bracket
-with :func:`scipy.optimize.minimize_scalar`.
+with :func:`scipy.optimize.minimize_scalar`.  Next to a neighbouring level's
+minimum, :meth:`PinnedBranch.minimum_near` tries successive parabolas first
+(3-4 solves, against about 9 for the bracket and Brent).
 """
 from __future__ import annotations
 

@@ -280,8 +280,7 @@ class CaseSolver:
             self.elastic or self.low_speed)
         #: a viscoelastic pull-off above TWO_EDGE_TABOR on automatic meshes is searched with both edges pinned
         #: (:mod:`.two_edge`), and by the descent in Delta only where that fails
-        self.two_edge = (problem.pulloff and not self.elastic and not settings.uniform
-                         and problem.tabor > TWO_EDGE_TABOR)
+        self.two_edge = takes_two_edge_route(problem, self.material, settings)
         #: refine until the observable shows a measured order on a monotone sequence (the low-speed
         #: functionals, whose coarse levels can be pre-asymptotic at large lam, :meth:`accepts`)
         self.require_order = self.low_speed if require_order is None else require_order
@@ -1289,6 +1288,11 @@ def _retry_other_path(problem, res, low_speed, material, settings):
 def _solve_once(problem, settings, initial, fields, material, low_speed):
     """(result, the CaseSolver that made it); ``low_speed`` None: the path by :func:`is_low_speed`."""
     guess, load_guess = _guess_from(initial, problem)
+    if takes_two_edge_route(problem, material, settings):
+        # the route starts from its own loaded state (a neighbour's state is left to its fallback): a neighbour's
+        # load would set the domain, the low-speed test and the first V, and the family built with them, so that
+        # a sweep's answer moved from the case's own by up to 6e-6 |W| (lam = 10, k = 1e-3, V0 = 1)
+        load_guess = None
     cs = CaseSolver(problem, material, settings, low_speed=low_speed,
                     pulloff_estimate=load_guess if problem.pulloff else None)
     numeric_load = None if problem.pulloff else problem.load
@@ -1307,6 +1311,13 @@ def _solve_once(problem, settings, initial, fields, material, low_speed):
 def _usable_warm_start(initial):
     """True for a neighbouring result that can start a solve: converged, with its fields."""
     return initial is not None and initial.fields is not None and initial.converged
+
+
+def takes_two_edge_route(problem, material, settings):
+    """True for a viscoelastic pull-off above TWO_EDGE_TABOR on automatic meshes, which is searched with both
+    edges pinned (:mod:`.two_edge`), and by the descent in Delta only where that fails."""
+    return (problem.pulloff and bool(material.terms(1.0)) and not settings.uniform
+            and problem.tabor > TWO_EDGE_TABOR)
 
 
 def _guess_from(initial, problem):

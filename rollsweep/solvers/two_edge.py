@@ -83,7 +83,7 @@ MARCH_FLAT_STEP = 0.3
 MARCH_FLAT_SLOPE = 0.05
 #: the march is made on the family's mesh of this times the first level's multiplier
 MARCH_MULTIPLIER = 0.5
-#: the largest number of solves of one branch (a march from the loaded state takes about 90)
+#: the largest number of solves of one branch (a march from the loaded state takes about 45)
 MAX_SOLVES = 400
 #: V = V0 a0(W)/beta holds when |ln(V(W)/V)| is below this (W_po grows about like V^0.3, so that is 3e-7 |W|)
 SPEED_RTOL = 1e-6
