@@ -154,7 +154,7 @@ def test_a_failed_search_with_both_edges_pinned_falls_back_to_the_descent_in_del
     def failing(self, *args):
         raise rolling.SolveFailure("pull-off: no minimum of W(c) with both edges pinned")
 
-    monkeypatch.setattr(two_edge.TwoEdgeSearch, "levels", failing)
+    monkeypatch.setattr(two_edge.TwoEdgeSearch, "first_minimum", failing)
     monkeypatch.setattr(cs, "_first_level", lambda half, guess: SimpleNamespace(load=-6.1))
     monkeypatch.setattr(cs, "_levels_from", lambda start: ["levels of the descent"])
     assert cs.graded_levels(5.0, None) == ["levels of the descent"]

@@ -956,12 +956,9 @@ class CaseSolver:
         """The Richardson levels of a viscoelastic pull-off found with both edges pinned
         (:class:`rollsweep.solvers.two_edge.TwoEdgeSearch`), from the first level on to where F_T*'s estimate
         and the pull-off load's meet the settings over at least four levels, or the size cap."""
-        def done(levels):
-            return len(levels) >= 4 and self.accepts(self.observable(levels)) and self.pulloff_load_met(levels)
-
         multipliers = [m for m in LEVEL_MULTIPLIERS if m > self.first_level - 1e-9]
-        levels = TwoEdgeSearch(self, half).levels(multipliers, done,
-                                                  lambda level: level.mesh.size * LEVEL_RATIO > MAX_ELEMENTS)
+        levels = refine(multipliers, TwoEdgeSearch(self, half).level, self.observable, self.accepts, min_levels=4,
+                        last=at_size_cap, also_met=self.pulloff_load_met)
         if len(levels) < 3:
             raise SolveFailure(f"pull-off: only {len(levels)} levels with both edges pinned below the size cap")
         self.pulloff.found = levels[0].load
@@ -1035,8 +1032,7 @@ class CaseSolver:
                 raise StopRefinement from None
 
         return refine(LEVEL_MULTIPLIERS, solve_multiplier, self.observable, self.accepts, min_levels=4,
-                      last=lambda level: level.mesh.size * LEVEL_RATIO > MAX_ELEMENTS,
-                      also_met=self.pulloff_load_met if self.problem.pulloff else None)
+                      last=at_size_cap, also_met=self.pulloff_load_met if self.problem.pulloff else None)
 
     def _family_level(self, mesh, previous, adapted):
         """A Richardson level on ``mesh`` from the ``previous`` level, else from the ``adapted`` one.
@@ -1311,6 +1307,11 @@ def _solve_once(problem, settings, initial, fields, material, low_speed):
 def _usable_warm_start(initial):
     """True for a neighbouring result that can start a solve: converged, with its fields."""
     return initial is not None and initial.fields is not None and initial.converged
+
+
+def at_size_cap(level):
+    """True when the next Richardson level after ``level`` would have more than MAX_ELEMENTS elements."""
+    return level.mesh.size * LEVEL_RATIO > MAX_ELEMENTS
 
 
 def takes_two_edge_route(problem, material, settings):

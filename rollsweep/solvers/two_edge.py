@@ -255,41 +255,46 @@ class TwoEdgeSearch:
     owner : rollsweep.solvers.rolling.CaseSolver
         The case's solver (its problem, systems, mesh features and Richardson settings).
     half : float
-        The domain's half-length.
+        The half-length of the loaded start's domain before the continuation in lam grows it.
     """
 
     def __init__(self, owner, half):
         self.owner = owner
         self.problem = owner.problem
         self.half = half
+        #: the last level's branch and its lowest sample (None before the first level)
+        self.branch = self.best = None
 
-    def levels(self, multipliers, done, too_large):
-        """The Richardson levels (in the axis frame, :func:`axis_level`), each at the minimum of its W_m(c).
+    def level(self, multiplier, levels=None):
+        """The Richardson level of ``multiplier`` in the axis frame (:func:`axis_level`), at the minimum of its
+        W_m(c) and at its own V: the first marched from the loaded start (:meth:`first_minimum`), each later one
+        found next to the last one's and carried to its own V (:meth:`at_own_speed`).
 
-        The coarsest is marched from the loaded start (:meth:`TwoEdgeBranch.march`) and its minimum carried to
-        its own V (:meth:`at_own_speed`); each finer level brackets its minimum next to the previous one's and
-        is carried to its own V the same way.  They stop once ``done(levels)`` (the estimates of F_T* and of the
-        pull-off load) or ``too_large(level)`` (a size cap)."""
+        The ``solve_level`` of :func:`rollsweep.solvers.richardson.refine`, which stops the levels once the
+        estimates of F_T* and of the pull-off load meet the settings (``levels``, those so far, is not used:
+        the search keeps the last level's branch and sample itself)."""
+        if self.best is None:
+            self.branch, self.best = self.first_minimum(multiplier)
+        else:
+            self.branch, self.best = self.at_own_speed(self.branch.at_speed(self.branch.speed, multiplier),
+                                                       self.best)
+        best = self.best
+        log.info("lam = %.4g: Richardson level m = %.3g with both edges pinned: N = %d, W = %.8g, c = %.6g, "
+                 "x0 = %.6g", self.problem.tabor, multiplier, best.level.mesh.size, best.load, best.edge, best.shift)
+        return axis_level(best)
+
+    def first_minimum(self, multiplier):
+        """(branch, its lowest sample) of the first level: the loaded start pinned at its peaks, marched on the
+        family's member of MARCH_MULTIPLIER times ``multiplier`` (:meth:`TwoEdgeBranch.march`), and its lowest
+        load found again at ``multiplier`` and at its own V (:meth:`at_own_speed`)."""
         speed = self.speed_of(math.inf)
-        start = self.loaded_start(speed)
-        branch = TwoEdgeBranch(self.owner, self.problem.tabor, speed, self.half, MARCH_MULTIPLIER * multipliers[0],
-                               start[3])
+        start, half = self.loaded_start(speed)
+        branch = TwoEdgeBranch(self.owner, self.problem.tabor, speed, half, MARCH_MULTIPLIER * multiplier, start[3])
         first = branch.first(start)
         if first is None:
             raise SolveFailure("pull-off: the loaded start could not be pinned at its peaks")
         lowest = branch.march(first, self.speed_of)
-        branch, best = self.at_own_speed(branch.at_speed(self.speed_of(lowest.load), multipliers[0]), lowest,
-                                         bracket=True)
-        levels = [axis_level(best)]
-        for multiplier in multipliers[1:]:
-            if done(levels) or too_large(levels[-1]):
-                break
-            branch, best = self.at_own_speed(branch.at_speed(branch.speed, multiplier), best)
-            levels.append(axis_level(best))
-            log.info("lam = %.4g: Richardson level m = %.3g with both edges pinned: N = %d, W = %.8g, c = %.6g, "
-                     "x0 = %.6g", self.problem.tabor, multiplier, best.level.mesh.size, best.load, best.edge,
-                     best.shift)
-        return levels
+        return self.at_own_speed(branch.at_speed(self.speed_of(lowest.load), multiplier), lowest, bracket=True)
 
     def speed_of(self, lowest):
         """The V a march solves at once the ``lowest`` load met is known: that of the lower of it and the
@@ -297,8 +302,9 @@ class TwoEdgeSearch:
         return self.problem.speed(min(lowest, self.owner.pulloff.estimate))
 
     def loaded_start(self, speed):
-        """(X, s, Delta, measures, 0): the state at W = START_LOAD and V = ``speed``, held (the solver's cold
-        start of that case)."""
+        """((X, s, Delta, measures, 0), half): the state at W = START_LOAD and V = ``speed``, held (the solver's
+        cold start of that case), and the half-length of its domain, which the continuation in lam grows with
+        the edges (every mesh of the branch has that domain)."""
         owner = self.owner
         problem = self.problem.at_load(START_LOAD, speed=speed)
         route = type(owner)(problem, owner.material, owner.settings, low_speed=owner.low_speed)
@@ -306,8 +312,7 @@ class TwoEdgeSearch:
             level = route.cold_start(self.half)
         finally:
             owner.count(route.iterations)
-        self.half = 0.5 * level.mesh.length  # (the continuation in lam grows the domain with the edges)
-        return (*level.guess(), measure(level), 0.0)
+        return (*level.guess(), measure(level), 0.0), 0.5 * level.mesh.length
 
     def at_own_speed(self, branch, near, bracket=False):
         """(branch, its lowest sample): the member of ``branch``'s family at V = V0 a0(W)/beta of that sample's
