@@ -912,8 +912,8 @@ class CaseSolver:
         """Richardson levels on the graded family of the adapted mesh, until the estimate meets tol.
 
         A viscoelastic pull-off above TWO_EDGE_TABOR is found with both edges pinned (:meth:`two_edge_levels`,
-        from its own loaded start: a neighbour's state ``guess`` is not used, its load only sets the first V);
-        what follows is its fallback, and the route of every other case.
+        from its own loaded start: neither a neighbour's state ``guess`` nor its load is used, see
+        :func:`_solve_once`); what follows is its fallback, and the route of every other case.
 
         A pull-off whose levels fail on meshes that move with the edges is solved again by the bracketing
         search, from a cold start (at lam = 50, k = 1 the second level failed, and the case with it).  A
