@@ -311,3 +311,33 @@ def test_a_richardson_level_that_fails_from_the_previous_level_is_solved_from_th
     with pytest.raises(SolveFailure):  # from the adapted level itself there is no second start
         cs._family_level("mesh", previous, previous)
     assert starts == ["previous"]
+
+
+def test_a_low_speed_case_retried_on_meshes_graded_on_v_keeps_the_dissipation_form(monkeypatch):
+    """Where the low-speed path falls short, the retry on meshes graded on V takes F_T* from the dissipation
+    form, not from the pressure (whose levels converge far more slowly there at large lam): at lam = 1,
+    k = 1e-2, W = 0.5, V0 = 1e-2, with the low-speed path made to fail, the retry meets the tolerance, says what
+    it did, and agrees with the low-speed path's own answer and with the pressure's friction on meshes graded on
+    V (the path held to "graded") within the two estimates, its own the smaller."""
+    from rollsweep.solvers import rolling
+    from rollsweep.solvers.level import SolveFailure
+
+    problem = Problem(lam=1, k=1e-2, W=0.5, V0=1e-2)
+    auto = solve(problem)
+    graded = solve(problem, path="graded")
+    levels = rolling.CaseSolver.graded_levels
+
+    def low_speed_fails(self, half, guess):
+        if self.low_speed:
+            raise SolveFailure("made to fail")
+        return levels(self, half, guess)
+
+    monkeypatch.setattr(rolling.CaseSolver, "graded_levels", low_speed_fails)
+    retried = solve(problem)
+    assert retried.converged and retried.accuracy_met
+    assert retried.reason.startswith("low-speed path fell short (made to fail): meshes graded on V, F_T* by the "
+                                     "dissipation form")
+    assert abs(retried.FT_star - auto.FT_star) <= retried.error_estimate + auto.error_estimate
+    assert abs(retried.FT_star - graded.FT_star) <= retried.error_estimate + graded.error_estimate
+    # measured: 0.0522844 +- 3.1e-7 on N = 347 against the pressure's 0.0522765 +- 4.1e-5 on N = 490
+    assert retried.FT_star != graded.FT_star and retried.error_estimate < graded.error_estimate

@@ -243,9 +243,13 @@ class CaseSolver:
     low_speed : bool, optional
         Take the friction from the dissipation form on meshes that leave V
         unresolved (default: :func:`is_low_speed`).
+    dissipation : bool, optional
+        Take F_T* from the dissipation form (:func:`~rollsweep.solvers.lowspeed.spectral_friction`) rather
+        than from the pressure (default: ``low_speed``).  The automatic retry of a low-speed case on meshes
+        graded on V keeps it (:func:`_solve_by_either_path`).
     require_order : bool, optional
         Stop refining only on a measured order over a monotone sequence, with
-        the levels starting at :func:`low_speed_first_level` (default: ``low_speed``).
+        the levels starting at :func:`low_speed_first_level` (default: ``dissipation``).
     pulloff_estimate : float, optional
         The first estimate of the pull-off load (default: JKR's).
 
@@ -262,7 +266,7 @@ class CaseSolver:
     """
 
     def __init__(self, problem, material, settings, observable=None, low_speed=None, require_order=None,
-                 pulloff_estimate=None):
+                 pulloff_estimate=None, dissipation=None):
         self.problem = problem
         self.settings = settings
         self.stage = Stage(problem.tabor, PULLOFF_TARGET if problem.pulloff else problem.load)
@@ -283,7 +287,9 @@ class CaseSolver:
         self.two_edge = takes_two_edge_route(problem, self.material, settings)
         #: refine until the observable shows a measured order on a monotone sequence (the low-speed
         #: functionals, whose coarse levels can be pre-asymptotic at large lam, :meth:`accepts`)
-        self.require_order = self.low_speed if require_order is None else require_order
+        #: F_T* by the dissipation form (the low-speed functionals), else from the pressure
+        self.dissipation = self.low_speed if dissipation is None else dissipation
+        self.require_order = self.dissipation if require_order is None else require_order
         #: the coarsest Richardson multiplier (the low-speed functionals start at the adapted mesh)
         self.first_level = low_speed_first_level(problem.tabor) if self.require_order else FIRST_LEVEL
         #: levels -> Estimate of what the refinement converges: F_T* (:meth:`estimate`) unless told otherwise
@@ -413,7 +419,7 @@ class CaseSolver:
 
     def estimate(self, levels):
         """F_T* of the levels and its error estimate, by the friction functional of this case."""
-        if self.low_speed:
+        if self.dissipation:
             pairs = [level.observed(spectral_friction, self.material) for level in levels]
             return estimate_with_check([p[0] for p in pairs], [p[1] for p in pairs], LEVEL_RATIO)
         return friction_estimate(levels, extrapolated=not self.settings.uniform)
@@ -1225,18 +1231,28 @@ def _relative_error(result):
 
 
 def _solve_by_either_path(problem, settings, initial, fields, material):
-    """:func:`_solve_once` by the path :func:`is_low_speed` picks, and by the other if it falls short."""
+    """:func:`_solve_once` by the path :func:`is_low_speed` picks, and by the other if it falls short.
+
+    Either retry takes F_T* from the dissipation form.  A low-speed case retried on meshes graded on V keeps
+    it because the pressure's own friction converges there far more slowly: at lam = 100, k = 0.1, W = 0.1,
+    V0 = 1e-5 (the low-speed path's continuation in lam stalls) the five levels N = 818-3272 gave -int P U' =
+    0.2317, 0.2449, 0.2399, 0.2374, 0.2360 (0.2341 +- 7.9e-4 extrapolated, above tol) and the dissipation
+    form on the same levels 0.233952, 0.233650, 0.233711, 0.233767, 0.233796, steps halving (order 2),
+    with the spline of P within 3e-7 of the spline of H at the finest.
+    """
     res, cs = _solve_once(problem, settings, initial, fields, material, low_speed=None)
     low_speed = cs.low_speed
     if _retry_other_path(problem, res, low_speed, material, settings):
         # the dissipation path failed numerically (a mesh that leaves V unresolved was too coarse for
         # Newton near a tensile fold at large lam), or the pressure-slope path on meshes graded on a
         # small V fell short of tol (at large lam its levels are pre-asymptotic): the other one
-        retry, _ = _solve_once(problem, settings, initial, fields, material, low_speed=not low_speed)
+        retry, _ = _solve_once(problem, settings, initial, fields, material, low_speed=not low_speed,
+                               dissipation=True)
         if problem.pulloff and not low_speed:
             _check_against_lowest_found(retry, cs.pulloff.found, settings)
         first = "low-speed path" if low_speed else "path on meshes graded on V"
-        res = _better(res, retry, f"{first} fell short", "meshes graded on V" if low_speed else "the low-speed path")
+        instead = "meshes graded on V, F_T* by the dissipation form" if low_speed else "the low-speed path"
+        res = _better(res, retry, f"{first} fell short", instead)
     return res
 
 
@@ -1281,15 +1297,16 @@ def _retry_other_path(problem, res, low_speed, material, settings):
     return not (res.converged and res.accuracy_met)
 
 
-def _solve_once(problem, settings, initial, fields, material, low_speed):
-    """(result, the CaseSolver that made it); ``low_speed`` None: the path by :func:`is_low_speed`."""
+def _solve_once(problem, settings, initial, fields, material, low_speed, dissipation=None):
+    """(result, the CaseSolver that made it); ``low_speed`` None: the path by :func:`is_low_speed`;
+    ``dissipation``: the friction functional (:class:`CaseSolver`)."""
     guess, load_guess = _guess_from(initial, problem)
     if takes_two_edge_route(problem, material, settings):
         # the route starts from its own loaded state (a neighbour's state is left to its fallback): a neighbour's
         # load would set the domain, the low-speed test and the first V, and the family built with them, so that
         # a sweep's answer moved from the case's own by up to 6e-6 |W| (lam = 10, k = 1e-3, V0 = 1)
         load_guess = None
-    cs = CaseSolver(problem, material, settings, low_speed=low_speed,
+    cs = CaseSolver(problem, material, settings, low_speed=low_speed, dissipation=dissipation,
                     pulloff_estimate=load_guess if problem.pulloff else None)
     numeric_load = None if problem.pulloff else problem.load
     res = SolveResult(lam=problem.tabor, k=problem.k, W=numeric_load,
@@ -1335,7 +1352,7 @@ def _fill(res, cs, levels, fields):
     finest = levels[-1]
     system = finest.system
     est = cs.estimate(levels)
-    moment = est.check if not cs.low_speed else friction_estimate(levels).check
+    moment = est.check if not cs.dissipation else friction_estimate(levels).check
     m = measure(finest)
     P = system.pressure(finest.s)
     H, _ = gap_from_logy(finest.s, system.tabor)
