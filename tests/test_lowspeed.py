@@ -9,6 +9,7 @@ lam <= 3 at V0 <= 1e-3, estimates 1e-5 to 3e-4).
 import json
 import math
 
+import numpy as np
 import pytest
 from conftest import invoke
 
@@ -84,3 +85,33 @@ def test_a_failed_low_speed_path_falls_back_to_meshes_graded_on_v():
     res = solve(Problem(8.644971146578504, 0.0013584636168018005, -0.09879223509127133, 0.001011687341376485))
     assert res.converged and res.FT_star > 0
     assert res.reason.startswith("low-speed path fell short (") or res.accuracy_met
+
+
+@pytest.mark.parametrize("speed", [1e-6, 1e-2, 1.0, 1e3, 1e6])
+def test_the_loss_weights_integrate_a_spectrum_linear_between_samples_exactly_at_any_speed(speed):
+    """Product integration (lowspeed.loss_weights): for Q linear between the samples the weights give the
+    integral of Im C(sV) Q exactly, whether the peak of Im C at s = 1/V lies far above the spacing of s, inside
+    it, or far below the first sample (high speed, where a plain sum of Im C Q ds misses the part below it);
+    checked against quad on each interval, for a two-term Prony material."""
+    from scipy import integrate
+
+    from rollsweep.solvers.lowspeed import loss_weights
+
+    material = Material(0.2, [0.3, 0.5], [1.0, 0.01])
+    s = np.linspace(0.0, 6.0, 13)
+    Q = np.interp(s, [0.0, 2.0, 6.0], [1.0, 0.4, 0.0])  # linear on each interval
+    exact = sum(integrate.quad(lambda x: material.loss_compliance(x * speed) * np.interp(x, s, Q), a, b,
+                               epsabs=0.0, epsrel=1e-13, limit=200)[0] for a, b in zip(s[:-1], s[1:]))
+    assert float(loss_weights(s, speed, material) @ Q) == pytest.approx(exact, rel=1e-10)
+
+
+@pytest.mark.parametrize("W, V0", [("pulloff", 1e3), (0.5, 1e5)])
+def test_the_dissipation_form_agrees_with_the_pressure_at_high_speed(W, V0):
+    """The two friction paths at lam = 1, k = 1e-2, where V is far above the domain length: the dissipation form
+    (path "low-speed") against the pressure's own friction on meshes graded on V, within the two estimates.
+    Before its integral over s was taken by product integration it gave 0.002194 for the pull-off at V0 = 1e3
+    (against 0.0086686) and 9.98e-5 at W = 0.5, V0 = 1e5 (against 1.2207e-4), both reported as met."""
+    problem = Problem(1.0, 1e-2, W, V0)
+    low, graded = solve(problem, path="low-speed"), solve(problem, path="graded")
+    assert low.converged and low.accuracy_met and graded.converged and graded.accuracy_met
+    assert abs(low.FT_star - graded.FT_star) <= low.error_estimate + graded.error_estimate

@@ -341,3 +341,32 @@ def test_a_low_speed_case_retried_on_meshes_graded_on_v_keeps_the_dissipation_fo
     assert abs(retried.FT_star - graded.FT_star) <= retried.error_estimate + graded.error_estimate
     # measured: 0.0522844 +- 3.1e-7 on N = 347 against the pressure's 0.0522765 +- 4.1e-5 on N = 490
     assert retried.FT_star != graded.FT_star and retried.error_estimate < graded.error_estimate
+
+
+@pytest.mark.parametrize("dissipation, taken", [
+    ([1.0290, 1.0285, 1.02825, 1.028125, 1.0280625], True),  # order 2, within the pressure's estimate
+    ([1.0610, 1.0605, 1.06025, 1.060125, 1.0600625], False),  # converged, but 0.06 from the pressure's value
+    ([1.0290, 1.0280, 1.02825, 1.028125, 1.0280625], False),  # not monotone
+])
+def test_the_dissipation_form_stands_in_only_where_it_meets_and_agrees(dissipation, taken):
+    """CaseSolver.final_estimate: where the pressure's friction misses the tolerance, the dissipation form on the
+    same levels replaces it only when it meets the tolerance with a measured order on a monotone sequence and
+    lies within the two estimates of the pressure's value (the pressure here converges too slowly for an order:
+    its finest value 1.025 is reported, +- 5.6e-3)."""
+    from types import SimpleNamespace
+
+    from rollsweep.solvers.base import SolverSettings
+    from rollsweep.solvers.rolling import CaseSolver
+
+    pressure = [1.0 + 0.05 * 2 ** (-0.25 * i) for i in range(5)]  # order 1/2 on the ratio sqrt(2)
+    levels = [SimpleNamespace(friction=(p, p), observed=lambda f, m, d=d: (d, d))
+              for p, d in zip(pressure, dissipation)]
+    cs = object.__new__(CaseSolver)
+    cs.settings, cs.material, cs.elastic, cs.dissipation = SolverSettings(), None, False, False
+    est, note = cs.final_estimate(levels)
+    assert (note is not None) is taken
+    if taken:
+        assert est.value == pytest.approx(1.028, rel=1e-6) and est.error < 1e-3 * 1.028
+        assert note.startswith("F_T* by the dissipation form on the same levels (from the pressure ")
+    else:
+        assert est.value == cs.estimate(levels).value == pressure[-1] and est.error > 5e-3

@@ -41,14 +41,22 @@ SAMPLES_PER_ELEMENT = 4
 #: ... but no finer than this (in units of beta), and on at most 2^MAX_LOG2_SAMPLES points.
 MIN_SAMPLE_SPACING = 1e-5
 MAX_LOG2_SAMPLES = 21
+#: the samples are padded with zeros to at least 2^MIN_LOG2_TRANSFORM points, so that the spacing of s is fine
+#: against the spectrum's own scale (the integral over s then errs by 2e-8 rather than 8e-5 at lam = 1)
+MIN_LOG2_TRANSFORM = 20
 
 
 def pressure_spectra(X, H, P, widths, tabor):
     """(s, |P^(s)|^2 from the spline of H, the same from the spline of P) on s >= 0.
 
     The reconstructions are sampled on a uniform grid over the elements'
-    span and transformed by the FFT; the trapezoidal sums are spectrally
-    accurate for these smooth, decaying functions.
+    span, padded with zeros (the pressure vanishes outside the domain) to
+    at least 2^MIN_LOG2_TRANSFORM points, and transformed by the FFT: the
+    transform is then sampled at s spaced 2 pi/(padded length).  The
+    integral over s (:func:`loss_weights`) errs by O(spacing^2) Q(0) (the
+    Euler-Maclaurin term at s = 0): at lam = 1, k = 1e-2, W = 0.5, V0 = 1e-2
+    the spacing of the domain alone (2 pi/35.6) left 7.9e-5 (relative), more
+    than the mesh error estimate of 3e-7; padded to 2^20 points, 2e-8.
     """
     from scipy.interpolate import CubicSpline
 
@@ -59,8 +67,9 @@ def pressure_spectra(X, H, P, widths, tabor):
     dx = x[1] - x[0]
     from_gap = lj_pressure(1.0 + ZETA * tabor * CubicSpline(X, H)(x))
     from_pressure = CubicSpline(X, P)(x)
-    s = 2.0 * math.pi * np.fft.rfftfreq(n, dx)
-    return s, (np.abs(np.fft.rfft(from_gap) * dx) ** 2, np.abs(np.fft.rfft(from_pressure) * dx) ** 2)
+    size = max(n, 2 ** MIN_LOG2_TRANSFORM)
+    s = 2.0 * math.pi * np.fft.rfftfreq(size, dx)
+    return s, tuple(np.abs(np.fft.rfft(f, size) * dx) ** 2 for f in (from_gap, from_pressure))
 
 
 def level_spectra(level):
@@ -71,11 +80,50 @@ def level_spectra(level):
 
 
 def dissipation_friction(s, spectra, tabor, load, speed, material):
-    """(F_T*, the same from the other reconstruction) from :func:`pressure_spectra` by the dissipation form."""
-    ds = s[1] - s[0]
-    weight = material.loss_compliance(s * speed)
+    """(F_T*, the same from the other reconstruction) from :func:`pressure_spectra` by the dissipation form,
+    integrated with :func:`loss_weights`."""
+    weights = loss_weights(s, speed, material)
     factor = friction_star_factor(tabor, load) * tabor * 2.0 / math.pi
-    return tuple(factor * float(np.sum(weight * spectrum)) * ds for spectrum in spectra)
+    return tuple(factor * float(weights @ spectrum) for spectrum in spectra)
+
+
+def loss_weights(s, speed, material):
+    """Weights q_j with int_0^s_max Im C(s V) Q(s) ds = sum_j q_j Q(s_j) for Q linear between the (uniform)
+    s_j: product integration, exact in Im C.
+
+    Why.  Im C(sV) peaks at s = 1/V_m.  At high speed that is far below the
+    FFT's spacing 2 pi/L, and a sum of Im C Q ds at the samples misses the
+    part of the integral below the first sample, which grows with Q(0) =
+    (W/lam)^2: at lam = 100, k = 0.1, V0 = 1e5 the pull-off's levels gave
+    3.857e-5 where the pressure gives 2.255e-4 (docs/model.md §4).  Per
+    term, with a = V_m and Im C = w a s/(1 + a^2 s^2), the integrals over
+    [s0, s1] of Im C and of Im C (s - s0) are taken in closed form, written
+    so that neither loses digits when a s is small.
+    """
+    s = np.asarray(s, dtype=float)
+    s0, s1 = s[:-1], s[1:]
+    h = s1 - s0
+    weights = np.zeros_like(s)
+    for weight, a in material.terms(speed):
+        # int a s/(1 + a^2 s^2) ds over [s0, s1]
+        first = np.log1p(a * a * (s1 * s1 - s0 * s0) / (1.0 + a * a * s0 * s0)) / (2.0 * a)
+        # int a s^2/(1 + a^2 s^2) ds = h a s0 s1/(1 + a^2 s0 s1) + (u - arctan u)/a^2, u = a h/(1 + a^2 s0 s1)
+        u = a * h / (1.0 + a * a * s0 * s1)
+        second = h * a * s0 * s1 / (1.0 + a * a * s0 * s1) + _u_minus_arctan(u) / (a * a)
+        moment = second - s0 * first  # int a s (s - s0)/(1 + a^2 s^2) ds
+        weights[:-1] += weight * (first - moment / h)
+        weights[1:] += weight * moment / h
+    return weights
+
+
+def _u_minus_arctan(u):
+    """u - arctan(u) for u >= 0, by its series below 0.01 (where the difference would lose digits)."""
+    small = u < 1e-2
+    out = u - np.arctan(u)
+    v = u[small]
+    v2 = v * v
+    out[small] = v * v2 * (1.0 / 3.0 - v2 * (1.0 / 5.0 - v2 * (1.0 / 7.0 - v2 * (1.0 / 9.0 - v2 / 11.0))))
+    return out
 
 
 def fields_friction(fields, tabor, load, speed, material):

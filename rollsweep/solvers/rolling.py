@@ -420,9 +420,33 @@ class CaseSolver:
     def estimate(self, levels):
         """F_T* of the levels and its error estimate, by the friction functional of this case."""
         if self.dissipation:
-            pairs = [level.observed(spectral_friction, self.material) for level in levels]
-            return estimate_with_check([p[0] for p in pairs], [p[1] for p in pairs], LEVEL_RATIO)
+            return self.dissipation_estimate(levels)
         return friction_estimate(levels, extrapolated=not self.settings.uniform)
+
+    def dissipation_estimate(self, levels):
+        """F_T* of the levels by the dissipation form, the spline of H against the spline of P as its check."""
+        pairs = [level.observed(spectral_friction, self.material) for level in levels]
+        return estimate_with_check([p[0] for p in pairs], [p[1] for p in pairs], LEVEL_RATIO)
+
+    def final_estimate(self, levels):
+        """(estimate, note): :meth:`estimate`, or where the pressure's friction misses the tolerance on
+        automatic meshes, the dissipation form on the same levels when it meets it with a measured order on a
+        monotone sequence and lies within the two estimates of the pressure's value (no solve more).
+
+        At lam = 100, k = 0.1, V0 = 1e5 the pull-off's pressure friction converges at order 0.99 to the
+        element cap, 2.25485e-4 +- 1.1e-6 against the floor of 1e-6; the dissipation form on the same seven
+        levels gives 2.253834e-4 +- 4e-10 at order 1.95.
+        """
+        est = self.estimate(levels)
+        if self.dissipation or self.elastic or self.settings.uniform or self.settings.met(est.value, est.error):
+            return est, None
+        other = self.dissipation_estimate(levels)
+        regular = other.order is not None and other.monotone
+        if not (regular and self.settings.met(other.value, other.error)
+                and abs(other.value - est.value) <= est.error + other.error):
+            return est, None
+        return other, (f"F_T* by the dissipation form on the same levels (from the pressure "
+                       f"{est.value:.6g} +- {est.error:.2e}, above tolerance)")
 
     def adapt(self, stage, level, half, rounds=4, step=False):
         """Re-mesh on the solution's own features until they settle; returns (level, features).
@@ -1351,8 +1375,8 @@ def _fill(res, cs, levels, fields):
     explicit = cs.settings.uniform
     finest = levels[-1]
     system = finest.system
-    est = cs.estimate(levels)
-    moment = est.check if not cs.dissipation else friction_estimate(levels).check
+    est, note = cs.final_estimate(levels)
+    moment = est.check if not (cs.dissipation or note) else friction_estimate(levels).check
     m = measure(finest)
     P = system.pressure(finest.s)
     H, _ = gap_from_logy(finest.s, system.tabor)
@@ -1374,7 +1398,7 @@ def _fill(res, cs, levels, fields):
     res.converged = True
     accepted = cs.accepts(est)
     res.accuracy_met = accepted
-    notes = list(cs.notes)
+    notes = list(cs.notes) + ([note] if note else [])
     if cs.problem.pulloff and not explicit and not cs.pulloff_load_met(levels):
         # the pull-off load is a result of its own: its estimate counts as F_T*'s does
         res.accuracy_met = False
