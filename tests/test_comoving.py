@@ -207,13 +207,15 @@ def test_a_failed_pulloff_is_retried_on_the_other_path_and_an_inaccurate_one_is_
 @pytest.mark.slow
 def test_a_low_speed_pulloff_on_moving_meshes_agrees_with_the_one_on_meshes_graded_on_v():
     """lam = 12, k = 1e-3, V0 = 1e-3 on the low-speed path (moving meshes, friction from the dissipation form)
-    against the same case on meshes graded on V (bracketed folds, friction from the pressure slope), measured:
-    -1.777820 +- 1.5e-5 and F_T* = 0.313463 +- 6.4e-5 (322 s); the low-speed path gave -1.777811 +- 5e-6 and
-    0.313485 +- 7e-7 (130 s)."""
+    against the same case on meshes graded on V (bracketed folds), measured: -1.777820 +- 1.5e-5 (322 s).  Its
+    F_T* there: the pressure slope 0.313463 +- 6.4e-5; on the levels of a later run (2026-12-24) the pressure's
+    moment 0.313533 and the dissipation form 0.3135306 +- 4.6e-6.  The low-speed path gave -1.777811 +- 5e-6 and
+    0.313485 +- 7e-7 before the dissipation form's integral over s was extrapolated in its spacing (an O(ds^2)
+    (W/lam)^2 error of -4.6e-5 at this pull-off), 0.3135318 +- 8e-7 since."""
     res = solve(Problem(12.0, 1e-3, "pulloff", V0=1e-3), path="low-speed")
     assert res.converged and res.accuracy_met, res.reason
     assert res.W == pytest.approx(-1.777820, abs=res.W_error_estimate + 1.5e-5)
-    assert res.FT_star == pytest.approx(0.313463, abs=res.error_estimate + 6.4e-5)
+    assert res.FT_star == pytest.approx(0.3135306, abs=res.error_estimate + 4.6e-6)
 
 
 @pytest.mark.parametrize("retry_load, flagged", [(-6.22523, True), (-7.1635, False), (-7.20, False)])

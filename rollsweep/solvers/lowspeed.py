@@ -41,8 +41,8 @@ SAMPLES_PER_ELEMENT = 4
 #: ... but no finer than this (in units of beta), and on at most 2^MAX_LOG2_SAMPLES points.
 MIN_SAMPLE_SPACING = 1e-5
 MAX_LOG2_SAMPLES = 21
-#: the samples are padded with zeros to at least 2^MIN_LOG2_TRANSFORM points, so that the spacing of s is fine
-#: against the spectrum's own scale (the integral over s then errs by 2e-8 rather than 8e-5 at lam = 1)
+#: the samples are padded with zeros to twice at least 2^MIN_LOG2_TRANSFORM points: the integrals over s are
+#: taken on that spacing of s and on twice it, and extrapolated (:func:`spacing_extrapolated`)
 MIN_LOG2_TRANSFORM = 20
 
 
@@ -51,12 +51,9 @@ def pressure_spectra(X, H, P, widths, tabor):
 
     The reconstructions are sampled on a uniform grid over the elements'
     span, padded with zeros (the pressure vanishes outside the domain) to
-    at least 2^MIN_LOG2_TRANSFORM points, and transformed by the FFT: the
-    transform is then sampled at s spaced 2 pi/(padded length).  The
-    integral over s (:func:`loss_weights`) errs by O(spacing^2) Q(0) (the
-    Euler-Maclaurin term at s = 0): at lam = 1, k = 1e-2, W = 0.5, V0 = 1e-2
-    the spacing of the domain alone (2 pi/35.6) left 7.9e-5 (relative), more
-    than the mesh error estimate of 3e-7; padded to 2^20 points, 2e-8.
+    twice at least 2^MIN_LOG2_TRANSFORM points, and transformed by the FFT:
+    the transform is then sampled at s spaced 2 pi/(padded length), and its
+    even samples are the transform padded half as far.
     """
     from scipy.interpolate import CubicSpline
 
@@ -67,7 +64,7 @@ def pressure_spectra(X, H, P, widths, tabor):
     dx = x[1] - x[0]
     from_gap = lj_pressure(1.0 + ZETA * tabor * CubicSpline(X, H)(x))
     from_pressure = CubicSpline(X, P)(x)
-    size = max(n, 2 ** MIN_LOG2_TRANSFORM)
+    size = 2 * max(n, 2 ** MIN_LOG2_TRANSFORM)
     s = 2.0 * math.pi * np.fft.rfftfreq(size, dx)
     return s, tuple(np.abs(np.fft.rfft(f, size) * dx) ** 2 for f in (from_gap, from_pressure))
 
@@ -80,11 +77,35 @@ def level_spectra(level):
 
 
 def dissipation_friction(s, spectra, tabor, load, speed, material):
-    """(F_T*, the same from the other reconstruction) from :func:`pressure_spectra` by the dissipation form,
-    integrated with :func:`loss_weights`."""
-    weights = loss_weights(s, speed, material)
+    """(F_T*, its check) from :func:`pressure_spectra` by the dissipation form, integrated with
+    :func:`loss_weights`: F_T* from the spline of H, extrapolated in the spacing of s
+    (:func:`spacing_extrapolated`); the check from the spline of P on the finer spacing, not extrapolated, so
+    that the gap between the two, which the error estimate counts, covers the extrapolation as well.
+
+    At high speed the integral's error in the spacing is not quite O(ds^2): at lam = 1, k = 1e-2, V0 = 1e5,
+    pull-off, its steps fell by 3.2-3.4 per halving, not 4 (product integration, 2.1e-7 to 5.9e-9 over four
+    halvings from the domain's spacing), so the extrapolation leaves a fraction of its own correction.
+    """
+    fine, coarse = loss_weights(s, speed, material), loss_weights(s[::2], speed, material)
     factor = friction_star_factor(tabor, load) * tabor * 2.0 / math.pi
-    return tuple(factor * float(weights @ spectrum) for spectrum in spectra)
+    from_gap, from_pressure = spectra
+    value = spacing_extrapolated(float(fine @ from_gap), float(coarse @ from_gap[::2]))
+    return factor * value, factor * float(fine @ from_pressure)
+
+
+def spacing_extrapolated(fine, coarse):
+    """An integral over s from the spacing ds (``fine``) and 2 ds (``coarse``), its O(ds^2) error removed.
+
+    Both rules here (product integration, the sum of s Q ds) err by
+    O(ds^2) Q(0), the Euler-Maclaurin term at s = 0, and Q(0) = (W/lam)^2
+    is largest at pull-off.  At lam = 12, k = 1e-3, V0 = 1e-3, pull-off,
+    on the finest level, the domain's own spacing (2 pi/12) left 4.5e-5
+    (1.5e-4 relative), against an estimate from the levels of 7e-7, and
+    padded four times further 2.8e-6: the O(ds^2) law.  Extrapolated from
+    those two, it agrees within 1e-8 with the plain sum extrapolated the same
+    way, whose error has the other sign.
+    """
+    return (4.0 * fine - coarse) / 3.0
 
 
 def loss_weights(s, speed, material):
@@ -150,7 +171,8 @@ def limit_coefficients(level, material):
     s, spectra = level_spectra(level)
     ds = s[1] - s[0]
     factor = 2.0 / math.pi * low_speed_slope(material) * system.tabor ** 2
-    return tuple(factor * float(np.sum(s * spectrum)) * ds for spectrum in spectra)
+    return tuple(factor * spacing_extrapolated(float(np.sum(s * Q)) * ds, float(np.sum(s[::2] * Q[::2])) * 2 * ds)
+                 for Q in spectra)
 
 
 def alpha_from_limit(c, tabor):

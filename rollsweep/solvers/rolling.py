@@ -435,7 +435,7 @@ class CaseSolver:
 
         At lam = 100, k = 0.1, V0 = 1e5 the pull-off's pressure friction converges at order 0.99 to the
         element cap, 2.25485e-4 +- 1.1e-6 against the floor of 1e-6; the dissipation form on the same seven
-        levels gives 2.253834e-4 +- 4e-10 at order 1.95.
+        levels gives 2.256232e-4 +- 6.0e-8 at order 1.95 (its moment: 2.256405e-4).
         """
         est = self.estimate(levels)
         if self.dissipation or self.elastic or self.settings.uniform or self.settings.met(est.value, est.error):
