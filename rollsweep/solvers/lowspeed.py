@@ -42,8 +42,10 @@ SAMPLES_PER_ELEMENT = 4
 MIN_SAMPLE_SPACING = 1e-5
 MAX_LOG2_SAMPLES = 21
 #: the samples are padded with zeros to twice at least 2^MIN_LOG2_TRANSFORM points: the integrals over s are
-#: taken on that spacing of s and on twice it, and extrapolated (:func:`spacing_extrapolated`)
-MIN_LOG2_TRANSFORM = 20
+#: taken on that spacing of s and on twice it, and extrapolated (:func:`spacing_extrapolated`).  Padded only
+#: to twice the samples, six stress cases at lam <= 1.5 and |W| >= 1.3 (large (W/lam)^2) missed the tolerance
+#: by the extrapolation the check counts; from 2^20 the stress run took 3 times as long
+MIN_LOG2_TRANSFORM = 18
 
 
 def pressure_spectra(X, H, P, widths, tabor):
