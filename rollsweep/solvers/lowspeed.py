@@ -88,7 +88,9 @@ def dissipation_friction(s, spectra, tabor, load, speed, material):
     pull-off, its steps fell by 3.2-3.4 per halving, not 4 (product integration, 2.1e-7 to 5.9e-9 over four
     halvings from the domain's spacing), so the extrapolation leaves a fraction of its own correction.
     """
-    fine, coarse = loss_weights(s, speed, material), loss_weights(s[::2], speed, material)
+    first, moment = loss_integrals(s, speed, material)
+    fine = _weights_from(first, moment, np.diff(s))
+    coarse = _weights_from(*_merged_pairs(first, moment, np.diff(s)), np.diff(s[::2]))
     factor = friction_star_factor(tabor, load) * tabor * 2.0 / math.pi
     from_gap, from_pressure = spectra
     value = spacing_extrapolated(float(fine @ from_gap), float(coarse @ from_gap[::2]))
@@ -118,24 +120,44 @@ def loss_weights(s, speed, material):
     FFT's spacing 2 pi/L, and a sum of Im C Q ds at the samples misses the
     part of the integral below the first sample, which grows with Q(0) =
     (W/lam)^2: at lam = 100, k = 0.1, V0 = 1e5 the pull-off's levels gave
-    3.857e-5 where the pressure gives 2.255e-4 (docs/model.md §4).  Per
-    term, with a = V_m and Im C = w a s/(1 + a^2 s^2), the integrals over
-    [s0, s1] of Im C and of Im C (s - s0) are taken in closed form, written
-    so that neither loses digits when a s is small.
+    3.857e-5 where the pressure gives 2.255e-4 (docs/model.md §4).
+    """
+    first, moment = loss_integrals(s, speed, material)
+    return _weights_from(first, moment, np.diff(s))
+
+
+def loss_integrals(s, speed, material):
+    """(int Im C(sV) ds, int Im C(sV) (s - s0) ds) over each interval [s0, s1] of ``s``, in closed form.
+
+    Per term, with a = V_m and Im C = w a s/(1 + a^2 s^2); written so that
+    neither loses digits when a s is small.
     """
     s = np.asarray(s, dtype=float)
     s0, s1 = s[:-1], s[1:]
     h = s1 - s0
-    weights = np.zeros_like(s)
+    first_sum, moment_sum = np.zeros_like(h), np.zeros_like(h)
     for weight, a in material.terms(speed):
         # int a s/(1 + a^2 s^2) ds over [s0, s1]
         first = np.log1p(a * a * (s1 * s1 - s0 * s0) / (1.0 + a * a * s0 * s0)) / (2.0 * a)
         # int a s^2/(1 + a^2 s^2) ds = h a s0 s1/(1 + a^2 s0 s1) + (u - arctan u)/a^2, u = a h/(1 + a^2 s0 s1)
         u = a * h / (1.0 + a * a * s0 * s1)
         second = h * a * s0 * s1 / (1.0 + a * a * s0 * s1) + _u_minus_arctan(u) / (a * a)
-        moment = second - s0 * first  # int a s (s - s0)/(1 + a^2 s^2) ds
-        weights[:-1] += weight * (first - moment / h)
-        weights[1:] += weight * moment / h
+        first_sum += weight * first
+        moment_sum += weight * (second - s0 * first)  # int a s (s - s0)/(1 + a^2 s^2) ds
+    return first_sum, moment_sum
+
+
+def _merged_pairs(first, moment, h):
+    """:func:`loss_integrals` over pairs of neighbouring intervals (the spacing doubled), from those of each:
+    the second interval's moment is moved from its own start to the pair's."""
+    return first[0::2] + first[1::2], moment[0::2] + moment[1::2] + h[0::2] * first[1::2]
+
+
+def _weights_from(first, moment, h):
+    """The product-integration weights of :func:`loss_weights` from the intervals' :func:`loss_integrals`."""
+    weights = np.zeros(len(h) + 1)
+    weights[:-1] += first - moment / h
+    weights[1:] += moment / h
     return weights
 
 
