@@ -115,3 +115,44 @@ def test_the_dissipation_form_agrees_with_the_pressure_at_high_speed(W, V0):
     low, graded = solve(problem, path="low-speed"), solve(problem, path="graded")
     assert low.converged and low.accuracy_met and graded.converged and graded.accuracy_met
     assert abs(low.FT_star - graded.FT_star) <= low.error_estimate + graded.error_estimate
+
+
+@pytest.mark.parametrize("speed", [0.0, 1e-2, 1.0, 1e3])
+def test_the_integral_over_s_meets_its_spacing_tolerance_and_its_residual_bounds_its_error(speed):
+    """lowspeed.spacing_converged on a Gaussian pressure -exp(-x^2/2) sampled on [-20, 20], whose |P^(s)|^2 =
+    2 pi exp(-s^2) is known: with Q(0) = 2 pi (a pull-off's (W/lam)^2 is at most a few) the spacing error is
+    as large as it gets.  Against the exact integral (2 pi int s exp(-s^2) ds = pi for the low-speed limit,
+    ``speed`` 0; quad of Im C(sV) Q for an SLS otherwise) the value is within its residual, and the residual
+    within the asked fraction (measured: the residual is 3-65 times the error); the padding doubles (four to
+    nine times here) for a tight fraction and stays at twice the samples for a loose one."""
+    from scipy import integrate
+
+    from rollsweep.solvers.lowspeed import SampledPressure, linear_loss_integrals, loss_integrals, spacing_converged
+
+    n = 2 ** 10
+    x = np.linspace(-20.0, 20.0, n, endpoint=False)
+    gauss = -np.exp(-x * x / 2.0)
+    samples = SampledPressure(x[1] - x[0], gauss, gauss)
+    material = Material(1e-2)
+    if speed:
+        def integrals(s):
+            return loss_integrals(s, speed, material)
+        exact = integrate.quad(lambda t: material.loss_compliance(t * speed) * 2 * np.pi * np.exp(-t * t), 0, 40,
+                               epsabs=0.0, epsrel=1e-13, limit=400)[0]
+    else:
+        integrals, exact = linear_loss_integrals, math.pi
+    sizes = []
+    spectra = SampledPressure.spectra
+
+    def counted(self, size):
+        sizes.append(size)
+        return spectra(self, size)
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(SampledPressure, "spectra", counted)
+        for rtol in (1e-9, 1e-3):
+            sizes.clear()
+            value, check, residual = spacing_converged(samples, integrals, rtol)
+            assert check == value and residual <= rtol * abs(value)
+            assert abs(value - exact) <= residual
+            assert len(sizes) > 1 if rtol < 1e-6 else sizes == [2 * n]

@@ -359,10 +359,10 @@ def test_the_dissipation_form_stands_in_only_where_it_meets_and_agrees(dissipati
     from rollsweep.solvers.rolling import CaseSolver
 
     pressure = [1.0 + 0.05 * 2 ** (-0.25 * i) for i in range(5)]  # order 1/2 on the ratio sqrt(2)
-    levels = [SimpleNamespace(friction=(p, p), observed=lambda f, m, d=d: (d, d))
+    levels = [SimpleNamespace(friction=(p, p), observed=lambda f, m, rtol, d=d: (d, d))
               for p, d in zip(pressure, dissipation)]
     cs = object.__new__(CaseSolver)
-    cs.settings, cs.material, cs.elastic, cs.dissipation = SolverSettings(), None, False, False
+    cs.settings, cs.material, cs.elastic, cs.dissipation, cs.spacing_rtol = SolverSettings(), None, False, False, 1e-5
     est, note = cs.final_estimate(levels)
     assert (note is not None) is taken
     if taken:

@@ -41,60 +41,104 @@ SAMPLES_PER_ELEMENT = 4
 #: ... but no finer than this (in units of beta), and on at most 2^MAX_LOG2_SAMPLES points.
 MIN_SAMPLE_SPACING = 1e-5
 MAX_LOG2_SAMPLES = 21
-#: the samples are padded with zeros to twice at least 2^MIN_LOG2_TRANSFORM points: the integrals over s are
-#: taken on that spacing of s and on twice it, and extrapolated (:func:`spacing_extrapolated`).  Padded only
-#: to twice the samples, six stress cases at lam <= 1.5 and |W| >= 1.3 (large (W/lam)^2) missed the tolerance
-#: by the extrapolation the check counts; from 2^20 the stress run took 3 times as long
-MIN_LOG2_TRANSFORM = 18
+#: the transform's padding is doubled, from twice the samples, until the integrals over s, extrapolated in the
+#: spacing of s, agree from (ds, 2 ds) and (2 ds, 4 ds) to a fraction of their value (:func:`spacing_converged`):
+#: SPACING_SHARE of the tolerance in a solve, SPACING_RTOL where none is given; but no further than
+#: 2^MAX_LOG2_TRANSFORM points
+SPACING_SHARE = 0.01
+SPACING_RTOL = 1e-6
+MAX_LOG2_TRANSFORM = 23
 
 
-def pressure_spectra(X, H, P, widths, tabor):
-    """(s, |P^(s)|^2 from the spline of H, the same from the spline of P) on s >= 0.
+@dataclass(frozen=True)
+class SampledPressure:
+    """The two smooth reconstructions of a level's pressure on a uniform grid of spacing ``dx``.
 
-    The reconstructions are sampled on a uniform grid over the elements'
-    span, padded with zeros (the pressure vanishes outside the domain) to
-    twice at least 2^MIN_LOG2_TRANSFORM points, and transformed by the FFT:
-    the transform is then sampled at s spaced 2 pi/(padded length), and its
-    even samples are the transform padded half as far.
+    ``from_gap`` is the Lennard-Jones pressure of the cubic spline of H,
+    ``from_pressure`` the cubic spline of P; both vanish outside the grid.
     """
+
+    dx: float
+    from_gap: np.ndarray
+    from_pressure: np.ndarray
+
+    def spectra(self, size):
+        """(s, |P^(s)|^2 of each reconstruction) on s >= 0, the samples padded with zeros to ``size`` points:
+        s is spaced 2 pi/(size dx), and its even samples are the transform padded half as far."""
+        s = 2.0 * math.pi * np.fft.rfftfreq(size, self.dx)
+        return s, tuple(np.abs(np.fft.rfft(f, size) * self.dx) ** 2 for f in (self.from_gap, self.from_pressure))
+
+
+def sampled_pressure(X, H, P, widths, tabor):
+    """:class:`SampledPressure` of nodes X with gap H, pressure P and element ``widths``: sampled over the
+    elements' span at a fraction of the smallest element (module constants)."""
     from scipy.interpolate import CubicSpline
 
     lo, hi = X[0] - 0.5 * widths[0], X[-1] + 0.5 * widths[-1]
     spacing = max(float(np.min(widths)) / SAMPLES_PER_ELEMENT, MIN_SAMPLE_SPACING)
     n = 2 ** min(MAX_LOG2_SAMPLES, math.ceil(math.log2((hi - lo) / spacing)))
     x = np.linspace(lo, hi, n, endpoint=False)
-    dx = x[1] - x[0]
     from_gap = lj_pressure(1.0 + ZETA * tabor * CubicSpline(X, H)(x))
-    from_pressure = CubicSpline(X, P)(x)
-    size = 2 * max(n, 2 ** MIN_LOG2_TRANSFORM)
-    s = 2.0 * math.pi * np.fft.rfftfreq(size, dx)
-    return s, tuple(np.abs(np.fft.rfft(f, size) * dx) ** 2 for f in (from_gap, from_pressure))
+    return SampledPressure(x[1] - x[0], from_gap, CubicSpline(X, P)(x))
 
 
-def level_spectra(level):
-    """:func:`pressure_spectra` of a solved level (its nodes, gap, pressure and widths)."""
+def level_samples(level):
+    """:func:`sampled_pressure` of a solved level (its nodes, gap, pressure and widths)."""
     system = level.system
     H, _ = gap_from_logy(level.s, system.tabor)
-    return pressure_spectra(system.mesh.nodes, H, system.pressure(level.s), system.mesh.widths, system.tabor)
+    return sampled_pressure(system.mesh.nodes, H, system.pressure(level.s), system.mesh.widths, system.tabor)
 
 
-def dissipation_friction(s, spectra, tabor, load, speed, material):
-    """(F_T*, its check) from :func:`pressure_spectra` by the dissipation form, integrated with
-    :func:`loss_weights`: F_T* from the spline of H, extrapolated in the spacing of s
-    (:func:`spacing_extrapolated`); the check from the spline of P on the finer spacing, not extrapolated, so
-    that the gap between the two, which the error estimate counts, covers the extrapolation as well.
+def spacing_converged(samples, integrals, rtol=SPACING_RTOL):
+    """(integral from the spline of H, the same from the spline of P, the spacing's residual) of
+    int_0^inf K(s) |P^(s)|^2 ds, with ``integrals(s)`` the :func:`loss_integrals` of K over each interval.
+
+    Each integral is product-integrated on the spacing ds of s and on 2 ds
+    and extrapolated (:func:`spacing_extrapolated`); the same from 2 ds and
+    4 ds differs from it by at least the extrapolation's own residual, and
+    the padding is doubled until that difference is within ``rtol`` of the
+    value.  The residual is returned so that an estimate can count it.
+
+    Why adaptive.  The spacing error grows with Q(0) = (W/lam)^2 and with V:
+    a fixed padding of twice the samples left six stress cases at lam <=
+    1.5, |W| >= 1.3 outside tolerance, and a fixed 2^19 points cost the
+    low-speed cases 1.8 times their time (docs/measurements.md).
+    """
+    size = 2 * len(samples.from_gap)
+    while True:
+        s, spectra = samples.spectra(size)
+        h = np.diff(s)
+        fine = (*integrals(s), h)
+        coarse = (*_merged_pairs(*fine), h[::2] + h[1::2])
+        coarsest = (*_merged_pairs(*coarse), coarse[2][::2] + coarse[2][1::2])
+        weights = [_weights_from(*level) for level in (fine, coarse, coarsest)]
+        values = [[float(w @ Q[::step]) for w, step in zip(weights, (1, 2, 4))] for Q in spectra]
+        (f1, f2, f4), (p1, p2, _) = values
+        value, previous = spacing_extrapolated(f1, f2), spacing_extrapolated(f2, f4)
+        residual = abs(value - previous)
+        if residual <= rtol * abs(value) or size >= 2 ** MAX_LOG2_TRANSFORM:
+            return value, spacing_extrapolated(p1, p2), residual
+        size *= 2
+
+
+def with_residual(value, check, residual):
+    """``check`` moved ``residual`` further from ``value``: the gap between the two, which the error estimate
+    counts, then holds the spacing's residual as well as the difference of the reconstructions."""
+    return check + math.copysign(residual, check - value)
+
+
+def dissipation_friction(samples, tabor, load, speed, material, rtol=SPACING_RTOL):
+    """(F_T*, its check) of :class:`SampledPressure` by the dissipation form: the spline of H against the
+    spline of P, both integrated by :func:`spacing_converged` with the :func:`loss_integrals` of Im C(sV).
 
     At high speed the integral's error in the spacing is not quite O(ds^2): at lam = 1, k = 1e-2, V0 = 1e5,
     pull-off, its steps fell by 3.2-3.4 per halving, not 4 (product integration, 2.1e-7 to 5.9e-9 over four
-    halvings from the domain's spacing), so the extrapolation leaves a fraction of its own correction.
+    halvings from the domain's spacing), so the extrapolation leaves a fraction of its own correction, which
+    the residual of :func:`spacing_converged` bounds.
     """
-    first, moment = loss_integrals(s, speed, material)
-    fine = _weights_from(first, moment, np.diff(s))
-    coarse = _weights_from(*_merged_pairs(first, moment, np.diff(s)), np.diff(s[::2]))
+    value, check, residual = spacing_converged(samples, lambda s: loss_integrals(s, speed, material), rtol)
     factor = friction_star_factor(tabor, load) * tabor * 2.0 / math.pi
-    from_gap, from_pressure = spectra
-    value = spacing_extrapolated(float(fine @ from_gap), float(coarse @ from_gap[::2]))
-    return factor * value, factor * float(fine @ from_pressure)
+    return factor * value, factor * with_residual(value, check, residual)
 
 
 def spacing_extrapolated(fine, coarse):
@@ -122,8 +166,7 @@ def loss_weights(s, speed, material):
     (W/lam)^2: at lam = 100, k = 0.1, V0 = 1e5 the pull-off's levels gave
     3.857e-5 where the pressure gives 2.255e-4 (docs/model.md §4).
     """
-    first, moment = loss_integrals(s, speed, material)
-    return _weights_from(first, moment, np.diff(s))
+    return _weights_from(*loss_integrals(s, speed, material), np.diff(s))
 
 
 def loss_integrals(s, speed, material):
@@ -145,6 +188,14 @@ def loss_integrals(s, speed, material):
         first_sum += weight * first
         moment_sum += weight * (second - s0 * first)  # int a s (s - s0)/(1 + a^2 s^2) ds
     return first_sum, moment_sum
+
+
+def linear_loss_integrals(s):
+    """(int s ds, int s (s - s0) ds) over each interval [s0, s1] of ``s``: :func:`loss_integrals` of the
+    low-speed limit Im C(w) -> w, per unit slope."""
+    s = np.asarray(s, dtype=float)
+    s0, h = s[:-1], np.diff(s)
+    return h * (s0 + 0.5 * h), h * h * (s0 / 2.0 + h / 3.0)
 
 
 def _merged_pairs(first, moment, h):
@@ -173,15 +224,15 @@ def _u_minus_arctan(u):
 
 def fields_friction(fields, tabor, load, speed, material):
     """:func:`dissipation_friction` of a result's fields (``SolveResult.fields``)."""
-    s, spectra = pressure_spectra(fields.X, fields.H, fields.P, fields.widths, tabor)
-    return dissipation_friction(s, spectra, tabor, load, speed, material)
+    samples = sampled_pressure(fields.X, fields.H, fields.P, fields.widths, tabor)
+    return dissipation_friction(samples, tabor, load, speed, material)
 
 
-def spectral_friction(level, material):
-    """(F_T*, the same from the other reconstruction) of a level by the dissipation form (module docstring)."""
+def spectral_friction(level, material, rtol=SPACING_RTOL):
+    """(F_T*, the same from the other reconstruction) of a level by the dissipation form (module docstring),
+    the integral over s to ``rtol`` (:func:`spacing_converged`)."""
     system = level.system
-    s, spectra = level_spectra(level)
-    return dissipation_friction(s, spectra, system.tabor, level.load, system.speed, material)
+    return dissipation_friction(level_samples(level), system.tabor, level.load, system.speed, material, rtol)
 
 
 def low_speed_slope(material):
@@ -189,14 +240,12 @@ def low_speed_slope(material):
     return float(sum(weight * time for weight, time in material.terms(1.0)))
 
 
-def limit_coefficients(level, material):
-    """(c, c from the other reconstruction): lim F_T*/V0 from a level of the *relaxed* problem."""
-    system = level.system
-    s, spectra = level_spectra(level)
-    ds = s[1] - s[0]
-    factor = 2.0 / math.pi * low_speed_slope(material) * system.tabor ** 2
-    return tuple(factor * spacing_extrapolated(float(np.sum(s * Q)) * ds, float(np.sum(s[::2] * Q[::2])) * 2 * ds)
-                 for Q in spectra)
+def limit_coefficients(level, material, rtol=SPACING_RTOL):
+    """(c, c from the other reconstruction): lim F_T*/V0 from a level of the *relaxed* problem, the integral
+    of s |P0^(s)|^2 taken by :func:`spacing_converged` (to ``rtol``) like the dissipation form's."""
+    value, check, residual = spacing_converged(level_samples(level), linear_loss_integrals, rtol)
+    factor = 2.0 / math.pi * low_speed_slope(material) * level.system.tabor ** 2
+    return factor * value, factor * with_residual(value, check, residual)
 
 
 def alpha_from_limit(c, tabor):
@@ -272,8 +321,10 @@ def low_speed_limit(tabor, k, load, material=None, tol=None, atol=None, settings
     material = material or Material(check_k(k))
     relaxed = Problem(tabor, 1.0, load, 1.0)  # V0 does not enter a relaxed solid
 
+    rtol = SPACING_SHARE * settings.tol
+
     def coefficient(levels):
-        pairs = [level.observed(limit_coefficients, material) for level in levels]
+        pairs = [level.observed(limit_coefficients, material, rtol) for level in levels]
         return estimate_with_check([p[0] for p in pairs], [p[1] for p in pairs], LEVEL_RATIO)
 
     cs = CaseSolver(relaxed, Material(1.0), settings, observable=coefficient, require_order=True)

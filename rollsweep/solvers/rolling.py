@@ -60,7 +60,7 @@ from ..errors import InputError, NumericalFailure
 from ..model import JKR_PULLOFF_LOAD, gap_from_logy, logy_from_gap
 from .base import guarded, settings_from
 from .level import Level, SolveFailure, TaborStall, guess_measures, measure
-from .lowspeed import spectral_friction
+from .lowspeed import SPACING_SHARE, spectral_friction
 from .pulloff import PULLOFF_REFERENCE_LOAD, PulloffSearch, guarded_secant_step, speed_mismatch
 from .result import Fields, SolveResult
 from .richardson import RestartFiner, StopRefinement, estimate_with_check, extrapolate, refine
@@ -290,6 +290,9 @@ class CaseSolver:
         #: F_T* by the dissipation form (the low-speed functionals), else from the pressure
         self.dissipation = self.low_speed if dissipation is None else dissipation
         self.require_order = self.dissipation if require_order is None else require_order
+        #: the share of the tolerance left to the dissipation form's integral over s (one object: the levels
+        #: cache the form by its arguments)
+        self.spacing_rtol = SPACING_SHARE * settings.tol
         #: the coarsest Richardson multiplier (the low-speed functionals start at the adapted mesh)
         self.first_level = low_speed_first_level(problem.tabor) if self.require_order else FIRST_LEVEL
         #: levels -> Estimate of what the refinement converges: F_T* (:meth:`estimate`) unless told otherwise
@@ -425,7 +428,7 @@ class CaseSolver:
 
     def dissipation_estimate(self, levels):
         """F_T* of the levels by the dissipation form, the spline of H against the spline of P as its check."""
-        pairs = [level.observed(spectral_friction, self.material) for level in levels]
+        pairs = [level.observed(spectral_friction, self.material, self.spacing_rtol) for level in levels]
         return estimate_with_check([p[0] for p in pairs], [p[1] for p in pairs], LEVEL_RATIO)
 
     def final_estimate(self, levels):
