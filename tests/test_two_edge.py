@@ -117,6 +117,40 @@ def test_a_warm_start_from_a_neighbour_gives_the_cases_own_pulloff_to_the_last_b
     assert (warm.W, warm.FT_star, warm.N) == (cold.W, cold.FT_star, cold.N)
 
 
+def test_a_quantity_converging_like_h_squared_is_predicted_exactly_from_the_two_levels_before():
+    def x(m):
+        return 0.25 - 3e-3 / m ** 2
+
+    assert two_edge.predicted_at(1.5, (0.7, x(0.7)), (1.1, x(1.1))) == pytest.approx(x(1.5), rel=1e-14)
+
+
+def test_the_later_levels_are_solved_once_at_the_predicted_minimum_and_give_the_minimised_answer(monkeypatch):
+    """From the third Richardson level on, the minimum's c and load are predicted from the two levels before
+    (TwoEdgeSearch.predicted) and solved once, instead of found again by parabolas and rounds in V.  Against
+    the levels minimised each (the prediction switched off): W within the two estimates, F_T* within them (c
+    moves F_T* at first order, but the prediction misses c by O(h^4))."""
+    problem = Problem(5.0, K, "pulloff", V0=1.0)
+    solves = []
+    branch_solve = two_edge.TwoEdgeBranch.solve
+
+    def counted(self, edge, guess):
+        solves.append(self.multiplier)
+        return branch_solve(self, edge, guess)
+
+    monkeypatch.setattr(two_edge.TwoEdgeBranch, "solve", counted)
+    predicted = solve(problem)
+    finest = sorted(set(solves))[-2:]
+    assert predicted.converged and predicted.accuracy_met
+    assert [solves.count(m) for m in finest] == [2, 2]  # the solve, and one round in V
+    solves.clear()
+    monkeypatch.setattr(two_edge.TwoEdgeSearch, "predicted", lambda self, multiplier: None)
+    minimised = solve(problem)
+    assert minimised.converged and minimised.accuracy_met
+    assert [solves.count(m) for m in finest] == [6, 6]  # parabolas, and the rounds in V
+    assert abs(predicted.W - minimised.W) <= predicted.W_error_estimate + minimised.W_error_estimate
+    assert abs(predicted.FT_star - minimised.FT_star) <= predicted.error_estimate + minimised.error_estimate
+
+
 @pytest.mark.slow
 def test_the_pulloff_at_lam_20_and_v0_0_1_is_the_bridge_below_the_first_minimum_of_w():
     """lam = 20, k = 1e-3, V0 = 0.1: W(c) has a first minimum at -4.715 (c = 2.48, V = 0.2452), which the

@@ -85,8 +85,11 @@ MARCH_FLAT_SLOPE = 0.05
 MARCH_MULTIPLIER = 0.5
 #: the largest number of solves of one branch (a march from the loaded state takes about 45)
 MAX_SOLVES = 400
-#: V = V0 a0(W)/beta holds when |ln(V(W)/V)| is below this (W_po grows about like V^0.3, so that is 3e-7 |W|)
-SPEED_RTOL = 1e-6
+#: V = V0 a0(W)/beta holds when |ln(V(W)/V)| is below this.  At 1e-6 each level's load could be off by about
+#: 3e-7 |W| (W_po grows about like V^0.3), and the extrapolation over the levels carried that to 2.3e-6 at lam = 10,
+#: k = 1e-3, V0 = 0.1 (7e-7 |W|), six times the estimate; at 1e-8 four cases at lam = 5-30 lay within 4e-8 of the
+#: same levels settled to 1e-10 (docs/measurements.md)
+SPEED_RTOL = 1e-8
 #: a round on V that moves it by more than this in ln V finds the minimum in c again
 #: (:meth:`TwoEdgeSearch.at_own_speed`)
 REMINIMISE_MISMATCH = 1e-4
@@ -264,6 +267,8 @@ class TwoEdgeSearch:
         self.half = half
         #: the last level's branch and its lowest sample (None before the first level)
         self.branch = self.best = None
+        #: (multiplier, c, W) of each level so far
+        self.minima = []
 
     def level(self, multiplier, levels=None):
         """The Richardson level of ``multiplier`` in the axis frame (:func:`axis_level`), at the minimum of its
@@ -273,15 +278,41 @@ class TwoEdgeSearch:
         The ``solve_level`` of :func:`rollsweep.solvers.richardson.refine`, which stops the levels once the
         estimates of F_T* and of the pull-off load meet the settings (``levels``, those so far, is not used:
         the search keeps the last level's branch and sample itself)."""
-        if self.best is None:
+        found = self.predicted(multiplier) if len(self.minima) >= 2 else None
+        if found is not None:
+            self.branch, self.best = found
+        elif self.best is None:
             self.branch, self.best = self.first_minimum(multiplier)
         else:
             self.branch, self.best = self.at_own_speed(self.branch.at_speed(self.branch.speed, multiplier),
                                                        self.best)
         best = self.best
+        self.minima.append((multiplier, best.edge, best.load))
         log.info("lam = %.4g: Richardson level m = %.3g with both edges pinned: N = %d, W = %.8g, c = %.6g, "
                  "x0 = %.6g", self.problem.tabor, multiplier, best.level.mesh.size, best.load, best.edge, best.shift)
         return axis_level(best)
+
+    def predicted(self, multiplier):
+        """(branch, sample) of the level of ``multiplier`` solved once, at the c and V that the last two levels
+        predict for it, and settled in V (:meth:`settled`); None when that solve fails.
+
+        Why one solve is enough.  The minimum's c and load converge like h^2 (h = 1/multiplier), so the last
+        two levels predict both to O(h^4) (:func:`predicted_at`).  W is stationary in c at the minimum: the
+        prediction's error in c changes W by its square, far inside W's estimate.  F_T* is not stationary,
+        but its error from c is then O(h^4), which the extrapolation in h^2 does not see, where the parabolas
+        of :meth:`at_own_speed` leave c to within their tolerance, MINIMUM_RTOL |W| by the curvature.  The
+        predicted load gives V = V0 a0(W)/beta to within 1e-8-1e-6 in ln V, so that one round of the secant,
+        or none, is left.  At lam = 5, k = 1e-3, V0 = 1 the levels m = 1 and 1.41 had taken 6 and 5 solves each
+        (parabola and rounds in V); their minima moved by 3.5e-5 and 1.7e-5 in c, and the prediction from the
+        levels before missed them by 1.2e-6 and 5e-7 (docs/measurements.md)."""
+        (m2, c2, w2), (m1, c1, w1) = self.minima[-2:]
+        edge = predicted_at(multiplier, (m2, c2), (m1, c1))
+        load = predicted_at(multiplier, (m2, w2), (m1, w1))
+        branch = self.branch.at_speed(self.problem.speed(load), multiplier)
+        sample = branch.solve(edge, self.best.guess())
+        if sample is None:
+            return None
+        return self.settled(branch, sample)
 
     def first_minimum(self, multiplier):
         """(branch, its lowest sample) of the first level: the loaded start pinned at its peaks, marched on the
@@ -329,7 +360,12 @@ class TwoEdgeSearch:
             branch.minimum(branch.bracket_near(start))
         else:
             branch.minimum_near(start)
-        best = branch.lowest()
+        return self.settled(branch, branch.lowest())
+
+    def settled(self, branch, best):
+        """(branch, sample): ``best`` of ``branch``, carried to the V = V0 a0(W)/beta of its own load by a
+        secant on ln V (:meth:`at_own_speed`), its minimum in c found again after a round that moves V by more
+        than REMINIMISE_MISMATCH."""
         speeds, residuals = [], []
         for _ in range(MAX_ROUNDS):
             mismatch = speed_mismatch(self.problem, best.load, branch.speed)
@@ -348,6 +384,13 @@ class TwoEdgeSearch:
                 best = carry(best, branch)
         raise SolveFailure(f"pull-off: V = V0 a0(W)/beta did not settle in {MAX_ROUNDS} rounds with both edges "
                            f"pinned (last W = {best.load:.6g})")
+
+
+def predicted_at(multiplier, older, newer):
+    """The value at ``multiplier`` of a quantity that converges like h^2 = multiplier^-2, from its
+    (multiplier, value) on the two levels before."""
+    (m2, x2), (m1, x1) = older, newer
+    return x1 + (x1 - x2) * (multiplier ** -2 - m1 ** -2) / (m1 ** -2 - m2 ** -2)
 
 
 def carry(sample, branch):
