@@ -35,11 +35,12 @@ starting c) and takes the lowest load met.
 
 :class:`TwoEdgeSearch` marches the branch on a coarse member of the family
 (MARCH_MULTIPLIER), each step at the V of the lowest load met so far, then
-finds the minimum of each Richardson level's W_m(c) next to the previous one's
-and makes V consistent with its load (V = V0 a0/beta, eq. 16) by a secant on
-ln V (docs/model.md §4, "Viscoelastic pull-offs above λ = 3, with both edges
-pinned").  F_T* is taken on each level in the frame of the axis
-(:func:`axis_level`).
+finds the minimum of the first two Richardson levels' W_m(c), each next to the
+one before, and solves each later level once at the minimum the two before
+predict (:meth:`TwoEdgeSearch.predicted`); on every level V is made consistent
+with the load (V = V0 a0/beta, eq. 16) by a secant on ln V (docs/model.md §4,
+"Viscoelastic pull-offs above λ = 3, with both edges pinned").  F_T* is taken
+on each level in the frame of the axis (:func:`axis_level`).
 """
 from __future__ import annotations
 
@@ -299,8 +300,8 @@ class TwoEdgeSearch:
         Why one solve is enough.  The minimum's c and load converge like h^2 (h = 1/multiplier), so the last
         two levels predict both to O(h^4) (:func:`predicted_at`).  W is stationary in c at the minimum: the
         prediction's error in c changes W by its square, far inside W's estimate.  F_T* is not stationary,
-        but its error from c is then O(h^4), which the extrapolation in h^2 does not see, where the parabolas
-        of :meth:`at_own_speed` leave c to within their tolerance, MINIMUM_RTOL |W| by the curvature.  The
+        but its error from c is then O(h^4), which the extrapolation in h^2 does not see (the parabolas of
+        :meth:`at_own_speed` locate c only to their tolerance, MINIMUM_RTOL |W| by the curvature).  The
         predicted load gives V = V0 a0(W)/beta to within 1e-8-1e-6 in ln V, so that one round of the secant,
         or none, is left.  At lam = 5, k = 1e-3, V0 = 1 the levels m = 1 and 1.41 had taken 6 and 5 solves each
         (parabola and rounds in V); their minima moved by 3.5e-5 and 1.7e-5 in c, and the prediction from the
