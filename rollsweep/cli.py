@@ -29,6 +29,7 @@ from .model import (
     check_V0,
     validate_problem,
 )
+from .timelimit import time_limit
 
 #: how ``rollsweep solve`` spells the solver settings in its errors.
 SETTING_OPTIONS = {"tol": "--tol", "atol": "--atol", "N": "--N", "L": "--L"}
@@ -179,6 +180,13 @@ def main(verbose):
         log_to_stderr(logging.INFO if verbose == 1 else logging.DEBUG)
 
 
+#: the wall-clock limit of one case (rollsweep.timelimit); past it the case is reported as failed
+TIME_LIMIT_OPTION = click.option(
+    "--time-limit", "seconds", type=click.FloatRange(min=0, min_open=True), default=None, metavar="SECONDS",
+    help="Stop a case after this many seconds of wall-clock time and report it as failed, with that reason "
+         "(run: per case; run --retry-failed with a larger limit tries such cases again).")
+
+
 @main.command("solve")
 @click.option("--lam", type=float, default=None, callback=_finite("--lam"),
               help="Maugis-Tabor parameter lam > 0.")
@@ -220,8 +228,9 @@ def main(verbose):
 @click.option("--asymptotic", is_flag=True,
               help="No BEM solve: the Persson-Brener estimate with the alpha of the converged large-lam BEM, for "
                    "lam beyond 100 (V0 <= 1, a load, not pull-off); its +- is the error measured against the BEM.")
+@TIME_LIMIT_OPTION
 def solve_command(lam, k, load, V0, V, tol, atol, n_elements, length, as_json, fields_path, adhesion, si, R, E0,
-                  Einf, nu, tau, dgamma, sigma0, w, v, limit, asymptotic):
+                  Einf, nu, tau, dgamma, sigma0, w, v, limit, asymptotic, seconds):
     """Solve one steady rolling case.
 
     Example: rollsweep solve --lam 3 --k 0.001 --W 0.1 --V0 1
@@ -234,12 +243,14 @@ def solve_command(lam, k, load, V0, V, tol, atol, n_elements, length, as_json, f
             raise click.BadParameter("not with --adhesion none (the limit is of the adhesive friction)",
                                      param_hint="--low-speed-limit")
         _refuse(((V, "--V"),), "not used with --adhesion none (give --V0)")
-        return _solve_adhesionless(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path)
+        with time_limit(seconds):
+            return _solve_adhesionless(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path)
     if limit:
         if asymptotic:
             raise click.BadParameter("not with --asymptotic (the limit is a BEM solve)", param_hint="--low-speed-limit")
         _refuse(((V, "--V"),), "not used with --low-speed-limit (the limit V0 -> 0 of the dimensionless case)")
-        return _low_speed_limit(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path, si)
+        with time_limit(seconds):
+            return _low_speed_limit(lam, k, load, V0, tol, atol, n_elements, length, as_json, fields_path, si)
     settings = SolverSettings(tol=tol, atol=atol, N=n_elements, L=length, names=SETTING_OPTIONS)
     if asymptotic:
         _refuse(((n_elements, "--N"), (length, "--L"), (fields_path, "--fields")),
@@ -254,7 +265,8 @@ def solve_command(lam, k, load, V0, V, tol, atol, n_elements, length, as_json, f
         values = _dimensionless_case(lam, k, load, V0, V, bem=not asymptotic)
     if asymptotic:
         return _asymptotic(values, as_json, system)
-    result = get_method("rolling").solve(values, settings, fields=fields_path is not None)
+    with time_limit(seconds):
+        result = get_method("rolling").solve(values, settings, fields=fields_path is not None)
     if fields_path is not None and result.converged:
         _write_npz(fields_path, result)
     if as_json:
@@ -345,7 +357,8 @@ def _si_case(lam, k, load, V0, V, R, E0, Einf, nu, tau, dgamma, sigma0, w, v):
               help="Run only shard I of N (0 <= I < N) into its own archive; combine with 'rollsweep merge'.")
 @click.option("--retry-failed", is_flag=True, help="Also run again the cases archived as failed.")
 @click.option("--progress/--no-progress", default=None, help="Progress bar (default: when stderr is a terminal).")
-def run(spec_file, output, jobs, executor, scheduler, shard, retry_failed, progress):
+@TIME_LIMIT_OPTION
+def run(spec_file, output, jobs, executor, scheduler, shard, retry_failed, progress, seconds):
     """Run the sweep of a YAML spec into an HDF5 archive (resumes an existing one).
 
     Example: rollsweep run configs/quick.yaml -j 2
@@ -360,7 +373,7 @@ def run(spec_file, output, jobs, executor, scheduler, shard, retry_failed, progr
     if progress is None:
         progress = sys.stderr.isatty()
     report = run_sweep(spec, output, executor, jobs, shard_, retry_failed, progress, scheduler,
-                       command=" ".join(sys.argv))
+                       command=" ".join(sys.argv), time_limit=seconds)
     click.echo(_format_report(report))
     if not report.ran and report.not_ok and not report.interrupted:
         n = report.not_ok

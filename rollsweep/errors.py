@@ -49,6 +49,22 @@ class NumericalFailure(RollsweepError):
     """
 
 
+class TimeLimitExceeded(RollsweepError):
+    """A solve ran past the wall-clock limit it was given (:func:`rollsweep.timelimit.time_limit`).
+
+    Not a :class:`NumericalFailure`: no fallback route, shorter step or retry
+    catches it, so a limited solve stops within one Newton iteration of its
+    limit, and the solver's entry point reports it as a failed case.
+    """
+
+    def __init__(self, seconds):
+        super().__init__(seconds)
+        self.seconds = seconds
+
+    def __str__(self):
+        return f"time limit of {self.seconds:g} s exceeded"
+
+
 #: how the reason of a case whose load is below its pull-off load begins.
 BELOW_PULLOFF = "load below pull-off"
 

@@ -26,6 +26,7 @@ import numpy as np
 from scipy import linalg
 
 from ..model import gap_from_logy, lj_pressure, lj_pressure_dlogy
+from ..timelimit import check_time_limit
 from .kernel import influence_matrices, uniform_influence_matrices
 from .materials import Material
 
@@ -192,6 +193,7 @@ class BemSystem:
         it = 0
         while it < max_iter or (it < max_iter + patience and step < CHORD_STEP):
             it += 1
+            check_time_limit()
             F, P, dP, dH = self.residual(s, approach)
             W = float(self.weights @ P)
             g = constraint.value(W, approach, s)

@@ -43,6 +43,7 @@ import numpy as np
 from scipy import linalg
 
 from ..model import gap_from_logy, lj_pressure_d2logy
+from ..timelimit import check_time_limit
 from .equations import STEP_TOL, Constraint
 
 #: Newton iterations on the extended system before it gives up (from a state on F = 0 near the fold it
@@ -376,6 +377,7 @@ def _extended_newton(system, s, approach, extra, newton_step, tangent_of, wordin
     curvature = math.nan
     step = math.inf
     for it in range(1, max_iter + 1):
+        check_time_limit()
         F, _, dP, dH = system.residual(s, approach)
         try:
             ds, dD, dextra, curvature = newton_step(s, extra, F, dP, dH)

@@ -46,6 +46,7 @@ from ..bem.materials import Material
 from ..bem.mesh import uniform_mesh
 from ..errors import InputError, NumericalFailure
 from ..model import check_k, check_V0
+from ..timelimit import check_time_limit
 from .base import SolverResult, guarded, settings_from
 from .richardson import RestartFiner, estimate_with_check, extrapolate, refine
 
@@ -177,6 +178,7 @@ def contact_on_mesh(mesh, material, V0, guess=None, max_iterations=2000):
     j = int(np.clip(np.searchsorted(x, hi) - 1, i + 2, n_el - 1))
     seen = set()
     for iteration in range(1, max_iterations + 1):
+        check_time_limit()
         idx = np.arange(i, j + 1)
         q = np.zeros_like(x)
         q[idx], Delta = _contact_pressure(G[i:j + 1, i:j + 1], x[idx], w[idx])

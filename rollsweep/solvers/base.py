@@ -33,7 +33,7 @@ from typing import ClassVar, Optional
 import numpy as np
 from scipy import linalg
 
-from ..errors import InputError, NumericalFailure
+from ..errors import InputError, NumericalFailure, TimeLimitExceeded
 from ..model import require_finite
 
 #: a uniform mesh needs this many elements, so that its estimate (meshes N/4, N/2, N) has three distinct levels.
@@ -42,6 +42,9 @@ MIN_UNIFORM_ELEMENTS = 32
 MAX_UNIFORM_ELEMENTS = 10_000
 #: what a solver catches as a numerical failure of the case (see the module docstring, item 4).
 NUMERICAL_FAILURES = (NumericalFailure, linalg.LinAlgError)
+#: what ends a case as failed at the solver's entry point: a numerical failure, or the time limit it was given
+#: (:mod:`rollsweep.timelimit`), which nothing inside the solver catches
+CASE_FAILURES = (*NUMERICAL_FAILURES, TimeLimitExceeded)
 
 
 @dataclass(frozen=True)
@@ -167,12 +170,12 @@ def guarded(result):
     """Run a solve, turning a numerical failure into ``converged = False`` with its reason.
 
     Sets ``result.seconds`` at the end in every case.  Only
-    :data:`NUMERICAL_FAILURES` are caught (item 4 of the contract).
+    :data:`CASE_FAILURES` are caught (item 4 of the contract, and the time limit).
     """
     t0 = time.perf_counter()
     try:
         yield result
-    except NUMERICAL_FAILURES as exc:
+    except CASE_FAILURES as exc:
         result.converged = False
         result.accuracy_met = False
         result.reason = str(exc) or type(exc).__name__

@@ -34,7 +34,7 @@ from ..bem.equations import BemSystem
 from ..bem.materials import Material
 from ..bem.mesh import Feature, graded_mesh, uniform_mesh
 from ..model import check_k, check_speed, check_tabor, gap_from_logy, hertz_half_width, jkr_half_width
-from .base import NUMERICAL_FAILURES, SolverResult, settings_from
+from .base import CASE_FAILURES, SolverResult, settings_from
 
 #: element size over the travel of the edges: this fraction of the tensile-peak
 #: width, estimated as 1.1/lam^2 (measured: 0.12 at lam = 3, 0.016 at lam = 10).
@@ -153,7 +153,7 @@ def load_curve(tabor, k, speed, load_max=1.0, N=None, L=None, material=None, max
             rows.append(_observe(system, point))
             if point.t_load > 0 and point.load > minimum and point.load >= load_max:
                 break
-    except NUMERICAL_FAILURES as exc:
+    except CASE_FAILURES as exc:
         reason = str(exc)
     arrays = [np.array(c, dtype=float) for c in (zip(*rows) if rows else [()] * len(_OBSERVED))]
     # the physical branch: everything after the curve's minimum of W (the pull-off); small

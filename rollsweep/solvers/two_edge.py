@@ -55,6 +55,7 @@ from ..bem.adapt import interpolate_state
 from ..bem.equations import CHORD_CONTRACTION, CHORD_STEP, MAX_LOG_STEP, STEP_TOL, BemSystem
 from ..bem.mesh import Mesh
 from ..bem.tracking import warp_nodes
+from ..timelimit import check_time_limit
 from .level import Level, SolveFailure, measure
 from .pinned import (
     MARCH_GROWTH,
@@ -209,6 +210,7 @@ def two_edge_newton(system, s, approach, shift, rows, max_iter=40):
     X, n = system.mesh.nodes, system.size
     step, factors = math.inf, None
     for it in range(1, max_iter + 1):
+        check_time_limit()
         F, _, dP, dH = system.residual(s, approach)
         F = F + 0.5 * X ** 2 - 0.5 * (X - shift) ** 2  # the system's rigid gap is about X = 0
         rhs = -np.concatenate([F, [rows[0] @ s - PEAK_LOG_GAP, rows[1] @ s - PEAK_LOG_GAP]])

@@ -170,8 +170,11 @@ def plan(spec, status, shard=None, retry_failed=False, segment_cases=SEGMENT_CAS
 
 
 def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retry_failed=False,
-              progress=True, scheduler=None, command="", segment_cases=SEGMENT_CASES):
+              progress=True, scheduler=None, command="", segment_cases=SEGMENT_CASES, time_limit=None):
     """Run ``spec`` into its archive (see the module docstring); returns a :class:`SweepReport`.
+
+    ``time_limit`` (seconds, or None) bounds each case's wall-clock time (:mod:`rollsweep.timelimit`): a
+    case past it is archived as failed with that reason, and the run's entry records the limit.
 
     ``segment_cases`` (the length of the warm-start segments) is for benchmarks:
     1 solves every case cold.  Runs into one archive must use one value, or a
@@ -195,7 +198,7 @@ def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retr
         started = archive.now_iso()
         run = {"index": int(run_name), "started": started, "ended": "", "status": "running", "command": command,
                "executor": executor, "spec": spec.text, "spec_sha256": spec.fingerprint, "shard": shard_label(shard),
-               **archive.provenance()}
+               **({"time_limit": float(time_limit)} if time_limit is not None else {}), **archive.provenance()}
         root = {"spec": spec.text, "spec_source": spec.source, "spec_sha256": spec.fingerprint,
                 "started": started, "ended": ""}
         # a run still marked running while we hold the lock was killed (kill -9, node failure)
@@ -203,7 +206,8 @@ def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retr
                   if r.get("status") == "running" and r.get("index")]
         if todo:  # a run with nothing to do leaves no run entry
             archive.commit(path, runs=killed + [(run_name, run)], root=root)
-            _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, scheduler, progress, stop)
+            _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, scheduler, progress, stop,
+                      time_limit)
             run.update(ended=archive.now_iso(), status="interrupted" if report.interrupted else "complete",
                        workers=report.workers, cases_run=report.ran, ok=report.ok, failed=report.failed)
             _commit_journal(path, journal, run=(run_name, run), root={"ended": run["ended"]}, report=report)
@@ -219,7 +223,8 @@ def run_sweep(spec, output=None, executor="process", jobs=None, shard=None, retr
     return report
 
 
-def _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, scheduler, progress, stop):
+def _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, scheduler, progress, stop,
+              time_limit=None):
     from tqdm import tqdm
 
     queue = deque(todo)
@@ -234,7 +239,7 @@ def _dispatch(spec, path, journal, todo, report, run_name, run, executor, jobs, 
         ahead = 1 if pool.workers == 1 else pool.workers + 2
 
         # a task in this process stops between cases when asked; its finished cases are kept
-        extra = (stop.is_set,) if pool.in_process else ()
+        extra = (stop.is_set if pool.in_process else None, time_limit)
         started = time.time()
 
         def show_progress():

@@ -117,7 +117,7 @@ def shard(segs, index, count):
     return mine
 
 
-def run_segment(segment, settings, skip=frozenset(), should_stop=None):
+def run_segment(segment, settings, skip=frozenset(), should_stop=None, time_limit=None):
     """Solve a segment's cases in order, each warm-started from the previous one.
 
     Parameters
@@ -130,12 +130,17 @@ def run_segment(segment, settings, skip=frozenset(), should_stop=None):
         Asked before each case (by a run in this process, ``-j 1``): when it
         says True the cases finished so far are returned and the rest are left
         to a later run, which solves the segment again from its start.
+    time_limit : float, optional
+        Seconds of wall-clock time each case may take (:mod:`rollsweep.timelimit`); past it the case is
+        a failed record with that reason, and the next case starts cold.
 
     Returns
     -------
     list of CaseRecord
     """
     from threadpoolctl import threadpool_limits
+
+    from ..timelimit import time_limit as limit_of_each_case
 
     records = []
     with threadpool_limits(limits=1):
@@ -144,7 +149,8 @@ def run_segment(segment, settings, skip=frozenset(), should_stop=None):
             if should_stop is not None and should_stop():
                 break
             try:
-                record, previous = _solve_case(case, settings, previous)
+                with limit_of_each_case(time_limit):
+                    record, previous = _solve_case(case, settings, previous)
             except Exception as exc:  # a bug must not take the other cases of the segment down
                 record, previous = failed_record(case, f"internal failure ({type(exc).__name__}): {exc}"), None
             if case.key not in skip:
