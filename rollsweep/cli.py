@@ -184,7 +184,8 @@ def main(verbose):
 TIME_LIMIT_OPTION = click.option(
     "--time-limit", "seconds", type=click.FloatRange(min=0, min_open=True), default=None, metavar="SECONDS",
     help="Stop a case after this many seconds of wall-clock time and report it as failed, with that reason "
-         "(run: per case; run --retry-failed with a larger limit tries such cases again).")
+         "(run: each case, and run --retry-failed with a larger limit tries them again; incline: each angle "
+         "and side).")
 
 
 @main.command("solve")
@@ -624,8 +625,9 @@ def _si_system(values, material_file):
                    "100; the stable root only, below V0 = 1).")
 @click.option("--plot", "plot_path", type=OutputPath(make_parents=True), default=None,
               help="Draw v against theta (on and under the plane) to this image (.png, .pdf, .svg).")
+@TIME_LIMIT_OPTION
 def incline(weight, angles, angle_range, under, both, R, E0, Einf, nu, tau, dgamma, sigma0, material_file, tol, jobs,
-            as_json, csv_path, asymptotic, plot_path):
+            as_json, csv_path, asymptotic, plot_path, seconds):
     """The steady speed of a cylinder rolling down an incline (Barquins' experiment).
 
     The stable (low-speed) root of f_T(v) = f sin(theta) is returned, the
@@ -660,7 +662,8 @@ def incline(weight, angles, angle_range, under, both, R, E0, Einf, nu, tau, dgam
             incline_case(system, weight, a, side, asymptotic=asymptotic)  # every input checked before any solve
     sides = ("on", "under") if both else (("under",) if under else ("on",))
     results = incline_sweep(system, weight, angle_list, sides, tol, material, jobs,
-                            progress=sys.stderr.isatty() and len(angle_list) * len(sides) > 1, asymptotic=asymptotic)
+                            progress=sys.stderr.isatty() and len(angle_list) * len(sides) > 1, asymptotic=asymptotic,
+                            time_limit=seconds)
     if as_json:
         rows = [r.to_json_dict() for r in results]
         click.echo(json.dumps(rows[0] if len(rows) == 1 else rows))

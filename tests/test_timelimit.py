@@ -88,3 +88,14 @@ def test_a_sweep_archives_the_cases_past_the_limit_as_failed_and_retries_them_wi
     retry = run_sweep(spec, path, jobs=1, progress=False, retry_failed=True)
     assert (retry.ran, retry.ok, retry.exit_code) == (2, 2, 0)
     assert "time_limit" not in archive.runs(path)[-1]
+
+
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_incline_gives_each_angle_the_limit_and_reports_it(jobs):
+    """In this process and in worker processes (-j 2): each (angle, side) is a case of its own."""
+    out = invoke(["incline", "--weight", "2", "--angle", "2", "--angle", "5", "--R", "0.01", "--E0", "1e6",
+                  "--Einf", "1e9", "--nu", "0.5", "--tau", "0.01", "--dgamma", "0.05", "--sigma0", "6e4", "--json",
+                  "-j", jobs, "--time-limit", TINY])
+    rows = json.loads(out.stdout)
+    assert out.exit_code == 1 and len(rows) == 2
+    assert all(not r["converged"] and "time limit of 1e-09 s exceeded" in r["reason"] for r in rows)

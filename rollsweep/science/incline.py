@@ -431,10 +431,11 @@ def _to_si(system, result):
 
 
 def incline_sweep(system, weight, angles, sides=("on", "under"), tol=1e-3, material=None, jobs=1, progress=False,
-                  asymptotic=False):
-    """InclineResults for every angle and side, solved on ``jobs`` worker processes (theta sweep, Fig. 1b)."""
+                  asymptotic=False, time_limit=None):
+    """InclineResults for every angle and side, solved on ``jobs`` worker processes (theta sweep, Fig. 1b);
+    each (angle, side) within ``time_limit`` seconds when given (:mod:`rollsweep.timelimit`)."""
     cases = [(float(a), side == "under") for side in sides for a in angles]
-    speed = functools.partial(incline_speed, asymptotic=asymptotic)
+    speed = functools.partial(_incline_speed_within, time_limit, asymptotic=asymptotic)
     if jobs == 1:
         from tqdm import tqdm
 
@@ -451,6 +452,15 @@ def incline_sweep(system, weight, angles, sides=("on", "under"), tol=1e-3, mater
         raise
     pool.close()
     return results
+
+
+def _incline_speed_within(seconds, *args, **kwargs):
+    """:func:`incline_speed` under a wall-clock limit of ``seconds`` (None: none); a solve past it makes the
+    case not converged, with the limit in its reason."""
+    from ..timelimit import time_limit
+
+    with time_limit(seconds):
+        return incline_speed(*args, **kwargs)
 
 
 def _finite(value, where):
