@@ -112,8 +112,9 @@ def spacing_converged(samples, integrals, rtol=SPACING_RTOL):
         coarse = (*_merged_pairs(*fine), h[::2] + h[1::2])
         coarsest = (*_merged_pairs(*coarse), coarse[2][::2] + coarse[2][1::2])
         weights = [_weights_from(*level) for level in (fine, coarse, coarsest)]
-        values = [[float(w @ Q[::step]) for w, step in zip(weights, (1, 2, 4))] for Q in spectra]
-        (f1, f2, f4), (p1, p2, _) = values
+        from_gap, from_pressure = spectra
+        f1, f2, f4 = (float(w @ from_gap[::step]) for w, step in zip(weights, (1, 2, 4)))
+        p1, p2 = (float(w @ from_pressure[::step]) for w, step in zip(weights, (1, 2)))  # the check: no residual
         value, previous = spacing_extrapolated(f1, f2), spacing_extrapolated(f2, f4)
         residual = abs(value - previous)
         if residual <= rtol * abs(value) or size >= 2 ** MAX_LOG2_TRANSFORM:
@@ -321,10 +322,8 @@ def low_speed_limit(tabor, k, load, material=None, tol=None, atol=None, settings
     material = material or Material(check_k(k))
     relaxed = Problem(tabor, 1.0, load, 1.0)  # V0 does not enter a relaxed solid
 
-    rtol = SPACING_SHARE * settings.tol
-
     def coefficient(levels):
-        pairs = [level.observed(limit_coefficients, material, rtol) for level in levels]
+        pairs = [level.observed(limit_coefficients, material, cs.spacing_rtol) for level in levels]
         return estimate_with_check([p[0] for p in pairs], [p[1] for p in pairs], LEVEL_RATIO)
 
     cs = CaseSolver(relaxed, Material(1.0), settings, observable=coefficient, require_order=True)
