@@ -22,7 +22,7 @@ from rollsweep.bem.continuation import (
 )
 from rollsweep.bem.equations import BemSystem, Constraint
 from rollsweep.bem.materials import Material
-from rollsweep.bem.mesh import Feature, graded_mesh, uniform_mesh
+from rollsweep.bem.mesh import Feature, graded_mesh, summed_cumulative, uniform_mesh
 from rollsweep.errors import NumericalFailure
 from rollsweep.model import gap_from_logy, logy_from_gap
 
@@ -181,6 +181,22 @@ def test_features_settle_and_peaks_move_by_their_element_size():
     symmetric = features_from_solution(measures, speed=0.05, symmetric=True)
     named = {f.name: f for f in symmetric}
     assert named["peak_left"].left == pytest.approx(-named["peak_right"].left)
+
+
+def test_the_summed_cumulative_by_pieces_is_the_sum_of_the_whole_formulas_to_the_last_bit():
+    """summed_cumulative evaluates each feature's three pieces on their own slices; the meshes it gives must
+    be those of the whole formula summed, bit for bit (features with crossed ends keep the whole formula)."""
+    rng = np.random.default_rng(7)
+    x = np.unique(rng.uniform(-8.0, 8.0, 3000))
+    for _ in range(50):
+        feats = []
+        for _ in range(int(rng.integers(1, 8))):
+            left = rng.uniform(-6.0, 5.0)
+            width = rng.choice([0.0, rng.uniform(0.0, 2.0), -rng.uniform(0.0, 0.05)])
+            feats.append(Feature(left, left + width, 10 ** rng.uniform(-4, -1), rng.choice([0.1, 0.25, 0.5])))
+        points = np.sort(np.concatenate([x, [f.left for f in feats], [f.right for f in feats]]))
+        whole = sum(f.cumulative(points) for f in feats)
+        assert np.array_equal(summed_cumulative(feats, points), whole)
 
 
 def test_graded_meshes_scale_their_elements_with_the_multiplier():

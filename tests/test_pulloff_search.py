@@ -220,3 +220,19 @@ def test_a_walk_at_its_own_speed_moves_v_towards_that_of_its_load_by_at_most_its
     """V = 2 sqrt|W| here, and the walk's mesh is at V = 2 (that of W = -1)."""
     speed = search_at_own_speed()._walk_speed(SimpleNamespace(speed=2.0), SimpleNamespace(load=load), 0.01)
     assert speed == pytest.approx(expected, rel=1e-12)
+
+
+def test_the_secant_on_ln_v_takes_its_own_slope_within_bounds_else_the_one_measured_before():
+    """residual(x) = 0.9 (x - 2): the secant through two iterates lands on the root; with one iterate the step
+    takes the slope given (as a level's first round takes the one measured on the level before), and a
+    secant slope outside the bounds is not used."""
+    def residual(x):
+        return 0.9 * (x - 2.0)
+
+    xs = [0.0, 0.5]
+    assert pulloff.secant_slope(xs, [residual(x) for x in xs], (0.25, 2.0)) == pytest.approx(0.9)
+    assert pulloff.guarded_secant_step(xs, [residual(x) for x in xs], (0.25, 2.0)) == pytest.approx(2.0)
+    assert pulloff.guarded_secant_step([0.0], [residual(0.0)], (0.25, 2.0)) == pytest.approx(1.8)
+    assert pulloff.guarded_secant_step([0.0], [residual(0.0)], (0.25, 2.0), 0.9) == pytest.approx(2.0)
+    assert pulloff.secant_slope(xs, [residual(x) for x in xs], (1.0, 2.0)) is None
+    assert pulloff.guarded_secant_step(xs, [residual(x) for x in xs], (1.0, 2.0), 0.9) == pytest.approx(2.0)

@@ -13,6 +13,7 @@ from rollsweep.bem.mesh import graded_mesh
 from rollsweep.model import logy_from_gap
 from rollsweep.solvers import rolling, two_edge
 from rollsweep.solvers.base import settings_from
+from rollsweep.solvers.comoving import MINIMUM_RTOL
 from rollsweep.solvers.level import friction, guess_measures, measure_state
 from rollsweep.solvers.pinned import interpolation_row
 
@@ -146,9 +147,62 @@ def test_the_later_levels_are_solved_once_at_the_predicted_minimum_and_give_the_
     monkeypatch.setattr(two_edge.TwoEdgeSearch, "predicted", lambda self, multiplier: None)
     minimised = solve(problem)
     assert minimised.converged and minimised.accuracy_met
-    assert [solves.count(m) for m in finest] == [6, 6]  # parabolas, and the rounds in V
+    # parabolas (3 solves), and two rounds in V, the first with the slope of the level before
+    assert [solves.count(m) for m in finest] == [5, 5]
     assert abs(predicted.W - minimised.W) <= predicted.W_error_estimate + minimised.W_error_estimate
     assert abs(predicted.FT_star - minimised.FT_star) <= predicted.error_estimate + minimised.error_estimate
+
+
+def test_the_march_stops_once_the_pinned_peaks_lie_inside_one_bridge_and_finds_the_same_lowest_load(monkeypatch):
+    """The march's tail, where c is below MARCH_BRIDGE of the widest tensile peak, only follows the plateau of a
+    single bridge: cut there, it finds the same lowest sample in fewer solves (lam = 5, k = 1e-3, V0 = 1: 34
+    against 47).  Over the 33 pinned pull-offs measured (stress sample and bench grid) the lowest sample lay at
+    c = 0.24-114 widths, and every result was bit for bit the same."""
+    marches = []
+    march = two_edge.TwoEdgeBranch.march
+
+    def recorded(self, start, speed_of):
+        out = march(self, start, speed_of)
+        marches.append((out[0].edge, out[0].load, len(self.samples)))
+        return out
+
+    monkeypatch.setattr(two_edge.TwoEdgeBranch, "march", recorded)
+    cut = solve(Problem(5.0, K, "pulloff", V0=1.0))
+    monkeypatch.setattr(two_edge, "MARCH_BRIDGE", 0.0)
+    whole = solve(Problem(5.0, K, "pulloff", V0=1.0))
+    (c_cut, w_cut, n_cut), (c_whole, w_whole, n_whole) = marches
+    assert (c_cut, w_cut) == (c_whole, w_whole)
+    assert n_cut <= n_whole - 10
+    assert (cut.W, cut.FT_star) == (whole.W, whole.FT_star)
+
+
+def test_the_first_level_found_by_parabolas_from_the_marchs_vertex_is_brents_minimum(monkeypatch):
+    """The first level's minimum is found from the march's parabola vertex: V settled at that c, parabolas from
+    FIRST_PARABOLA_STEP, then from PARABOLA_STEP (12 solves at lam = 5, V0 = 1, against 18 by bracket, Brent and
+    a minimisation after the first round in V).  Brent on the same branch, bracketed about it, finds a load at
+    most MINIMUM_RTOL |W| lower (the tolerance both searches stop at)."""
+    found, solves = {}, []
+    first_minimum, branch_solve = two_edge.TwoEdgeSearch.first_minimum, two_edge.TwoEdgeBranch.solve
+
+    def kept(self, multiplier):
+        found["branch"], found["best"] = first_minimum(self, multiplier)
+        found["multiplier"] = multiplier
+        return found["branch"], found["best"]
+
+    def counted(self, edge, guess):
+        solves.append(self.multiplier)
+        return branch_solve(self, edge, guess)
+
+    monkeypatch.setattr(two_edge.TwoEdgeSearch, "first_minimum", kept)
+    monkeypatch.setattr(two_edge.TwoEdgeBranch, "solve", counted)
+    res = solve(Problem(5.0, K, "pulloff", V0=1.0))
+    assert res.converged and res.accuracy_met
+    assert solves.count(found["multiplier"]) <= 12
+    branch, best = found["branch"], found["best"]
+    branch.minimum(branch.bracket_near(best))
+    brent = branch.lowest()
+    assert best.load - brent.load <= MINIMUM_RTOL * abs(best.load)
+    assert abs(best.edge - brent.edge) < 1e-4 * best.edge
 
 
 @pytest.mark.slow

@@ -104,6 +104,32 @@ def graded_mesh(features, half_length, multiplier, centre=0.0, size=None):
     return Mesh(boundaries, multiplier=float(multiplier))
 
 
+def summed_cumulative(features, x):
+    """sum_f of :meth:`Feature.cumulative` at the increasing ``x``, the same values to the last bit.
+
+    For a feature with l <= r,
+
+        C_f(x) = -ln(1 + g (l - x)/h)/g            for x < l,
+                 (x - l)/h                         for l <= x <= r,
+                 (r - l)/h + ln(1 + g (x - r)/h)/g  for x > r,
+
+    each piece on its own slice of ``x`` (the whole formula's other terms are zeros there): a pinned pull-off
+    builds a mesh for every solve, about 55 at lam = 5, and the logarithms of all three pieces at every point
+    had taken a third of each build.  A feature with l > r (a contact whose measured ends cross) keeps the
+    whole formula."""
+    total = np.zeros_like(x)
+    for f in features:
+        if f.left > f.right:
+            total += f.cumulative(x)
+            continue
+        g, h = f.growth, f.size
+        i, j = np.searchsorted(x, f.left), np.searchsorted(x, f.right, side="right")
+        total[:i] += -np.log1p(g * (f.left - x[:i]) / h) / g
+        total[i:j] += (x[i:j] - f.left) / h
+        total[j:] += (f.right - f.left) / h + np.log1p(g * (x[j:] - f.right) / h) / g
+    return total
+
+
 @functools.lru_cache(maxsize=16)
 def _equidistribution(features, half_length, centre):
     """(int rho dX, the inverse of its normalised cumulative) on the domain.
@@ -111,18 +137,14 @@ def _equidistribution(features, half_length, centre):
     Shared by every multiplier of one family (the Richardson levels), hence cached.
     """
     a, b = centre - half_length, centre + half_length
-
-    def cumulative(x):
-        return sum(f.cumulative(x) for f in features)
-
-    total = cumulative(np.array([b]))[0] - cumulative(np.array([a]))[0]
-    # invert the monotone cumulative on a grid fine near every feature
+    # invert the monotone cumulative on a grid fine near every feature (its ends are a and b)
     pts = [np.linspace(a, b, 2001)]
     for f in features:
         off = np.geomspace(f.size * 1e-2, 2 * half_length, 400)
         pts += [f.left - off, f.right + off, np.linspace(f.left, f.right, 50)]
     x = np.unique(np.clip(np.concatenate(pts), a, b))
-    S = cumulative(x)
-    S = (S - S[0]) / (S[-1] - S[0])
+    S = summed_cumulative(features, x)
+    total = S[-1] - S[0]
+    S = (S - S[0]) / total
     keep = np.r_[True, np.diff(S) > 0]  # rounding can flatten S where rho is tiny
     return total, interpolate.PchipInterpolator(S[keep], x[keep])

@@ -231,24 +231,24 @@ class PinnedBranch:
                                  options={"xatol": tol})
         return self.lowest().level
 
-    def minimum_near(self, start):
-        """The Level at the minimum of W next to ``start`` (an EdgeSample within a few PARABOLA_STEP of it, as
+    def minimum_near(self, start, step=PARABOLA_STEP):
+        """The Level at the minimum of W next to ``start`` (an EdgeSample within a few ``step`` c of it, as
         the minimum of a neighbouring level or V is): by successive parabolas (:meth:`parabola_minimum`) where
         they settle, else bracketed (:meth:`bracket_near`) and by Brent (:meth:`minimum`)."""
-        found = self.parabola_minimum(start)
+        found = self.parabola_minimum(start, step)
         return found if found is not None else self.minimum(self.bracket_near(self.lowest()))
 
-    def parabola_minimum(self, start):
+    def parabola_minimum(self, start, step=PARABOLA_STEP):
         """The Level at the minimum of W next to ``start`` by successive parabolic interpolation, or None.
 
-        Samples at c -+ PARABOLA_STEP c about ``start`` give the parabola through three; its vertex is solved
+        Samples at c -+ ``step`` c about ``start`` give the parabola through three; its vertex is solved
         and replaces the farthest of them, until the vertex lies within the Brent tolerance of :meth:`minimum`
         (MINIMUM_RTOL |W| by the parabola's curvature) of the lowest sample, which is returned.  None (the
         samples kept for the bracket) when the parabola is not convex, its vertex lies beyond PARABOLA_REACH
         times the three's span, a solve fails, or PARABOLA_SOLVES are spent.  It replaces bracket and Brent
         between Richardson levels, whose minima lie within about 1e-4 c of each other: 3-4 solves against 9
         (lam = 20, k = 1e-3, V0 = 1e3)."""
-        step = PARABOLA_STEP * start.edge
+        step = step * start.edge
         three = [start]
         for sign in (-1.0, 1.0):
             side = self.solve(start.edge + sign * step, start.guess())

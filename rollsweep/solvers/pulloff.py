@@ -160,16 +160,23 @@ def _risen_past(lowest, load, rise=DESCENT_RISE):
     return lowest < 0 and load > lowest + rise * abs(lowest)
 
 
-def guarded_secant_step(x, residual, slopes):
+def guarded_secant_step(x, residual, slopes, fallback=1.0):
     """The next iterate of a root search for residual(x) = 0 whose fixed-point iteration has slope 1: the secant
     step through the last two iterates ``x`` with their ``residual`` when its slope lies strictly within
-    ``slopes`` (low, high), else the fixed-point step x - residual."""
-    slope = 1.0
-    if len(x) > 1 and x[-1] != x[-2]:
-        secant = (residual[-1] - residual[-2]) / (x[-1] - x[-2])
-        low, high = slopes
-        slope = secant if low < secant < high else slope
-    return x[-1] - residual[-1] / slope
+    ``slopes`` (low, high), else the step x - residual/``fallback`` (the fixed-point step, or one with a slope
+    measured before)."""
+    slope = secant_slope(x, residual, slopes)
+    return x[-1] - residual[-1] / (fallback if slope is None else slope)
+
+
+def secant_slope(x, residual, slopes):
+    """The slope of ``residual`` through the last two iterates ``x`` when it lies strictly within ``slopes``
+    (low, high), else None."""
+    if len(x) < 2 or x[-1] == x[-2]:
+        return None
+    secant = (residual[-1] - residual[-2]) / (x[-1] - x[-2])
+    low, high = slopes
+    return secant if low < secant < high else None
 
 
 class PulloffSearch:

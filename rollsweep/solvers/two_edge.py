@@ -56,6 +56,7 @@ from ..bem.equations import CHORD_CONTRACTION, CHORD_STEP, MAX_LOG_STEP, STEP_TO
 from ..bem.mesh import Mesh
 from ..bem.tracking import warp_nodes
 from ..timelimit import check_time_limit
+from .comoving import parabola_vertex
 from .level import Level, SolveFailure, measure
 from .pinned import (
     MARCH_GROWTH,
@@ -66,7 +67,7 @@ from .pinned import (
     PinnedBranch,
     interpolation_row,
 )
-from .pulloff import guarded_secant_step, speed_mismatch
+from .pulloff import guarded_secant_step, secant_slope, speed_mismatch
 
 log = logging.getLogger(__name__)
 
@@ -76,6 +77,11 @@ TWO_EDGE_TABOR = 3.0
 START_LOAD = 0.1
 #: the march in c goes on until c falls below this fraction of its start (the contact is gone) or Newton fails
 MARCH_FLOOR = 1e-4
+#: ... or below this fraction of the state's widest tensile peak (its half-tension width, :func:`.level.measure`):
+#: the pinned points then lie inside one bridge, and W only creeps along its plateau.  Of 33 pinned pull-offs
+#: (the stress test's and bench_pulloff's grid) the lowest load lay at c = 0.24-114 widths; cut here, the march
+#: took 16 % fewer solves and every result was the same to the last bit
+MARCH_BRIDGE = 0.05
 #: the march's largest step in c, a fraction of c (twice the elastic march's, :data:`.pinned.MARCH_MAX_STEP`) ...
 MARCH_MAX_STEP = 0.1
 #: ... and where W is flat, |dW/d ln c| below MARCH_FLAT_SLOPE |W| (the long tail of a shrinking contact); at
@@ -92,6 +98,9 @@ MAX_SOLVES = 400
 #: k = 1e-3, V0 = 0.1 (7e-7 |W|), six times the estimate; at 1e-8 four cases at lam = 5-30 lay within 4e-8 of the
 #: same levels settled to 1e-10 (docs/measurements.md)
 SPEED_RTOL = 1e-8
+#: the first level's parabolas start from samples this fraction of c either side of the march's vertex (which
+#: lay 1-2 % of c from the level's minimum at lam = 5, k = 1e-3, V0 = 1)
+FIRST_PARABOLA_STEP = 0.01
 #: a round on V that moves it by more than this in ln V finds the minimum in c again
 #: (:meth:`TwoEdgeSearch.at_own_speed`)
 REMINIMISE_MISMATCH = 1e-4
@@ -145,14 +154,16 @@ class TwoEdgeBranch(PinnedBranch):
         return out
 
     def march(self, start, speed_of):
-        """The lowest sample of the branch from ``start``: c shrinks by steps of MARCH_STEP c (growing by
+        """(the lowest sample of the branch from ``start``, the c of the parabola's vertex through it and its
+        neighbours, :func:`march_vertex`): c shrinks by steps of MARCH_STEP c (growing by
         MARCH_GROWTH up to MARCH_MAX_STEP, or MARCH_FLAT_STEP where W is flat, halved after a failure) until
-        Newton fails or c falls below MARCH_FLOOR of its start, past every internal minimum.  Each step is
+        Newton fails, or c falls below MARCH_FLOOR of its start or MARCH_BRIDGE of the widest tensile peak
+        (:func:`bridged`), past every internal minimum.  Each step is
         solved at V = ``speed_of(W)`` of the lowest load W met so far (a V that follows the deepest minimum, so
         that the lowest one at the march's last V is the one found)."""
         path, step = [start], MARCH_STEP
         lowest = start
-        while step >= MARCH_MIN_STEP and path[-1].edge > MARCH_FLOOR * start.edge:
+        while step >= MARCH_MIN_STEP and path[-1].edge > MARCH_FLOOR * start.edge and not bridged(path[-1]):
             self.speed = speed_of(lowest.load)
             new = self.solve(path[-1].edge * (1.0 - step), path[-1].guess())
             if new is None:
@@ -167,7 +178,7 @@ class TwoEdgeBranch(PinnedBranch):
                                f"and {path[-1].edge:.6g}")
         log.info("lam = %.4g: march with both edges pinned, %d solves: lowest W = %.7g at c = %.6g, V = %.6g",
                  self.tabor, len(path), lowest.load, lowest.edge, lowest.level.system.speed)
-        return lowest
+        return lowest, march_vertex(path, path.index(lowest))
 
     def first(self, guess):
         """The sample pinned at the peaks of ``guess`` = (X, s, Delta, measures, shift), or None."""
@@ -193,6 +204,21 @@ class TwoEdgeBranch(PinnedBranch):
         self.samples.append(sample)
         return sample
 
+
+
+def march_vertex(path, i):
+    """The c of the vertex of the parabola through the march's samples ``i`` - 1, ``i``, ``i`` + 1 in (c, W)
+    (their V differ a little), or that of sample ``i`` when the parabola is not convex or its vertex lies
+    outside the two neighbours."""
+    points = sorted((smp.edge, smp.load) for smp in path[i - 1:i + 2])
+    vertex, curvature = parabola_vertex(points)
+    return vertex if curvature > 0 and points[0][0] < vertex < points[2][0] else path[i].edge
+
+
+def bridged(sample):
+    """Whether the pinned peaks of ``sample`` lie closer than MARCH_BRIDGE of its widest tensile peak."""
+    found = measure(sample.level)
+    return sample.edge < MARCH_BRIDGE * max(found["width_left"], found["width_right"])
 
 
 def two_edge_newton(system, s, approach, shift, rows, max_iter=40):
@@ -272,6 +298,9 @@ class TwoEdgeSearch:
         self.branch = self.best = None
         #: (multiplier, c, W) of each level so far
         self.minima = []
+        #: the slope of the mismatch in ln V against ln V last measured by a secant (:meth:`settled`): a
+        #: level's first round takes it instead of the fixed-point step's 1
+        self.speed_slope = 1.0
 
     def level(self, multiplier, levels=None):
         """The Richardson level of ``multiplier`` in the axis frame (:func:`axis_level`), at the minimum of its
@@ -320,15 +349,33 @@ class TwoEdgeSearch:
     def first_minimum(self, multiplier):
         """(branch, its lowest sample) of the first level: the loaded start pinned at its peaks, marched on the
         family's member of MARCH_MULTIPLIER times ``multiplier`` (:meth:`TwoEdgeBranch.march`), and its lowest
-        load found again at ``multiplier`` and at its own V (:meth:`at_own_speed`)."""
+        load found again at ``multiplier`` and at its own V.
+
+        The march's vertex is solved on the level's mesh and carried to the V of its own load at that c
+        (:meth:`settled`, without finding the minimum again: W is stationary in c there, so a c a few % off
+        changes that V by the square of it); the minimum is then found by parabolas from a spacing of
+        FIRST_PARABOLA_STEP c, and again from PARABOLA_STEP c about the lowest sample
+        (:meth:`rollsweep.solvers.pinned.PinnedBranch.minimum_near`), and settled in V once more.  At lam = 5,
+        k = 1e-3, V0 = 1 this took 12 solves where bracket, Brent and the rounds in V with a minimisation after
+        the first had taken 18.  The second, narrow round is needed: the wide parabolas stop with their lowest
+        sample within the tolerance of the vertex, up to 2e-5 c off, and F_T* (not stationary in c) then moved
+        by up to 0.74 of its estimate against the same levels minimised to 1e-13 |W|; with it, within 0.006."""
         speed = self.speed_of(math.inf)
         start, half = self.loaded_start(speed)
         branch = TwoEdgeBranch(self.owner, self.problem.tabor, speed, half, MARCH_MULTIPLIER * multiplier, start[3])
         first = branch.first(start)
         if first is None:
             raise SolveFailure("pull-off: the loaded start could not be pinned at its peaks")
-        lowest = branch.march(first, self.speed_of)
-        return self.at_own_speed(branch.at_speed(self.speed_of(lowest.load), multiplier), lowest, bracket=True)
+        lowest, vertex = branch.march(first, self.speed_of)
+        branch = branch.at_speed(self.speed_of(lowest.load), multiplier)
+        start = branch.solve(vertex, lowest.guess())
+        if start is None:
+            raise SolveFailure(f"pull-off: the march's lowest state could not be solved at c = {vertex:.6g} on the "
+                               "first level's mesh")
+        branch, start = self.settled(branch, start, reminimise=False)
+        branch.minimum_near(start, FIRST_PARABOLA_STEP)
+        branch.minimum_near(branch.lowest())
+        return self.settled(branch, branch.lowest())
 
     def speed_of(self, lowest):
         """The V a march solves at once the ``lowest`` load met is known: that of the lower of it and the
@@ -348,27 +395,22 @@ class TwoEdgeSearch:
             owner.count(route.iterations)
         return (*level.guess(), measure(level), 0.0), 0.5 * level.mesh.length
 
-    def at_own_speed(self, branch, near, bracket=False):
+    def at_own_speed(self, branch, near):
         """(branch, its lowest sample): the member of ``branch``'s family at V = V0 a0(W)/beta of that sample's
         own load, from ``near`` (a sample next to the minimum, of another V or multiplier).
 
-        The minimum at the V of ``branch`` is found next to ``near`` carried to it (:func:`carry`): bracketed
-        and by Brent after the march (``bracket``; the coarse march's minimum lies a few % of c away), else by
+        The minimum at the V of ``branch`` is found next to ``near`` carried to it (:func:`carry`) by
         parabolas (:meth:`rollsweep.solvers.pinned.PinnedBranch.minimum_near`); then a secant on ln V.  A round
         that moves V by less than REMINIMISE_MISMATCH in ln V only carries the minimum to the new V at the same
         c: W is stationary in c there, so that c's move, about 0.07 c per unit of ln V (measured at lam = 20,
         V0 = 0.1), changes W by its square; a larger move finds the minimum again."""
-        start = carry(near, branch)
-        if bracket:
-            branch.minimum(branch.bracket_near(start))
-        else:
-            branch.minimum_near(start)
+        branch.minimum_near(carry(near, branch))
         return self.settled(branch, branch.lowest())
 
-    def settled(self, branch, best):
+    def settled(self, branch, best, reminimise=True):
         """(branch, sample): ``best`` of ``branch``, carried to the V = V0 a0(W)/beta of its own load by a
         secant on ln V (:meth:`at_own_speed`), its minimum in c found again after a round that moves V by more
-        than REMINIMISE_MISMATCH."""
+        than REMINIMISE_MISMATCH (unless not ``reminimise``: then at the same c throughout)."""
         speeds, residuals = [], []
         for _ in range(MAX_ROUNDS):
             mismatch = speed_mismatch(self.problem, best.load, branch.speed)
@@ -379,8 +421,11 @@ class TwoEdgeSearch:
                 return branch, best
             speeds.append(math.log(branch.speed))
             residuals.append(-mismatch)
-            branch = branch.at_speed(math.exp(guarded_secant_step(speeds, residuals, SECANT_SLOPES)))
-            if abs(mismatch) > REMINIMISE_MISMATCH:
+            measured = secant_slope(speeds, residuals, SECANT_SLOPES)
+            self.speed_slope = self.speed_slope if measured is None else measured
+            branch = branch.at_speed(math.exp(guarded_secant_step(speeds, residuals, SECANT_SLOPES,
+                                                                  self.speed_slope)))
+            if reminimise and abs(mismatch) > REMINIMISE_MISMATCH:
                 branch.minimum_near(carry(best, branch))
                 best = branch.lowest()
             else:
