@@ -3,6 +3,7 @@
 A stall is forced at the first continuation of a case, and the route's answer is held against the branch traced
 on one fine mesh, or against the pull-off that the continuation along the fold finds.
 """
+import math
 import pickle
 from types import SimpleNamespace
 
@@ -139,12 +140,12 @@ def test_a_loaded_continuation_that_would_stall_goes_on_from_an_extrapolated_sta
 
 
 
-def stall_light_loads(monkeypatch):
-    """From here on a continuation in lam at a load below ROUTE_LOAD stalls where it starts."""
+def stall_light_loads(monkeypatch, below=rolling.ROUTE_LOAD):
+    """From here on a continuation in lam at a load below ``below`` stalls where it starts."""
     original = rolling.CaseSolver.continue_in_tabor
 
     def continue_in_tabor(self, stage, level, tabor, half):
-        if not stage.pulloff and stage.target < rolling.ROUTE_LOAD:
+        if not stage.pulloff and stage.target < below:
             raise TaborStall(stage.tabor, level)
         return original(self, stage, level, tabor, half)
 
@@ -172,6 +173,28 @@ def test_the_route_load_keeps_a_held_speed(monkeypatch):
     assert "then in W at lam = 12" in res.reason and "then in W" not in direct.reason
     assert res.V == direct.V == 0.5
     assert res.FT_star == pytest.approx(direct.FT_star, abs=res.error_estimate + direct.error_estimate)
+
+
+def test_a_route_load_whose_continuation_stalls_too_is_reached_from_the_next(monkeypatch):
+    """lam = 12, k = 1e-3, W = 0.3, V = 0.5 with every continuation in lam below the last route load stalled:
+    W = 0.3 is reached from W = 1, W = 1 from W = 3 and W = 3 from W = 10 (as lam = 100, k = 0.1, V0 = 1e-3,
+    whose continuation stalls at W = 0.1 and at W = 1), each followed down in W; the same F_T* as the
+    continuation in lam at W = 0.3.  With the last route load stalled as well, the case fails, naming every
+    stall."""
+    direct = solve(Problem(12.0, 1e-3, 0.3, V=0.5))
+    stall_light_loads(monkeypatch, below=rolling.ROUTE_LOADS[-1])
+    res = solve(Problem(12.0, 1e-3, 0.3, V=0.5))
+    assert res.converged and res.accuracy_met, res.reason
+    assert "continued in lam at W = 1 instead, then in W at lam = 12" in res.reason
+    assert "at W = 1: continuation in lam stalled at lam = 1: continued in lam at W = 3 instead" in res.reason
+    assert "at W = 1: at W = 3: continuation in lam stalled at lam = 1: continued in lam at W = 10" in res.reason
+    assert res.FT_star == pytest.approx(direct.FT_star, abs=res.error_estimate + direct.error_estimate)
+    stall_light_loads(monkeypatch, below=math.inf)
+    failed = solve(Problem(12.0, 1e-3, 0.3, V=0.5))
+    assert not failed.converged
+    assert failed.reason == ("continuation in lam stalled at lam = 1, and at W = 1: continuation in lam stalled "
+                             "at lam = 1, and at W = 3: continuation in lam stalled at lam = 1, and at W = 10 at "
+                             "lam = 1")
 
 
 @pytest.mark.parametrize("fold_found", [True, False], ids=["fold-found", "no-fold-found"])

@@ -153,6 +153,16 @@ def test_the_later_levels_are_solved_once_at_the_predicted_minimum_and_give_the_
     assert abs(predicted.FT_star - minimised.FT_star) <= predicted.error_estimate + minimised.error_estimate
 
 
+def test_the_marchs_vertex_is_that_of_the_parabola_through_its_lowest_sample_and_neighbours():
+    def sample(c, load):
+        return SimpleNamespace(edge=c, load=load)
+
+    path = [sample(c, 2.0 * (c - 0.3) ** 2 - 4.0) for c in (0.5, 0.4, 0.33, 0.27)]
+    assert two_edge.march_vertex(path, 2) == pytest.approx(0.3, rel=1e-12)
+    flat = [sample(0.5, -2.5), sample(0.4, -2.5), sample(0.3, -2.5)]
+    assert two_edge.march_vertex(flat, 1) == 0.4  # no curvature: the sample's own c
+
+
 def test_the_march_stops_once_the_pinned_peaks_lie_inside_one_bridge_and_finds_the_same_lowest_load(monkeypatch):
     """The march's tail, where c is below MARCH_BRIDGE of the widest tensile peak, only follows the plateau of a
     single bridge: cut there, it finds the same lowest sample in fewer solves (lam = 5, k = 1e-3, V0 = 1: 34

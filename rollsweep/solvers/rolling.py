@@ -176,8 +176,13 @@ FAST_FOLD_SPEED = 1.0
 EASY_STEP_ITERATIONS = 15
 #: a loaded case below this load whose continuation in lam stalls is continued in lam at this load instead, and
 #: then in W down to its own load (:meth:`CaseSolver.down_from_route_load`): at lam = 100, k = 1e-3, W = 0.1,
-#: V0 = 1e-3 the continuation in lam stalls at 54.77, and at W = 1 it reaches lam = 100
+#: V0 = 1e-3 the continuation in lam stalls at 54.77, and at W = 1 it reaches lam = 100.  A stalled pull-off is
+#: unloaded from this load (:meth:`CaseSolver.unloaded_from_route_load`)
 ROUTE_LOAD = 1.0
+#: the loads a stalled loaded case is reached from, lowest first: the first above the case's own load, and from a
+#: route load whose own continuation stalls, the next (at lam = 100, k = 0.1, V0 = 1e-3 the continuation in lam
+#: stalls at W = 0.1 (lam = 73.08) and at W = 1 (44.89), and reaches lam = 100 at W = 3 and 10)
+ROUTE_LOADS = (ROUTE_LOAD, 3.0, 10.0)
 #: largest factor on W per step of the continuation in W, and the factor closest to 1 it tries before it gives up
 #: (at lam = 100, k = 1e-3, V0 = 1e-3 from W = 1, 0.999 stalled at W = 0.985: steps of 0.1 % needed 12-20
 #: Newton iterations there and some failed; with 0.9999 it reached W = 0.1)
@@ -497,8 +502,8 @@ class CaseSolver:
         fails, the start is made again along the fold.  Any other viscoelastic
         pull-off above TRACKING_TABOR starts from the pull-off at that lam
         (:meth:`pulloff_below`), whose fold is the branch's lowest there.
-        A loaded case below ROUTE_LOAD whose continuation in lam stalls is
-        continued in lam at ROUTE_LOAD and then in W (:meth:`down_from_route_load`).
+        A loaded case below the largest of ROUTE_LOADS whose continuation in lam stalls is
+        continued in lam at the next of them and then in W (:meth:`down_from_route_load`).
         """
         goal = self.stage
         comoving = goal.pulloff and self.pulloff.comoving
@@ -514,7 +519,7 @@ class CaseSolver:
                 log.info("lam = %.4g: %s", goal.tabor, stall)
                 if stage.pulloff and self.pulloff.descends:  # (a viscoelastic pull-off off the low-speed path)
                     return self.pulloff_at_goal_tabor(goal, (stage.tabor, level.load), stall, half)
-                if stage.pulloff or not 0.0 < goal.target < ROUTE_LOAD:
+                if stage.pulloff or not 0.0 < goal.target < ROUTE_LOADS[-1]:
                     raise
                 return self.down_from_route_load(goal, stall, half)
         if comoving:
@@ -668,11 +673,11 @@ class CaseSolver:
             return self.pulloff.descend(level)
         return self.pulloff.lowest_beyond(fold, keep=True)
 
-    def route_notes(self, route):
-        """Keep the notes of a ``route`` solver at W = ROUTE_LOAD, said to be its own; once each (the pull-off
+    def route_notes(self, route, load=ROUTE_LOAD):
+        """Keep the notes of a ``route`` solver at W = ``load``, said to be its own; once each (the pull-off
         unloaded from there makes one route per round on V)."""
         for note in route.notes:
-            note = f"at W = {ROUTE_LOAD:g}: {note}"
+            note = f"at W = {load:g}: {note}"
             if note not in self.notes:  # (logged by the route solver as it happened)
                 self.notes.append(note)
 
@@ -697,24 +702,29 @@ class CaseSolver:
 
     def down_from_route_load(self, goal, stall, half):
         """The loaded case at the goal's lam where its continuation in lam stalled (``stall``): the same case at
-        W = ROUTE_LOAD from its own cold start, continued in W down to the goal's load (:meth:`continue_in_load`).
+        the first of ROUTE_LOADS above the goal's load, from its own cold start (itself reached from the next
+        route load where its continuation stalls too), continued in W down to the goal's load
+        (:meth:`continue_in_load`).
 
         At lam = 100, k = 1e-3, W = 0.1, V0 = 1e-3 the continuation in lam stalls at 54.77, where the surfaces
         behind the leading edge come into contact over a bead about one peak width wide (docs/model.md §4); at
         W = 1 it reaches lam = 100, and the branch followed down from there has the bead in contact (the leading
-        gap's zero at X = 1.929, at the bead).
+        gap's zero at X = 1.929, at the bead).  At k = 0.1 the continuation stalls at W = 1 as well (lam =
+        44.89) and reaches lam = 100 at W = 3 and 10.
         """
-        route = CaseSolver(self.problem.at_load(ROUTE_LOAD), self.material, self.settings, low_speed=self.low_speed)
+        load = next(w for w in ROUTE_LOADS if w > goal.target)
+        route = CaseSolver(self.problem.at_load(load), self.material, self.settings, low_speed=self.low_speed)
         try:
             level = route.cold_start(half)
         except TaborStall as again:
-            raise SolveFailure(f"{stall}, and at W = {ROUTE_LOAD:g} at lam = {again.tabor:.4g}") from None
+            raise SolveFailure(f"{stall}, and at W = {load:g} at lam = {again.tabor:.4g}") from None
+        except SolveFailure as failed:  # (its own route from the next route load failed)
+            raise SolveFailure(f"{stall}, and at W = {load:g}: {failed}") from None
         finally:
             self.count(route.iterations)
-        self.route_notes(route)
+        self.route_notes(route, load)
         level = self.continue_in_load(level, goal.target, 0.5 * level.mesh.length)
-        self.note(f"{stall}: continued in lam at W = {ROUTE_LOAD:g} instead, then in W at lam = "
-                  f"{goal.tabor:.4g}")
+        self.note(f"{stall}: continued in lam at W = {load:g} instead, then in W at lam = {goal.tabor:.4g}")
         return level
 
     def continue_in_load(self, level, target, half):

@@ -208,8 +208,8 @@ class TwoEdgeBranch(PinnedBranch):
 
 def march_vertex(path, i):
     """The c of the vertex of the parabola through the march's samples ``i`` - 1, ``i``, ``i`` + 1 in (c, W)
-    (their V differ a little), or that of sample ``i`` when the parabola is not convex or its vertex lies
-    outside the two neighbours."""
+    (their V differ a little), or that of sample ``i`` where the three loads leave the parabola without
+    curvature (the lowest of three is otherwise the middle one, and the vertex lies between the others)."""
     points = sorted((smp.edge, smp.load) for smp in path[i - 1:i + 2])
     vertex, curvature = parabola_vertex(points)
     return vertex if curvature > 0 and points[0][0] < vertex < points[2][0] else path[i].edge
