@@ -215,6 +215,26 @@ def test_the_first_level_found_by_parabolas_from_the_marchs_vertex_is_brents_min
     assert abs(best.edge - brent.edge) < 1e-4 * best.edge
 
 
+def test_where_the_marchs_vertex_does_not_solve_at_once_its_lowest_state_is_carried_there(monkeypatch):
+    """The first level's first solve (the march's vertex on the level's mesh) failing, the march's lowest state
+    is carried to the level's V at its own c instead; the pull-off is the same within its estimates."""
+    problem = Problem(5.0, K, "pulloff", V0=1.0)
+    plain = solve(problem)
+    branch_solve, failed = two_edge.TwoEdgeBranch.solve, []
+
+    def first_fails(self, edge, guess):
+        if self.multiplier == 0.5 and not failed:
+            failed.append(edge)
+            return None
+        return branch_solve(self, edge, guess)
+
+    monkeypatch.setattr(two_edge.TwoEdgeBranch, "solve", first_fails)
+    carried = solve(problem)
+    assert failed and carried.converged and carried.accuracy_met
+    assert abs(carried.W - plain.W) <= carried.W_error_estimate + plain.W_error_estimate
+    assert abs(carried.FT_star - plain.FT_star) <= carried.error_estimate + plain.error_estimate
+
+
 @pytest.mark.slow
 def test_the_pulloff_at_lam_20_and_v0_0_1_is_the_bridge_below_the_first_minimum_of_w():
     """lam = 20, k = 1e-3, V0 = 0.1: W(c) has a first minimum at -4.715 (c = 2.48, V = 0.2452), which the

@@ -369,9 +369,8 @@ class TwoEdgeSearch:
         lowest, vertex = branch.march(first, self.speed_of)
         branch = branch.at_speed(self.speed_of(lowest.load), multiplier)
         start = branch.solve(vertex, lowest.guess())
-        if start is None:
-            raise SolveFailure(f"pull-off: the march's lowest state could not be solved at c = {vertex:.6g} on the "
-                               "first level's mesh")
+        if start is None:  # (one solve from the march's lowest state was not enough: carried in V at its c)
+            start = carry(lowest, branch)
         branch, start = self.settled(branch, start, reminimise=False)
         branch.minimum_near(start, FIRST_PARABOLA_STEP)
         branch.minimum_near(branch.lowest())
