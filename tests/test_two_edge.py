@@ -235,6 +235,28 @@ def test_where_the_marchs_vertex_does_not_solve_at_once_its_lowest_state_is_carr
     assert abs(carried.FT_star - plain.FT_star) <= carried.error_estimate + plain.error_estimate
 
 
+def test_where_the_loaded_start_fails_the_search_starts_from_the_first_route_load_that_solves(monkeypatch):
+    """The march needs a loaded state on the branch, not one at W = 0.1: with that cold start failing, the
+    search starts from W = 1 (as lam = 100, k = 0.1, V0 = 1e-5 might, whose W = 0.1 start is reached only by a
+    continuation in W that stalls), says so, and finds the same pull-off within its estimates."""
+    problem = Problem(5.0, K, "pulloff", V0=1.0)
+    plain = solve(problem)
+    cold_start = rolling.CaseSolver.cold_start
+
+    def failing_at_start_load(self, half):
+        if self.stage.target == two_edge.START_LOAD:
+            raise rolling.SolveFailure("forced")
+        return cold_start(self, half)
+
+    monkeypatch.setattr(rolling.CaseSolver, "cold_start", failing_at_start_load)
+    res = solve(problem)
+    assert res.converged and res.accuracy_met, res.reason
+    assert "loaded start of the search with both edges pinned failed (at W = 0.1: forced)" in res.reason
+    assert "so it was made at W = 1" in res.reason
+    assert abs(res.W - plain.W) <= res.W_error_estimate + plain.W_error_estimate
+    assert abs(res.FT_star - plain.FT_star) <= res.error_estimate + plain.error_estimate
+
+
 @pytest.mark.slow
 def test_the_pulloff_at_lam_20_and_v0_0_1_is_the_bridge_below_the_first_minimum_of_w():
     """lam = 20, k = 1e-3, V0 = 0.1: W(c) has a first minimum at -4.715 (c = 2.48, V = 0.2452), which the

@@ -384,15 +384,32 @@ class TwoEdgeSearch:
     def loaded_start(self, speed):
         """((X, s, Delta, measures, 0), half): the state at W = START_LOAD and V = ``speed``, held (the solver's
         cold start of that case), and the half-length of its domain, which the continuation in lam grows with
-        the edges (every mesh of the branch has that domain)."""
+        the edges (every mesh of the branch has that domain).
+
+        Where that cold start fails, the state at the first of the route loads
+        (:data:`rollsweep.solvers.rolling.ROUTE_LOADS`) whose own cold start succeeds: the march needs a loaded
+        state on the branch, not one at a given load, so the continuation in W down from a route load that a
+        stalled cold start makes (and that can fail, as at lam = 100, k = 0.1, V0 = 1e-5, where it stalled at
+        once from W = 1) is not needed."""
+        from .rolling import ROUTE_LOADS  # (rolling imports this module)
+
         owner = self.owner
-        problem = self.problem.at_load(START_LOAD, speed=speed)
-        route = type(owner)(problem, owner.material, owner.settings, low_speed=owner.low_speed)
-        try:
-            level = route.cold_start(self.half)
-        finally:
-            owner.count(route.iterations)
-        return (*level.guess(), measure(level), 0.0), 0.5 * level.mesh.length
+        failures = []
+        for load in (START_LOAD, *ROUTE_LOADS):
+            problem = self.problem.at_load(load, speed=speed)
+            route = type(owner)(problem, owner.material, owner.settings, low_speed=owner.low_speed)
+            try:
+                level = route.cold_start(self.half)
+            except SolveFailure as exc:
+                failures.append(f"at W = {load:g}: {exc}")
+                continue
+            finally:
+                owner.count(route.iterations)
+            if failures:
+                owner.note(f"pull-off: the loaded start of the search with both edges pinned failed "
+                           f"({'; '.join(failures)}), so it was made at W = {load:g}")
+            return (*level.guess(), measure(level), 0.0), 0.5 * level.mesh.length
+        raise SolveFailure(f"pull-off: no loaded start for the search with both edges pinned ({'; '.join(failures)})")
 
     def at_own_speed(self, branch, near):
         """(branch, its lowest sample): the member of ``branch``'s family at V = V0 a0(W)/beta of that sample's
