@@ -31,7 +31,8 @@ k = 2.37e-3, V0 = 0.437) has its lowest load at -3.0659234 against the descent's
 estimates.  Up to lam = 3 the 7 sampled agree too, and the direct folds are 5-10
 times cheaper there (TWO_EDGE_TABOR).  The march here therefore follows
 W(c) from the loaded state until the contact is gone (MARCH_FLOOR of the
-starting c) and takes the lowest load met.
+starting c) or has shrunk inside one tensile peak (MARCH_BRIDGE), and takes
+the lowest load met.
 
 :class:`TwoEdgeSearch` marches the branch on a coarse member of the family
 (MARCH_MULTIPLIER), each step at the V of the lowest load met so far, then
@@ -73,7 +74,8 @@ log = logging.getLogger(__name__)
 
 #: a viscoelastic pull-off on automatic meshes takes this route above this lam (see the module docstring)
 TWO_EDGE_TABOR = 3.0
-#: the branch starts from the loaded state at this load and the search's first V
+#: the branch starts from the loaded state at this load and the search's first V (or, where that cold start
+#: fails, at the first route load whose cold start succeeds: :meth:`TwoEdgeSearch.loaded_start`)
 START_LOAD = 0.1
 #: the march in c goes on until c falls below this fraction of its start (the contact is gone) or Newton fails
 MARCH_FLOOR = 1e-4
