@@ -12,6 +12,7 @@ error estimates.
 
     python scripts/bench_pulloff.py                      # lam 3, 10 for k = 1 and 1e-3 at V0 = 1
     python scripts/bench_pulloff.py --lam 3 10 30 --k 1  # the JKR column
+    python scripts/bench_pulloff.py --lam 5 10 --k 1e-3 --V0 0.1 1 10 1000 --repeat 3
 """
 from __future__ import annotations
 
@@ -22,11 +23,18 @@ import time
 from rollsweep.model import JKR_PULLOFF_LOAD, Problem
 from rollsweep.solvers.rolling import solve
 
+#: each time is the shortest of this many solves (``--repeat``): the solves are deterministic, and the shortest
+#: is the one least disturbed by whatever else the machine runs
+REPEAT = 1
+
 
 def timed(problem):
-    start = time.perf_counter()
-    result = solve(problem)
-    return result, time.perf_counter() - start
+    times = []
+    for _ in range(REPEAT):
+        start = time.perf_counter()
+        result = solve(problem)
+        times.append(time.perf_counter() - start)
+    return result, min(times)
 
 
 def main():
@@ -34,7 +42,10 @@ def main():
     ap.add_argument("--lam", type=float, nargs="+", default=[3.0, 10.0])
     ap.add_argument("--k", type=float, nargs="+", default=[1.0, 1e-3])
     ap.add_argument("--V0", type=float, nargs="+", default=[1.0])
+    ap.add_argument("--repeat", type=int, default=1, help="time each solve as the shortest of this many")
     args = ap.parse_args()
+    global REPEAT
+    REPEAT = args.repeat
     print("| lam | k | V0 | loaded time (s) | pull-off time (s) | ratio | W_po | estimate | met | JKR error "
           "| held V: time (s), ratio, W_po - W_po(V0), estimates |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
