@@ -56,6 +56,28 @@ def test_newton_converges_quadratically_near_a_solution(system, loaded):
     assert np.max(np.abs(near.s - loaded.s)) < 1e-9
 
 
+def test_a_system_at_a_nearby_speed_from_the_derivatives_solves_as_the_assembled_one():
+    """A viscoelastic system moved by 1e-7 in ln V to first order: its matrices lie within (1e-7)^2 times their
+    size of those assembled there, and Newton ends at the same state to 1e-12; beyond LINEAR_SPEED_STEP, or
+    without derivatives, it is not made."""
+    from rollsweep.bem.equations import LINEAR_SPEED_STEP
+
+    mesh = graded_mesh([Feature(-1.0, 1.0, 0.05)], 8.0, 1.0)
+    base = BemSystem(mesh, 2.0, Material(1e-3), 0.7, speed_derivative=True)
+    speed = 0.7 * math.exp(1e-7)
+    near, exact = base.at_nearby_speed(speed), BemSystem(mesh, 2.0, Material(1e-3), speed)
+    scale = np.max(np.abs(exact.G))
+    assert np.max(np.abs(near.G - exact.G)) < 1e-13 * scale and np.max(np.abs(near.D - exact.D)) < 1e-13 * scale
+    assert near.speed == speed and near.speed_derivatives is base.speed_derivatives
+    before, after = trace_to_load(exact, 0.3)
+    guess = (after.s, after.approach, Constraint.load_control(0.3))
+    solved = [system.newton(*guess) for system in (near, exact)]
+    assert all(out.converged for out in solved)
+    assert np.max(np.abs(solved[0].s - solved[1].s)) < 1e-12
+    assert base.at_nearby_speed(0.7 * math.exp(2 * LINEAR_SPEED_STEP)) is None
+    assert exact.at_nearby_speed(speed) is None
+
+
 def test_chord_steps_reach_plain_newtons_solution_with_fewer_factorisations(system, loaded, monkeypatch):
     """The frozen-Jacobian tail ends at the same solution and det sign, to the step tolerance."""
     from rollsweep.bem import equations

@@ -86,6 +86,48 @@ def test_slope_matrix_is_the_derivative_of_the_deflection_matrix():
     assert (G_plus - G_minus) / (2 * h) == pytest.approx(D, abs=1e-7)
 
 
+@pytest.mark.parametrize("material", [Material(K), Material(0.3, [0.5, 0.2], [1.0, 30.0])], ids=["sls", "prony"])
+@pytest.mark.parametrize("V", [1e-3, 0.4, 2.3, 1e4])
+def test_speed_derivatives_are_those_of_the_assembled_matrices(material, V):
+    """dG/d ln V and dD/d ln V against central differences of the matrices assembled at V e^-+h: the differences'
+    error falls like h^2 (a ratio of 4 per halving, and the second below 1e-6 of the derivative's size)."""
+    rng = np.random.default_rng(3)
+    boundaries = np.sort(rng.uniform(-30.0, 30.0, 61))
+    nodes = 0.5 * (boundaries[1:] + boundaries[:-1])
+    G, D, dG, dD = influence_matrices(nodes, boundaries, material, V, speed_derivative=True)
+    assert np.array_equal(G, influence_matrices(nodes, boundaries, material, V)[0])
+    for exact, which in ((dG, 0), (dD, 1)):
+        errors = []
+        for h in (2e-3, 1e-3):
+            plus = influence_matrices(nodes, boundaries, material, V * math.exp(h))[which]
+            minus = influence_matrices(nodes, boundaries, material, V * math.exp(-h))[which]
+            errors.append(np.max(np.abs((plus - minus) / (2 * h) - exact)))
+        assert 3.5 < errors[0] / errors[1] < 4.5
+        assert errors[1] < 1e-6 * np.max(np.abs(exact))
+
+
+@pytest.mark.parametrize("V", [0.0, math.inf])
+def test_speed_derivatives_vanish_in_the_limits(V):
+    mesh = uniform_mesh(9, 4.0)
+    _, _, dG, dD = influence_matrices(mesh.nodes, mesh.boundaries, Material(K), V, speed_derivative=True)
+    assert not dG.any() and not dD.any()
+
+
+def test_assembly_by_blocks_of_rows_is_the_whole_assembly(monkeypatch):
+    """Rows assembled in blocks (the cache-sized default) give the same matrices to the last bit, at the
+    elements' midpoints and at other points."""
+    from rollsweep.bem import kernel
+
+    rng = np.random.default_rng(4)
+    boundaries = np.sort(rng.uniform(-10.0, 10.0, 301))
+    for nodes in (0.5 * (boundaries[1:] + boundaries[:-1]), rng.uniform(-12.0, 12.0, 77)):
+        monkeypatch.setattr(kernel, "_BLOCK_ENTRIES", 1000)  # blocks of 3 rows
+        blocks = influence_matrices(nodes, boundaries, Material(K), 0.9, speed_derivative=True)
+        monkeypatch.setattr(kernel, "_BLOCK_ENTRIES", 10 ** 9)
+        whole = influence_matrices(nodes, boundaries, Material(K), 0.9, speed_derivative=True)
+        assert all(a.shape == (nodes.size, 300) and np.array_equal(a, b) for a, b in zip(blocks, whole))
+
+
 @pytest.mark.parametrize("V", [0.0, 1e-4, 0.3, 1e4, math.inf])
 def test_toeplitz_assembly_equals_general_assembly(V):
     mesh = uniform_mesh(9, 4.0)

@@ -66,7 +66,7 @@ def test_the_state_solved_with_the_axis_fixed_solves_the_bordered_system_pinned_
     m = measure_state(system, fixed.s)
     rows = [interpolation_row(system.mesh.nodes, crossing(system.mesh.nodes, fixed.s, m[key]))
             for key in ("peak_left", "peak_right")]
-    s_out, delta_out, shift, _ = two_edge.two_edge_newton(system, fixed.s + 1e-3 * np.cos(system.mesh.nodes),
+    s_out, delta_out, shift, _, _ = two_edge.two_edge_newton(system, fixed.s + 1e-3 * np.cos(system.mesh.nodes),
                                                           approach + 0.01, 0.02, rows)
     assert abs(shift) < 1e-9
     assert delta_out == pytest.approx(fixed.approach, abs=1e-9)
@@ -151,6 +151,38 @@ def test_the_later_levels_are_solved_once_at_the_predicted_minimum_and_give_the_
     assert [solves.count(m) for m in finest] == [5, 5]
     assert abs(predicted.W - minimised.W) <= predicted.W_error_estimate + minimised.W_error_estimate
     assert abs(predicted.FT_star - minimised.FT_star) <= predicted.error_estimate + minimised.error_estimate
+
+
+def test_the_round_in_v_after_a_predicted_solve_takes_the_matrices_to_first_order_and_gives_the_same_pulloff(
+        monkeypatch):
+    """The one round in V left after a predicted level's solve (1e-8 in ln V) is made from that solve's matrices
+    and their derivatives in ln V, starting from its factorisation: no assembly and one factorisation fewer on
+    each of the two finest meshes, and the pull-off of the assembled rounds to 1e-12."""
+    from rollsweep.bem import equations
+
+    problem = Problem(5.0, K, "pulloff", V0=1.0)
+    assembled, nearby, factorised = [], [], []
+    build, near, factorise = (equations.influence_matrices, equations.BemSystem.at_nearby_speed,
+                              two_edge.linalg.lu_factor)
+    monkeypatch.setattr(equations, "influence_matrices", lambda nodes, *a, **kw: assembled.append(nodes.size)
+                        or build(nodes, *a, **kw))
+    monkeypatch.setattr(equations.BemSystem, "at_nearby_speed",
+                        lambda self, speed: nearby.append(self.size) or near(self, speed))
+    monkeypatch.setattr(two_edge.linalg, "lu_factor", lambda A, **kw: factorised.append(A.shape[0] - 2)
+                        or factorise(A, **kw))
+    linear = solve(problem)
+    finest = sorted(set(assembled))[-2:]
+    assert [assembled.count(n) for n in finest] == [1, 1] and sorted(nearby) == finest
+    linear_factorisations = [factorised.count(n) for n in finest]
+    assembled.clear()
+    factorised.clear()
+    monkeypatch.setattr(two_edge.TwoEdgeBranch, "linearise", lambda self: self)
+    plain = solve(problem)
+    assert [assembled.count(n) for n in finest] == [2, 2]
+    assert all(lin < pl for lin, pl in zip(linear_factorisations, [factorised.count(n) for n in finest]))
+    assert linear.accuracy_met and plain.accuracy_met
+    assert linear.W == pytest.approx(plain.W, abs=1e-12)
+    assert linear.FT_star == pytest.approx(plain.FT_star, abs=1e-12)
 
 
 def test_the_marchs_vertex_is_that_of_the_parabola_through_its_lowest_sample_and_neighbours():

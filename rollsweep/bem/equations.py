@@ -38,6 +38,10 @@ MAX_LOG_STEP = 1.5
 CHORD_STEP = 1e-3
 #: ... for as long as each shrinks the update by at least this factor.
 CHORD_CONTRACTION = 0.1
+#: a system within this of another's V in ln V may be made from that one's influence matrices and their
+#: derivatives in ln V, to first order (:meth:`BemSystem.at_nearby_speed`): the terms left out are of the order of
+#: its square, 1e-12 of the matrices
+LINEAR_SPEED_STEP = 1e-6
 
 
 @dataclass
@@ -96,9 +100,12 @@ class BemSystem:
     matrices : (G, D), optional
         Influence matrices of this mesh, material and speed, already built
         (they do not depend on lam).
+    speed_derivative : bool
+        Also build the matrices' derivatives in ln V (:attr:`speed_derivatives`), for
+        :meth:`at_nearby_speed`.
     """
 
-    def __init__(self, mesh, tabor, material, speed, matrices=None):
+    def __init__(self, mesh, tabor, material, speed, matrices=None, speed_derivative=False):
         self.mesh = mesh
         self.tabor = float(tabor)
         self.material = material if isinstance(material, Material) else Material(material)
@@ -106,7 +113,12 @@ class BemSystem:
         self.coupling = 2.0 * self.tabor / math.pi
         self.rigid_gap = 0.5 * mesh.nodes ** 2
         self.weights = self.tabor * mesh.widths
-        if matrices is not None:
+        #: (dG/d ln V, dD/d ln V), or None
+        self.speed_derivatives = None
+        if speed_derivative:
+            self.G, self.D, *self.speed_derivatives = influence_matrices(mesh.nodes, mesh.boundaries,
+                                                                         self.material, self.speed, True)
+        elif matrices is not None:
             self.G, self.D = matrices
         elif mesh.uniform:
             self.G, self.D = uniform_influence_matrices(mesh.size, 0.5 * mesh.widths[0], self.material,
@@ -117,6 +129,23 @@ class BemSystem:
     @property
     def size(self):
         return self.mesh.size
+
+    def at_nearby_speed(self, speed):
+        """This system at V = ``speed``, its influence matrices G + d dG/d ln V and D + d dD/d ln V with
+        d = ln(``speed``/V) (:func:`rollsweep.bem.kernel.influence_matrices`), and the same derivatives; None
+        when they were not built or |d| exceeds LINEAR_SPEED_STEP.
+
+        A round on V that moves it by 1e-8 (as the last ones of a pull-off's search do) then costs no assembly
+        of the matrices, which is most of a solve's time on a fine mesh."""
+        if self.speed_derivatives is None:
+            return None
+        d = math.log(speed / self.speed)
+        if abs(d) > LINEAR_SPEED_STEP:
+            return None
+        dG, dD = self.speed_derivatives
+        system = BemSystem(self.mesh, self.tabor, self.material, speed, (self.G + d * dG, self.D + d * dD))
+        system.speed_derivatives = self.speed_derivatives
+        return system
 
     def pressure(self, s):
         return lj_pressure(np.exp(s))

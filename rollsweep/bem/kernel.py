@@ -20,7 +20,12 @@ and its antiderivative (the response to a uniform element) is
     Kint(r) = -[ phi(r) + sum_m w_m V_m qt(r/V_m) ],   phi(r) = r ln|r| - r,
 
 since d/dr [V qt(r/V)] = e^z E1(z) = qt(z) - ln|z| - gamma, so Kint' = K~ up
-to a constant (``tests/test_kernel.py`` checks both against quadrature).  Both stay finite
+to a constant (``tests/test_kernel.py`` checks both against quadrature).
+The same identity, qt'(z) = e^z E1(z), gives both kernels' derivatives in
+ln V from the values already computed (:func:`influence_matrices` with
+``speed_derivative``):
+
+    d qt(r/V)/d ln V = -z e^z E1(z),   d [V qt(r/V)]/d ln V = V (qt(z) - z e^z E1(z)).  Both stay finite
 and free of cancellation for V -> 0 (qt terms vanish: relaxed modulus E0) and
 V -> inf (V qt(r/V) -> -r (ln|r/V| + gamma - 1): instantaneous modulus E0/k plus
 an additive constant growing like ln V).
@@ -53,6 +58,12 @@ _asym_coeff = np.array([(-1.0) ** n * math.factorial(n) for n in range(_ASYMPTOT
 #: the influence matrices.  Measured |error| < 3e-15 (``tests/test_kernel.py``).
 _PIECE_WIDTH = 0.125
 _PIECE_DEGREE = 10
+
+#: the influence matrices are assembled in blocks of rows of about this many kernel values, so that the
+#: temporaries of each block stay in the cache: 1.6-1.8 times faster at N = 550-1100 than the whole matrix at
+#: once.  The values are the same to the last bit wherever every row reaches |z| = _SERIES_LIMIT (a domain longer
+#: than V); else a block may take fewer terms of the power series (:func:`series_terms`), still to 1e-17
+_BLOCK_ENTRIES = 2 ** 15
 
 
 def _scipy_scaled_exp1(z):
@@ -164,8 +175,9 @@ def qt(z):
     return _qt(z.ravel()).reshape(z.shape)
 
 
-def _retarded_term(r, log_r, V):
-    """(V qt(r/V), qt(r/V)): one retarded term of the element antiderivative and of the kernel.
+def _retarded_term(r, log_r, V, derivative=False):
+    """(V qt(r/V), qt(r/V)): one retarded term of the element antiderivative and of the kernel, and with
+    ``derivative`` their derivatives in ln V as well (module docstring; zero at V = 0 and V = inf).
 
     The limits are taken up to additive constants and terms linear in r
     (which only add a constant deflection): V = 0 gives (0, ln|r|), the
@@ -174,23 +186,33 @@ def _retarded_term(r, log_r, V):
     is d/dr of the first up to a constant, so the deflection and slope
     matrices stay consistent.
     """
-    if V == 0:
-        return np.zeros_like(r), log_r
-    if math.isinf(V):
-        return -r * (log_r + EULER_GAMMA - 1.0), np.zeros_like(r)
-    q = qt(r / V)
-    return V * q, q
+    if V == 0 or math.isinf(V):
+        out = (np.zeros_like(r), log_r) if V == 0 else (-r * (log_r + EULER_GAMMA - 1.0), np.zeros_like(r))
+        return out + (np.zeros_like(r), np.zeros_like(r)) if derivative else out
+    z = r / V
+    q = qt(z)
+    if not derivative:
+        return V * q, q
+    z_scaled_exp1 = z * (q - (log_r - math.log(V)) - EULER_GAMMA)   # z e^z E1(z) = z qt'(z)
+    return V * q, q, V * (q - z_scaled_exp1), -z_scaled_exp1
 
 
-def _kernels(r, material, V):
-    """(phi(r) + sum w V qt, k ln|r| + sum w qt) = (-Kint(r), -K~(r)), sharing each qt evaluation."""
+def _kernels(r, material, V, derivative=False):
+    """(phi(r) + sum w V qt, k ln|r| + sum w qt) = (-Kint(r), -K~(r)), sharing each qt evaluation; with
+    ``derivative`` followed by their derivatives in ln V."""
     log_r = np.log(np.abs(r))
     antiderivative = r * log_r - r
     kernel = material.k * log_r
+    antiderivative_dlnV = kernel_dlnV = np.zeros_like(r) if derivative else None
     for w, Vm in material.terms(V):
-        a, q = _retarded_term(r, log_r, Vm)
-        antiderivative = antiderivative + w * a
-        kernel = kernel + w * q
+        terms = _retarded_term(r, log_r, Vm, derivative)
+        antiderivative = antiderivative + w * terms[0]
+        kernel = kernel + w * terms[1]
+        if derivative:
+            antiderivative_dlnV = antiderivative_dlnV + w * terms[2]
+            kernel_dlnV = kernel_dlnV + w * terms[3]
+    if derivative:
+        return antiderivative, kernel, antiderivative_dlnV, kernel_dlnV
     return antiderivative, kernel
 
 
@@ -212,28 +234,39 @@ def element_antiderivative(r, material, V):
     return -_kernels(np.asarray(r, dtype=float), material, V)[0]
 
 
-def influence_matrices(nodes, boundaries, material, V):
+def influence_matrices(nodes, boundaries, material, V, speed_derivative=False):
     """Deflection and slope influence matrices of piecewise-constant pressure elements.
 
     Parameters
     ----------
-    nodes : (N,) array
-        Collocation points X_i (element midpoints).
+    nodes : (M,) array
+        Collocation points X_i (the element midpoints, M = N, or any other points).
     boundaries : (N+1,) array
         Element boundaries e_0 < ... < e_N.
     material : Material
     V : float
         Dimensionless speed v tau/beta.
+    speed_derivative : bool
+        Also return dG/d ln V and dD/d ln V (from the same qt values: the module docstring).
 
     Returns
     -------
-    G : (N, N) array
+    G : (M, N) array
         G_ij = Kint(X_i - e_j) - Kint(X_i - e_(j+1)), so U = (2 lam/pi) G P.
-    D : (N, N) array
+    D : (M, N) array
         D_ij = K~(X_i - e_j) - K~(X_i - e_(j+1)) = dG_ij/dX_i, so dU/dX = (2 lam/pi) D P.
+    dG, dD : (M, N) arrays
+        With ``speed_derivative``: their derivatives in ln V.
     """
-    minus_kint, minus_k = _kernels(nodes[:, None] - boundaries[None, :], material, V)
-    return minus_kint[:, 1:] - minus_kint[:, :-1], minus_k[:, 1:] - minus_k[:, :-1]
+    shape = (nodes.size, boundaries.size - 1)
+    out = tuple(np.empty(shape) for _ in range(4 if speed_derivative else 2))
+    rows = max(1, _BLOCK_ENTRIES // boundaries.size)
+    for start in range(0, nodes.size, rows):
+        block = slice(start, start + rows)
+        columns = _kernels(nodes[block, None] - boundaries[None, :], material, V, speed_derivative)
+        for matrix, c in zip(out, columns):
+            np.subtract(c[:, 1:], c[:, :-1], out=matrix[block])
+    return out
 
 
 def uniform_influence_matrices(n, half_width, material, V):

@@ -130,8 +130,9 @@ class Owner(Protocol):
     elastic: bool
     low_speed: bool
 
-    def system(self, tabor, mesh, speed=None) -> BemSystem:
-        """The discrete equations at lam = ``tabor`` on ``mesh`` at V = ``speed``."""
+    def system(self, tabor, mesh, speed=None, speed_derivative=False) -> BemSystem:
+        """The discrete equations at lam = ``tabor`` on ``mesh`` at V = ``speed`` (with their influence
+        matrices' derivatives in ln V when ``speed_derivative``)."""
 
     def features(self, measures, speed) -> list:
         """Mesh features resolving a solution's ``measures`` at V = ``speed``."""

@@ -326,13 +326,17 @@ class CaseSolver:
         self.notes.append(text)
         log.info("lam = %.4g: %s", self.problem.tabor, text)
 
-    def system(self, tabor, mesh, speed=None):
+    def system(self, tabor, mesh, speed=None, speed_derivative=False):
         """The discrete equations on ``mesh`` at lam = ``tabor`` (V from the speed load by default).
 
         The influence matrices do not depend on lam, so the last few are
-        cached by (mesh, V) and reused along the continuation in lam.
+        cached by (mesh, V) and reused along the continuation in lam.  With
+        ``speed_derivative`` the system also carries their derivatives in ln V
+        (:meth:`rollsweep.bem.equations.BemSystem.at_nearby_speed`), and is built afresh.
         """
         speed = self.speed if speed is None else speed
+        if speed_derivative:
+            return BemSystem(mesh, tabor, self.material, speed, speed_derivative=True)
         key = (mesh.boundaries.tobytes(), speed)
         system = BemSystem(mesh, tabor, self.material, speed, self._matrices.get(key))
         if key not in self._matrices:

@@ -136,14 +136,37 @@ class TwoEdgeBranch(PinnedBranch):
         super().__init__(owner, tabor, speed, half, multiplier, base)
         self.centre = 0.5 * (base["peak_left"] + base["peak_right"])
         self.span = base["peak_right"] - base["peak_left"]
+        #: None, or (after :meth:`linearise`) the last solve's system, with its matrices' derivatives in ln V,
+        #: and the factorisation Newton ended with, by mesh (shared by the branches of other V, :meth:`at_speed`)
+        self.nearby = None
 
     def at_speed(self, speed, multiplier=None):
-        """The same family (base, centre, size) at another V, or another ``multiplier``."""
+        """The same family (base, centre, size, and what :meth:`linearise` keeps) at another V, or another
+        ``multiplier``."""
         other = TwoEdgeBranch(self.owner, self.tabor, speed, self.half,
                               self.multiplier if multiplier is None else multiplier, self.base)
         if multiplier is None:
-            other.size = self.size
+            other.size, other.nearby = self.size, self.nearby
         return other
+
+    def linearise(self):
+        """From now on, keep each solve's system with its matrices' derivatives in ln V, and Newton's last
+        factorisation: a later solve on the same mesh at a V within LINEAR_SPEED_STEP of it (a round on V of a
+        level that is all but settled) takes the matrices to first order from them, and starts from that
+        factorisation (:meth:`system_on`).  Returns the branch."""
+        self.nearby = {}
+        return self
+
+    def system_on(self, mesh):
+        """(system, factorisation or None) of this branch's lam and V on ``mesh``: from the solve kept on that
+        mesh (:meth:`linearise`) where its V is within LINEAR_SPEED_STEP, else assembled."""
+        if self.nearby is None:
+            return self.owner.system(self.tabor, mesh, self.speed), None
+        kept = self.nearby.get(mesh.boundaries.tobytes())
+        system = None if kept is None else kept[0].at_nearby_speed(self.speed)
+        if system is not None:
+            return system, kept[1]
+        return self.owner.system(self.tabor, mesh, self.speed, speed_derivative=True), None
 
     def measures_at(self, edge):
         """The base measures with the peaks at centre -+ ``edge``/2 and the compressive contact scaled with
@@ -192,15 +215,18 @@ class TwoEdgeBranch(PinnedBranch):
         if len(self.samples) >= MAX_SOLVES:
             raise SolveFailure(f"pull-off: no minimum of W within {MAX_SOLVES} solves with both edges pinned")
         mesh = self.mesh_at(edge)
-        system = self.owner.system(self.tabor, mesh, self.speed)
+        system, factors = self.system_on(mesh)
         measures = self.measures_at(edge)
         X, s, approach, old, shift = guess
         s0 = interpolate_state(mesh, self.tabor, warp_nodes(X, old, measures), s, approach)
         rows = [interpolation_row(mesh.nodes, measures[key]) for key in ("peak_left", "peak_right")]
-        out = two_edge_newton(system, s0, approach, shift, rows)
+        out = two_edge_newton(system, s0, approach, shift, rows, factors=factors)
         if out is None:
             return None
-        s, approach, shift, its = out
+        s, approach, shift, its, factors = out
+        if self.nearby is not None:
+            self.nearby.clear()  # (only the last: the rounds on V solve again at the same c)
+            self.nearby[mesh.boundaries.tobytes()] = (system, factors)
         self.owner.count(its)
         sample = ShiftedSample(edge, Level(system, s, approach, system.load(s), its), measures, shift)
         self.samples.append(sample)
@@ -223,26 +249,27 @@ def bridged(sample):
     return sample.edge < MARCH_BRIDGE * max(found["width_left"], found["width_right"])
 
 
-def two_edge_newton(system, s, approach, shift, rows, max_iter=40):
+def two_edge_newton(system, s, approach, shift, rows, max_iter=40, factors=None):
     """Newton on F = 0 with the rigid gap about X = ``shift`` and both ``rows`` pinned at PEAK_LOG_GAP.
 
     The bordered matrix (:func:`two_edge_matrix`) is factorised afresh until an update falls below
     CHORD_STEP, and then kept for as long as each update shrinks by CHORD_CONTRACTION (chord steps, as in
-    :meth:`rollsweep.bem.equations.BemSystem.newton`).
+    :meth:`rollsweep.bem.equations.BemSystem.newton`).  Given ``factors`` (the LU factorisation of a nearby
+    solve's matrix), the first step is a chord step with them.
 
     Returns
     -------
     tuple or None
-        (s, Delta, x0, iterations), or None when it does not converge.
+        (s, Delta, x0, iterations, the factorisation last used), or None when it does not converge.
     """
     X, n = system.mesh.nodes, system.size
-    step, factors = math.inf, None
+    step = math.inf
     for it in range(1, max_iter + 1):
         check_time_limit()
         F, _, dP, dH = system.residual(s, approach)
         F = F + 0.5 * X ** 2 - 0.5 * (X - shift) ** 2  # the system's rigid gap is about X = 0
         rhs = -np.concatenate([F, [rows[0] @ s - PEAK_LOG_GAP, rows[1] @ s - PEAK_LOG_GAP]])
-        frozen = factors is not None and step < CHORD_STEP
+        frozen = factors is not None and (step < CHORD_STEP or it == 1)
         try:
             if not frozen:
                 factors = linalg.lu_factor(two_edge_matrix(system, dP, dH, shift, rows), check_finite=False)
@@ -257,7 +284,7 @@ def two_edge_newton(system, s, approach, shift, rows, max_iter=40):
         alpha = min(1.0, MAX_LOG_STEP / step) if step > 0 else 1.0
         s, approach, shift = s + alpha * delta[:n], approach + alpha * delta[n], shift + alpha * delta[n + 1]
         if step < STEP_TOL:
-            return s, approach, shift, it
+            return s, approach, shift, it, factors
     return None
 
 
@@ -342,7 +369,7 @@ class TwoEdgeSearch:
         (m2, c2, w2), (m1, c1, w1) = self.minima[-2:]
         edge = predicted_at(multiplier, (m2, c2), (m1, c1))
         load = predicted_at(multiplier, (m2, w2), (m1, w1))
-        branch = self.branch.at_speed(self.problem.speed(load), multiplier)
+        branch = self.branch.at_speed(self.problem.speed(load), multiplier).linearise()
         sample = branch.solve(edge, self.best.guess())
         if sample is None:
             return None
