@@ -289,6 +289,38 @@ def test_where_the_loaded_start_fails_the_search_starts_from_the_first_route_loa
     assert abs(res.FT_star - plain.FT_star) <= res.error_estimate + plain.error_estimate
 
 
+def test_where_the_loaded_starts_route_fails_in_w_the_search_starts_from_the_state_it_reached(monkeypatch):
+    """The W = 0.1 start stalling in lam and its route from W = 1 failing in W (as at lam = 100, k = 0.1,
+    V0 = 1e-5), the search starts from the route's state at W = 1, which is not solved again, says so, and finds
+    the same pull-off within its estimates."""
+    problem = Problem(5.0, K, "pulloff", V0=1.0)
+    plain = solve(problem)
+    continue_in_tabor, cold_start, starts = rolling.CaseSolver.continue_in_tabor, rolling.CaseSolver.cold_start, []
+
+    def stalling_at_start_load(self, stage, level, tabor, half):
+        if not stage.pulloff and stage.target == two_edge.START_LOAD:
+            raise rolling.TaborStall(stage.tabor, level)
+        return continue_in_tabor(self, stage, level, tabor, half)
+
+    def counted(self, half):
+        starts.append(self.stage.target)
+        return cold_start(self, half)
+
+    def failing_in_load(self, level, target, half):
+        raise rolling.SolveFailure("forced")
+
+    monkeypatch.setattr(rolling.CaseSolver, "continue_in_tabor", stalling_at_start_load)
+    monkeypatch.setattr(rolling.CaseSolver, "cold_start", counted)
+    monkeypatch.setattr(rolling.CaseSolver, "continue_in_load", failing_in_load)
+    res = solve(problem)
+    assert res.converged and res.accuracy_met, res.reason
+    assert "and from W = 1: forced)" in res.reason
+    assert "so it was made at W = 1, the state its route had reached there" in res.reason
+    assert starts.count(1.0) == 1
+    assert abs(res.W - plain.W) <= res.W_error_estimate + plain.W_error_estimate
+    assert abs(res.FT_star - plain.FT_star) <= res.error_estimate + plain.error_estimate
+
+
 @pytest.mark.slow
 def test_the_pulloff_at_lam_20_and_v0_0_1_is_the_bridge_below_the_first_minimum_of_w():
     """lam = 20, k = 1e-3, V0 = 0.1: W(c) has a first minimum at -4.715 (c = 2.48, V = 0.2452), which the

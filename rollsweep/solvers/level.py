@@ -28,6 +28,19 @@ class TaborStall(SolveFailure):
         return TaborStall, (self.tabor,)
 
 
+class RouteStall(SolveFailure):
+    """A loaded case's route failed after its cold start at a route load had succeeded: ``reached`` =
+    (that load, the Level solved there at the goal's lam), a loaded state on the same branch (not pickled:
+    the solver catches it in the same process)."""
+
+    def __init__(self, message, reached=None):
+        super().__init__(message)
+        self.reached = reached
+
+    def __reduce__(self):
+        return RouteStall, (str(self),)
+
+
 @dataclass
 class Level:
     """A converged solution on one mesh."""

@@ -59,7 +59,7 @@ from ..bem.tracking import (
 from ..errors import InputError, NumericalFailure
 from ..model import JKR_PULLOFF_LOAD, gap_from_logy, logy_from_gap
 from .base import guarded, settings_from
-from .level import Level, SolveFailure, TaborStall, guess_measures, measure
+from .level import Level, RouteStall, SolveFailure, TaborStall, guess_measures, measure
 from .lowspeed import SPACING_SHARE, spectral_friction
 from .pulloff import PULLOFF_REFERENCE_LOAD, PulloffSearch, guarded_secant_step, speed_mismatch
 from .result import Fields, SolveResult
@@ -715,6 +715,9 @@ class CaseSolver:
         W = 1 it reaches lam = 100, and the branch followed down from there has the bead in contact (the leading
         gap's zero at X = 1.929, at the bead).  At k = 0.1 the continuation stalls at W = 1 as well (lam =
         44.89) and reaches lam = 100 at W = 3 and 10.
+
+        A failure after a route load's cold start has succeeded is a :class:`RouteStall` that carries the
+        state reached there (the deepest one, when the route is itself reached from the next route load).
         """
         load = next(w for w in ROUTE_LOADS if w > goal.target)
         route = CaseSolver(self.problem.at_load(load), self.material, self.settings, low_speed=self.low_speed)
@@ -723,11 +726,14 @@ class CaseSolver:
         except TaborStall as again:
             raise SolveFailure(f"{stall}, and at W = {load:g} at lam = {again.tabor:.4g}") from None
         except SolveFailure as failed:  # (its own route from the next route load failed)
-            raise SolveFailure(f"{stall}, and at W = {load:g}: {failed}") from None
+            raise RouteStall(f"{stall}, and at W = {load:g}: {failed}", getattr(failed, "reached", None)) from None
         finally:
             self.count(route.iterations)
         self.route_notes(route, load)
-        level = self.continue_in_load(level, goal.target, 0.5 * level.mesh.length)
+        try:
+            level = self.continue_in_load(level, goal.target, 0.5 * level.mesh.length)
+        except SolveFailure as failed:
+            raise RouteStall(f"{stall}, and from W = {load:g}: {failed}", (load, level)) from None
         self.note(f"{stall}: continued in lam at W = {load:g} instead, then in W at lam = {goal.tabor:.4g}")
         return level
 

@@ -415,11 +415,12 @@ class TwoEdgeSearch:
         cold start of that case), and the half-length of its domain, which the continuation in lam grows with
         the edges (every mesh of the branch has that domain).
 
-        Where that cold start fails, the state at the first of the route loads
+        Where that cold start fails, the state its route reached at a route load before failing
+        (:class:`rollsweep.solvers.level.RouteStall`), else the state at the first of the route loads
         (:data:`rollsweep.solvers.rolling.ROUTE_LOADS`) whose own cold start succeeds: the march needs a loaded
         state on the branch, not one at a given load, so the continuation in W down from a route load that a
         stalled cold start makes (and that can fail, as at lam = 100, k = 0.1, V0 = 1e-5, where it stalled at
-        once from W = 1) is not needed."""
+        once from W = 1) is not needed, and the route load's state is not solved again."""
         from .rolling import ROUTE_LOADS  # (rolling imports this module)
 
         owner = self.owner
@@ -427,16 +428,21 @@ class TwoEdgeSearch:
         for load in (START_LOAD, *ROUTE_LOADS):
             problem = self.problem.at_load(load, speed=speed)
             route = type(owner)(problem, owner.material, owner.settings, low_speed=owner.low_speed)
+            reached = None
             try:
                 level = route.cold_start(self.half)
             except SolveFailure as exc:
                 failures.append(f"at W = {load:g}: {exc}")
-                continue
+                reached = getattr(exc, "reached", None)
+                if reached is None:
+                    continue
+                load, level = reached
             finally:
                 owner.count(route.iterations)
             if failures:
+                where = ", the state its route had reached there" if reached is not None else ""
                 owner.note(f"pull-off: the loaded start of the search with both edges pinned failed "
-                           f"({'; '.join(failures)}), so it was made at W = {load:g}")
+                           f"({'; '.join(failures)}), so it was made at W = {load:g}{where}")
             return (*level.guess(), measure(level), 0.0), 0.5 * level.mesh.length
         raise SolveFailure(f"pull-off: no loaded start for the search with both edges pinned ({'; '.join(failures)})")
 
