@@ -115,17 +115,22 @@ def test_speed_derivatives_vanish_in_the_limits(V):
 
 def test_assembly_by_blocks_of_rows_is_the_whole_assembly(monkeypatch):
     """Rows assembled in blocks (the cache-sized default) give the same matrices to the last bit, at the
-    elements' midpoints and at other points."""
+    elements' midpoints and at other points, also where the blocks' own ranges of |z| would ask for series of
+    other lengths: at V = 1e-3 the coarse rows have no |z| below 0.5, and at V = 50 every |z| is below 0.5 but
+    the rows' largest ones differ."""
     from rollsweep.bem import kernel
 
     rng = np.random.default_rng(4)
-    boundaries = np.sort(rng.uniform(-10.0, 10.0, 301))
-    for nodes in (0.5 * (boundaries[1:] + boundaries[:-1]), rng.uniform(-12.0, 12.0, 77)):
-        monkeypatch.setattr(kernel, "_BLOCK_ENTRIES", 1000)  # blocks of 3 rows
-        blocks = influence_matrices(nodes, boundaries, Material(K), 0.9, speed_derivative=True)
-        monkeypatch.setattr(kernel, "_BLOCK_ENTRIES", 10 ** 9)
-        whole = influence_matrices(nodes, boundaries, Material(K), 0.9, speed_derivative=True)
-        assert all(a.shape == (nodes.size, 300) and np.array_equal(a, b) for a, b in zip(blocks, whole))
+    boundaries = np.unique(np.concatenate([np.sort(rng.uniform(-10.0, 10.0, 201)), np.linspace(-0.05, 0.05, 100)]))
+    n = boundaries.size - 1
+    for V, material in ((0.9, Material(K)), (1e-3, Material(K)), (50.0, Material(K)),
+                        (0.2, Material(0.3, [0.5, 0.2], [1.0, 3e3]))):
+        for nodes in (0.5 * (boundaries[1:] + boundaries[:-1]), rng.uniform(-12.0, 12.0, 77)):
+            monkeypatch.setattr(kernel, "_BLOCK_ENTRIES", 1000)  # blocks of 3 rows
+            blocks = influence_matrices(nodes, boundaries, material, V, speed_derivative=True)
+            monkeypatch.setattr(kernel, "_BLOCK_ENTRIES", 10 ** 9)
+            whole = influence_matrices(nodes, boundaries, material, V, speed_derivative=True)
+            assert all(a.shape == (nodes.size, n) and np.array_equal(a, b) for a, b in zip(blocks, whole))
 
 
 @pytest.mark.parametrize("V", [0.0, 1e-4, 0.3, 1e4, math.inf])

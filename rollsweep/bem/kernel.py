@@ -61,8 +61,8 @@ _PIECE_DEGREE = 10
 
 #: the influence matrices are assembled in blocks of rows of about this many kernel values, so that the
 #: temporaries of each block stay in the cache: 1.6-1.8 times faster at N = 550-1100 than the whole matrix at
-#: once.  The values are the same to the last bit wherever every row reaches |z| = _SERIES_LIMIT (a domain longer
-#: than V); else a block may take fewer terms of the power series (:func:`series_terms`), still to 1e-17
+#: once, and the same values to the last bit (every block takes the series lengths of the whole matrix,
+#: :func:`_whole_matrix_lengths`)
 _BLOCK_ENTRIES = 2 ** 15
 
 
@@ -119,8 +119,9 @@ def scaled_exp1(z):
     return _qt(z) - np.log(np.abs(z)) - EULER_GAMMA
 
 
-def _qt(z):
-    """qt(z) = ln|z| + e^z E1(z) + gamma for a 1-d array z (no zeros)."""
+def _qt(z, lengths=None):
+    """qt(z) = ln|z| + e^z E1(z) + gamma for a 1-d array z (no zeros), with the series as long as ``lengths``
+    (:func:`series_lengths`) says, by default as those z need."""
     out = np.empty_like(z)
     a = np.abs(z)
     log_a = np.log(a)
@@ -130,21 +131,40 @@ def _qt(z):
     if small.any():
         everywhere = small.all()  # (at high V every r/V of the mesh is small: no gathering)
         zs = z if everywhere else z[small]
+        terms = lengths[0] if lengths else series_terms(float(np.max(a if everywhere else a[small])))
         # e^z E1(z) = -e^z (gamma + ln|z| + S(z)), S(z) = sum_n>=1 (-z)^n/(n n!)
-        S = zs * _series_sum(zs, series_terms(float(np.max(a if everywhere else a[small]))))
+        S = zs * _series_sum(zs, terms)
         out[small] = -np.expm1(zs) * (EULER_GAMMA + (log_a if everywhere else log_a[small])) - np.exp(zs) * S
     if mid.any():
         out[mid] = log_a[mid] + _scaled_exp1_mid(z[mid], log_a[mid]) + EULER_GAMMA
     if large.any():
         inv = 1.0 / z[large]
-        # Horner on the asymptotic series; 12 terms suffice beyond |z| = 100
-        terms = _ASYMPTOTIC_TERMS if a[large].min() < 100.0 else 12
+        terms = lengths[1] if lengths else asymptotic_terms(float(a[large].min()))
         acc = np.full_like(inv, _asym_coeff[terms - 1])
         for c in _asym_coeff[terms - 2::-1]:
             acc *= inv
             acc += c
         out[large] = log_a[large] + EULER_GAMMA + inv * acc
     return out
+
+
+def series_extremes(a):
+    """(the largest of the |z| values ``a`` below _SERIES_LIMIT, or 0; the smallest above _ASYMPTOTIC_LIMIT, or
+    inf): what the lengths of the two series depend on (:func:`series_lengths`)."""
+    return (float(np.max(a, where=a < _SERIES_LIMIT, initial=0.0)),
+            float(np.min(a, where=a > _ASYMPTOTIC_LIMIT, initial=math.inf)))
+
+
+def series_lengths(largest_small, smallest_large):
+    """(terms of the power series, terms of the asymptotic series) for |z| up to ``largest_small`` and from
+    ``smallest_large`` on (:func:`series_terms`, :func:`asymptotic_terms`)."""
+    return series_terms(largest_small), asymptotic_terms(smallest_large)
+
+
+def asymptotic_terms(smallest):
+    """The terms of the asymptotic series sum (-1)^n n!/z^(n+1) used from |z| = ``smallest`` on: all
+    _ASYMPTOTIC_TERMS below |z| = 100, and 12 beyond, which suffice there."""
+    return _ASYMPTOTIC_TERMS if smallest < 100.0 else 12
 
 
 def series_terms(largest):
@@ -166,16 +186,17 @@ def _series_sum(z, terms):
     return acc
 
 
-def qt(z):
-    """Regular part qt(z) = ln|z| + e^z E1(z) + gamma of the retarded kernel.
+def qt(z, lengths=None):
+    """Regular part qt(z) = ln|z| + e^z E1(z) + gamma of the retarded kernel (the series as long as
+    ``lengths`` says, :func:`series_lengths`; by default as these z need).
 
     qt(z) = O(z ln|z|) as z -> 0 and ln|z| + gamma + 1/z + ... as |z| -> inf.
     """
     z = np.asarray(z, dtype=float)
-    return _qt(z.ravel()).reshape(z.shape)
+    return _qt(z.ravel(), lengths).reshape(z.shape)
 
 
-def _retarded_term(r, log_r, V, derivative=False):
+def _retarded_term(r, log_r, V, derivative=False, lengths=None):
     """(V qt(r/V), qt(r/V)): one retarded term of the element antiderivative and of the kernel, and with
     ``derivative`` their derivatives in ln V as well (module docstring; zero at V = 0 and V = inf).
 
@@ -190,22 +211,24 @@ def _retarded_term(r, log_r, V, derivative=False):
         out = (np.zeros_like(r), log_r) if V == 0 else (-r * (log_r + EULER_GAMMA - 1.0), np.zeros_like(r))
         return out + (np.zeros_like(r), np.zeros_like(r)) if derivative else out
     z = r / V
-    q = qt(z)
+    q = qt(z, lengths)
     if not derivative:
         return V * q, q
     z_scaled_exp1 = z * (q - (log_r - math.log(V)) - EULER_GAMMA)   # z e^z E1(z) = z qt'(z)
     return V * q, q, V * (q - z_scaled_exp1), -z_scaled_exp1
 
 
-def _kernels(r, material, V, derivative=False):
+def _kernels(r, material, V, derivative=False, lengths=None):
     """(phi(r) + sum w V qt, k ln|r| + sum w qt) = (-Kint(r), -K~(r)), sharing each qt evaluation; with
-    ``derivative`` followed by their derivatives in ln V."""
+    ``derivative`` followed by their derivatives in ln V.  ``lengths``: those of each retarded term's series
+    (:func:`series_lengths`), by default as its z need."""
     log_r = np.log(np.abs(r))
     antiderivative = r * log_r - r
     kernel = material.k * log_r
     antiderivative_dlnV = kernel_dlnV = np.zeros_like(r) if derivative else None
-    for w, Vm in material.terms(V):
-        terms = _retarded_term(r, log_r, Vm, derivative)
+    retarded = material.terms(V)
+    for (w, Vm), length in zip(retarded, lengths or [None] * len(retarded)):
+        terms = _retarded_term(r, log_r, Vm, derivative, length)
         antiderivative = antiderivative + w * terms[0]
         kernel = kernel + w * terms[1]
         if derivative:
@@ -261,12 +284,28 @@ def influence_matrices(nodes, boundaries, material, V, speed_derivative=False):
     shape = (nodes.size, boundaries.size - 1)
     out = tuple(np.empty(shape) for _ in range(4 if speed_derivative else 2))
     rows = max(1, _BLOCK_ENTRIES // boundaries.size)
-    for start in range(0, nodes.size, rows):
-        block = slice(start, start + rows)
-        columns = _kernels(nodes[block, None] - boundaries[None, :], material, V, speed_derivative)
+    blocks = [slice(start, start + rows) for start in range(0, nodes.size, rows)]
+    lengths = _whole_matrix_lengths(nodes, boundaries, material.terms(V), blocks) if len(blocks) > 1 else None
+    for block in blocks:
+        columns = _kernels(nodes[block, None] - boundaries[None, :], material, V, speed_derivative, lengths)
         for matrix, c in zip(out, columns):
             np.subtract(c[:, 1:], c[:, :-1], out=matrix[block])
     return out
+
+
+def _whole_matrix_lengths(nodes, boundaries, terms, blocks):
+    """The lengths of each retarded term's series (:func:`series_lengths`) that the whole matrix of r = X_i - e_j
+    needs, found block by block: every block then evaluates qt with them, and the matrices are those of one
+    evaluation of the whole matrix, to the last bit (a block's own range of |z| could take fewer terms)."""
+    extremes = [[0.0, math.inf] for _ in terms]
+    for block in blocks:
+        r = nodes[block, None] - boundaries[None, :]
+        for extreme, (_, Vm) in zip(extremes, terms):
+            if Vm == 0 or math.isinf(Vm):
+                continue
+            small, large = series_extremes(np.abs(r / Vm))
+            extreme[0], extreme[1] = max(extreme[0], small), min(extreme[1], large)
+    return [series_lengths(*extreme) for extreme in extremes]
 
 
 def uniform_influence_matrices(n, half_width, material, V):
