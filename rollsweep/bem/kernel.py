@@ -20,15 +20,16 @@ and its antiderivative (the response to a uniform element) is
     Kint(r) = -[ phi(r) + sum_m w_m V_m qt(r/V_m) ],   phi(r) = r ln|r| - r,
 
 since d/dr [V qt(r/V)] = e^z E1(z) = qt(z) - ln|z| - gamma, so Kint' = K~ up
-to a constant (``tests/test_kernel.py`` checks both against quadrature).
+to a constant (``tests/test_kernel.py`` checks both against quadrature).  Both stay finite
+and free of cancellation for V -> 0 (qt terms vanish: relaxed modulus E0) and
+V -> inf (V qt(r/V) -> -r (ln|r/V| + gamma - 1): instantaneous modulus E0/k plus
+an additive constant growing like ln V).
+
 The same identity, qt'(z) = e^z E1(z), gives both kernels' derivatives in
 ln V from the values already computed (:func:`influence_matrices` with
 ``speed_derivative``):
 
-    d qt(r/V)/d ln V = -z e^z E1(z),   d [V qt(r/V)]/d ln V = V (qt(z) - z e^z E1(z)).  Both stay finite
-and free of cancellation for V -> 0 (qt terms vanish: relaxed modulus E0) and
-V -> inf (V qt(r/V) -> -r (ln|r/V| + gamma - 1): instantaneous modulus E0/k plus
-an additive constant growing like ln V).
+    d qt(r/V)/d ln V = -z e^z E1(z),   d [V qt(r/V)]/d ln V = V (qt(z) - z e^z E1(z)).
 """
 from __future__ import annotations
 

@@ -363,9 +363,10 @@ class TwoEdgeSearch:
         but its error from c is then O(h^4), which the extrapolation in h^2 does not see (the parabolas of
         :meth:`at_own_speed` locate c only to their tolerance, MINIMUM_RTOL |W| by the curvature).  The
         predicted load gives V = V0 a0(W)/beta to within 1e-8-1e-6 in ln V, so that one round of the secant,
-        or none, is left.  At lam = 5, k = 1e-3, V0 = 1 the levels m = 1 and 1.41 had taken 6 and 5 solves each
-        (parabola and rounds in V); their minima moved by 3.5e-5 and 1.7e-5 in c, and the prediction from the
-        levels before missed them by 1.2e-6 and 5e-7 (docs/measurements.md)."""
+        or none, is left; the branch is linearised (:meth:`TwoEdgeBranch.linearise`), so that a round within
+        LINEAR_SPEED_STEP costs no assembly.  At lam = 5, k = 1e-3, V0 = 1 the levels m = 1 and 1.41 had taken
+        6 and 5 solves each (parabola and rounds in V); their minima moved by 3.5e-5 and 1.7e-5 in c, and the
+        prediction from the levels before missed them by 1.2e-6 and 5e-7 (docs/measurements.md)."""
         (m2, c2, w2), (m1, c1, w1) = self.minima[-2:]
         edge = predicted_at(multiplier, (m2, c2), (m1, c1))
         load = predicted_at(multiplier, (m2, w2), (m1, w1))
