@@ -95,6 +95,12 @@ def test_numerical_failure_is_an_answer_and_a_bug_is_raised():
             raise TypeError("a bug")
     failure = pickle.loads(pickle.dumps(NumericalFailure("why")))
     assert str(failure) == "why"
+    from rollsweep.solvers.level import RouteStall, TaborStall
+
+    # the solver's own failures keep their message across processes, and leave the state they carry behind
+    stall = pickle.loads(pickle.dumps(RouteStall("from W = 1: stalled", (1.0, object()))))
+    assert isinstance(stall, NumericalFailure) and str(stall) == "from W = 1: stalled" and stall.reached is None
+    assert str(pickle.loads(pickle.dumps(TaborStall(12.5, object())))) == "continuation in lam stalled at lam = 12.5"
 
 
 def test_a_load_below_pull_off_is_a_non_converged_result_with_its_reason():
