@@ -256,7 +256,14 @@ def test_of_two_solves_that_both_miss_tol_the_smaller_relative_estimate_is_kept(
     kept = _better(result(147.6, 1.0, False), result(180.8, 0.9, False), "warm start fell short", "cold start")
     assert kept.FT_star == 180.8 and kept.reason.startswith("warm start fell short (error estimate 1.00e+00)")
     assert kept.iterations == 20 and kept.seconds == 2.0
-    assert _better(result(180.8, 0.9, False), result(147.6, 1.0, False), "x", "y").FT_star == 180.8
+    first = _better(result(180.8, 0.9, False, "error estimate 9e-1 above tolerance"), result(147.6, 1.0, False),
+                    "x", "the other path")
+    assert first.FT_star == 180.8
+    assert first.reason == "error estimate 9e-1 above tolerance; the other path tried too (error estimate 1.00e+00)"
+    failed = SolveResult(lam=100.0, k=1e-3, W=0.1, V0=0.56, V=0.2, converged=False, reason="Newton did not converge")
+    assert _better(result(180.8, 0.9, False), failed, "x", "y").reason == "y tried too (Newton did not converge)"
+    again = SolveResult(lam=100.0, k=1e-3, W=0.1, V0=0.56, V=0.2, converged=False, reason="Newton did not converge")
+    assert _better(again, failed, "x", "y").reason == "Newton did not converge"  # the same failure, said once
     assert _better(result(180.8, 0.9, False), result(150.0, 0.1, True), "x", "y").FT_star == 150.0
 
 

@@ -1257,7 +1257,8 @@ def solve(problem, tol=None, atol=None, N=None, L=None, initial=None, fields=Fal
 def _better(first, second, failed, instead):
     """``second`` if it converged and met the accuracy ``first`` did not (or ``first`` failed, or neither met it
     and ``second``'s relative error estimate is the smaller), else ``first``; the work of both is counted in the
-    one returned, and the reason says what happened.
+    one returned, and the reason says what happened (when ``first`` is kept, that ``second`` was tried too and
+    why it was not kept, unless it failed for the same reason).
 
     Neither meeting the accuracy happens at lam = 100: a warm start from V0 = 0.32 put V0 = 0.56 on a family
     of N = 300 that gave F_T* = 147.6 +- 1.0, the cold start 180.8 +- 0.9 on N = 2293 (its neighbours say ~180).
@@ -1266,11 +1267,17 @@ def _better(first, second, failed, instead):
     second.seconds += first.seconds
     if second.converged and (second.accuracy_met or not first.converged
                              or (not first.accuracy_met and _relative_error(second) < _relative_error(first))):
-        why = first.reason if not first.converged else f"error estimate {first.error_estimate:.2e}"
-        second.reason = "; ".join(filter(None, [f"{failed} ({why}): {instead}", second.reason]))
+        second.reason = "; ".join(filter(None, [f"{failed} ({_shortfall(first)}): {instead}", second.reason]))
         return second
     first.iterations, first.seconds = second.iterations, second.seconds
+    if _shortfall(second) != first.reason:  # (the same failure twice, a time limit say, is said once)
+        first.reason = "; ".join(filter(None, [first.reason, f"{instead} tried too ({_shortfall(second)})"]))
     return first
+
+
+def _shortfall(result):
+    """Why a result fell short: its reason where it failed, else its error estimate."""
+    return result.reason if not result.converged else f"error estimate {result.error_estimate:.2e}"
 
 
 def _relative_error(result):
