@@ -377,3 +377,29 @@ def test_the_dissipation_form_stands_in_only_where_it_meets_and_agrees(dissipati
         assert note.startswith("F_T* by the dissipation form on the same levels (from the pressure ")
     else:
         assert est.value == cs.estimate(levels).value == pressure[-1] and est.error > 5e-3
+
+
+def test_a_level_whose_solve_fails_where_the_refinement_would_stop_is_tried_once_more_with_more_iterations(
+        monkeypatch):
+    """rolling.CaseSolver._patient_level: the fifth level's warm start made to fail in its usual 40 Newton
+    iterations, the level is solved again from the fourth with LEVEL_RETRY_ITERATIONS, and the case is the
+    plain one to the last bit; made to fail that way too, the refinement stops there and says so."""
+    from rollsweep.solvers import rolling
+
+    problem = Problem(3.0, 1e-3, 0.1, V0=1.0)
+    plain = solve(problem)
+    solve_load, sizes = rolling.CaseSolver.solve_load, []
+
+    def failing_on_fine_levels(self, system, target, guess, cold=True, max_iter=40):
+        if system.size >= limit and max_iter < allowed:
+            sizes.append(system.size)
+            raise rolling.SolveFailure("forced")
+        return solve_load(self, system, target, guess, cold, max_iter)
+
+    monkeypatch.setattr(rolling.CaseSolver, "solve_load", failing_on_fine_levels)
+    limit, allowed = plain.N, rolling.LEVEL_RETRY_ITERATIONS  # the finest level of the plain solve
+    patient = solve(problem)
+    assert sizes and patient.accuracy_met and patient.FT_star == plain.FT_star and patient.N == plain.N
+    allowed = math.inf
+    stopped = solve(problem)
+    assert "refinement stopped at N = " in stopped.reason and stopped.N < plain.N

@@ -128,6 +128,11 @@ MIN_TABOR_STEP = 1.005
 #: extra plain Newton iterations a load-controlled solve from a neighbour gets while still converging at
 #: max_iter (:meth:`rollsweep.bem.equations.BemSystem.newton`)
 NEWTON_PATIENCE = 40
+#: a loaded case's Richardson level whose solve fails where the refinement would stop is tried once more from
+#: the level before with this many Newton iterations (:meth:`CaseSolver._patient_level`): at large lam Newton's
+#: updates stay at 0.1-0.4 for 20-35 iterations before its quadratic phase (lam = 50, k = 1e-3, W = 1,
+#: V0 = 1e-3), and at lam = 100, k = 1e-4, W = -1, V0 = 1e-5 the fifth level converged in 72
+LEVEL_RETRY_ITERATIONS = 100
 #: resolution multiplier of the continuation's meshes (the adapted mesh of the target has 1)
 TRACK_MULTIPLIER = 1.0
 #: above this lam the continuation in lam tracks the contact edges (:meth:`CaseSolver.continue_in_tabor`), and every
@@ -356,11 +361,13 @@ class CaseSolver:
             return self.pulloff.solve(stage.tabor, mesh, guess, cold)
         return self.solve_load(self.system(stage.tabor, mesh), stage.target, guess, cold)
 
-    def solve_load(self, system, target, guess, cold=True):
-        """Load control at W = ``target``: Newton from ``guess``, else (``cold``) a trace from separation."""
+    def solve_load(self, system, target, guess, cold=True, max_iter=40):
+        """Load control at W = ``target``: Newton from ``guess`` (``max_iter`` iterations and NEWTON_PATIENCE),
+        else (``cold``) a trace from separation."""
         if guess is not None:
             s0 = interpolate_state(system.mesh, system.tabor, *guess)
-            out = system.newton(s0, guess[2], Constraint.load_control(target), patience=NEWTON_PATIENCE)
+            out = system.newton(s0, guess[2], Constraint.load_control(target), max_iter=max_iter,
+                                patience=NEWTON_PATIENCE)
             self.iterations += out.iterations
             if out.converged and out.det_sign > 0:
                 return Level(system, out.s, out.approach, out.load, out.iterations)
@@ -1074,13 +1081,17 @@ class CaseSolver:
                 raise RestartFiner
             if abs(mult - 1.0) < 1e-9 and np.array_equal(adapted.mesh.boundaries, family_mesh.boundaries):
                 return adapted
+            mesh = graded_mesh(feats, half, mult)
             try:
-                return self._family_level(graded_mesh(feats, half, mult), levels[-1] if levels else adapted, adapted)
+                return self._family_level(mesh, levels[-1] if levels else adapted, adapted)
             except NumericalFailure as exc:
                 if mult < 1.0 or (not levels and mult < LATEST_FIRST_LEVEL):  # too coarse: start the sequence finer
                     raise RestartFiner from None
                 if len(levels) < 3:
                     raise
+                patient = self._patient_level(mesh, levels[-1])
+                if patient is not None:
+                    return patient
                 self.note(f"refinement stopped at N = {levels[-1].mesh.size}: {exc}")
                 raise StopRefinement from None
 
@@ -1100,6 +1111,19 @@ class CaseSolver:
             if previous is adapted:
                 raise
         return self.solve_level(self.stage, mesh, adapted.guess(), cold=False)
+
+    def _patient_level(self, mesh, previous):
+        """The loaded case's level on ``mesh`` from the ``previous`` one with LEVEL_RETRY_ITERATIONS Newton
+        iterations, or None (a pull-off's levels, or Newton fails again): the last try before the refinement
+        stops.  At lam = 100, k = 1e-4, W = -1, V0 = 1e-5 the refinement had stopped at four levels, F_T* =
+        0.2501 +- 0.0094 at order 0.61, because Newton failed on the fifth (N = 1605) from the fourth."""
+        if self.stage.pulloff:
+            return None
+        try:
+            return self.solve_load(self.system(self.stage.tabor, mesh), self.stage.target, previous.guess(),
+                                   cold=False, max_iter=LEVEL_RETRY_ITERATIONS)
+        except NumericalFailure:
+            return None
 
     def pulloff_load_met(self, levels):
         """True when the pull-off load extrapolated over ``levels`` meets the settings."""
