@@ -125,13 +125,16 @@ FOLD_TABOR_STEP = 1.05
 PLAIN_TABOR_STEP = 1.6
 #: ... and the smallest before it gives up.
 MIN_TABOR_STEP = 1.005
-#: extra plain Newton iterations a load-controlled solve from a neighbour gets while still converging at
-#: max_iter (:meth:`rollsweep.bem.equations.BemSystem.newton`)
+#: Newton iterations of a load-controlled solve from a neighbour, and the extra plain Newton iterations it gets
+#: while still converging at that limit (:meth:`rollsweep.bem.equations.BemSystem.newton`)
+NEWTON_ITERATIONS = 40
 NEWTON_PATIENCE = 40
 #: a loaded case's Richardson level whose solve fails where the refinement would stop is tried once more from
-#: the level before with this many Newton iterations (:meth:`CaseSolver._patient_level`): at large lam Newton's
-#: updates stay at 0.1-0.4 for 20-35 iterations before its quadratic phase (lam = 50, k = 1e-3, W = 1,
-#: V0 = 1e-3), and at lam = 100, k = 1e-4, W = -1, V0 = 1e-5 the fifth level converged in 72
+#: the level before with this many Newton iterations (:meth:`CaseSolver._patient_level`), and so are the steps
+#: of a loaded continuation in lam from where it would stall with the state extrapolated
+#: (:meth:`CaseSolver.continue_in_tabor`): at large lam Newton's updates stay at 0.1-0.4 for 20-35 iterations
+#: before its quadratic phase (lam = 50, k = 1e-3, W = 1, V0 = 1e-3), as it moves a tensile peak by about one
+#: element per iteration; at lam = 100, k = 1e-4, W = -1, V0 = 1e-5 the fifth level converged in 72
 LEVEL_RETRY_ITERATIONS = 100
 #: resolution multiplier of the continuation's meshes (the adapted mesh of the target has 1)
 TRACK_MULTIPLIER = 1.0
@@ -361,13 +364,13 @@ class CaseSolver:
             return self.pulloff.solve(stage.tabor, mesh, guess, cold)
         return self.solve_load(self.system(stage.tabor, mesh), stage.target, guess, cold)
 
-    def solve_load(self, system, target, guess, cold=True, max_iter=40):
+    def solve_load(self, system, target, guess, cold=True, max_iter=NEWTON_ITERATIONS):
         """Load control at W = ``target``: Newton from ``guess`` (``max_iter`` iterations and NEWTON_PATIENCE),
         else (``cold``) a trace from separation."""
         if guess is not None:
             s0 = interpolate_state(system.mesh, system.tabor, *guess)
-            out = system.newton(s0, guess[2], Constraint.load_control(target), max_iter=max_iter,
-                                patience=NEWTON_PATIENCE)
+            out = system.newton(s0, guess[2], Constraint.load_control(target),
+                                max_iter=max_iter, patience=NEWTON_PATIENCE)
             self.iterations += out.iterations
             if out.converged and out.det_sign > 0:
                 return Level(system, out.s, out.approach, out.load, out.iterations)
@@ -839,6 +842,14 @@ class CaseSolver:
         and 100.  Along a pull-off's fold at low speed it did not help (lam = 30,
         V0 = 1e-3: every step past lam = 26.75 still failed), so a stalled fold
         stops as before (:class:`~rollsweep.solvers.level.TaborStall`).
+
+        Where the extrapolated steps would stall too, the steps go on with
+        LEVEL_RETRY_ITERATIONS Newton iterations each, from the largest factor
+        again.  At lam = 100, k = 1e-4, W = 1, V0 = 1e-5 the extrapolated steps
+        stalled at lam = 95.39: there Newton moves the leading tensile peak
+        by about one element (1.6e-5, a tenth of the peak's width) per
+        iteration, and a change of W by 1e-3 on the same mesh took 115
+        iterations, the tip moving 1.1e-3 (docs/model.md §4).
         """
         tracked = tabor > TRACKING_TABOR
         # along a fold found directly (PulloffSearch.fold), from V >= FAST_FOLD_SPEED: quick steps from an
@@ -851,6 +862,8 @@ class CaseSolver:
         # the state is extrapolated from the last two steps along a fast fold, and (from where it would stall)
         # along a loaded continuation
         extrapolated = fast
+        # ... and (from where the extrapolated steps would stall) solved with more Newton iterations
+        max_iter = NEWTON_ITERATIONS
         descended = previous = None
         while stage.tabor < tabor:
             trial = replace(stage, tabor=min(tabor, stage.tabor * factor))
@@ -858,7 +871,8 @@ class CaseSolver:
             quick = fast and trial.tabor >= FOLD_END_FACTOR * stage.tabor
             try:
                 if tracked:
-                    step = self.tracked_step(trial, level, path, half, quick, previous if extrapolated else None)
+                    step = self.tracked_step(trial, level, path, half, quick, previous if extrapolated else None,
+                                             max_iter)
                     level, previous = step, level
                 else:
                     level = self.step_level(trial, level.mesh, level.guess())
@@ -877,11 +891,18 @@ class CaseSolver:
                 log.debug("continuation in lam: the step from %.6g to %.6g failed; factor %.4g next",
                           stage.tabor, trial.tabor, factor)
                 if factor < MIN_TABOR_STEP:
-                    if not tracked or extrapolated or stage.pulloff or previous is None:
+                    if not tracked or stage.pulloff or previous is None or max_iter > NEWTON_ITERATIONS:
                         raise TaborStall(stage.tabor, level) from None
-                    # a loaded continuation: go on from the state extrapolated from its last two steps
-                    extrapolated, factor = True, largest
-                    self.note(f"continuation in lam: the state extrapolated from lam = {stage.tabor:.4g} on")
+                    # a loaded continuation: go on from the state extrapolated from its last two steps, and
+                    # where that would stall too, with more Newton iterations per step
+                    factor = largest
+                    if not extrapolated:
+                        extrapolated = True
+                        self.note(f"continuation in lam: the state extrapolated from lam = {stage.tabor:.4g} on")
+                    else:
+                        max_iter = LEVEL_RETRY_ITERATIONS
+                        self.note(f"continuation in lam: {max_iter} Newton iterations per step from lam = "
+                                  f"{stage.tabor:.4g} on")
                 continue
             stage = trial
             log.debug("continuation in lam: lam = %.6g, W = %.7g, N = %d, %d iterations", stage.tabor,
@@ -913,7 +934,7 @@ class CaseSolver:
         self.pulloff.estimate = lowest.load
         return lowest
 
-    def tracked_step(self, stage, level, path, half, quick=False, previous=None):
+    def tracked_step(self, stage, level, path, half, quick=False, previous=None, max_iter=NEWTON_ITERATIONS):
         """One step of :meth:`continue_in_tabor`: the solution at ``stage`` from ``level``, the last on ``path``
         (a pull-off's fold: ``quick``, by the extended system from the guess only, :meth:`PulloffSearch.fold`).
 
@@ -924,7 +945,7 @@ class CaseSolver:
         factors of 1.01-1.03 and the continuation stalled at lam = 27.8.
         """
         return self._tracked_solve(stage.tabor, level, path, half, level.system.speed,
-                                   lambda mesh, guess: self.step_level(stage, mesh, guess, quick), previous)
+                                   lambda mesh, guess: self.step_level(stage, mesh, guess, quick, max_iter), previous)
 
     def _tracked_solve(self, parameter, level, path, half, speed, solve, previous=None):
         """The solution at ``parameter`` of a continuation from ``level``, the last on ``path``: the edges
@@ -950,11 +971,12 @@ class CaseSolver:
             level = solve(graded_mesh(feats, half, TRACK_MULTIPLIER), level.guess())
         return level
 
-    def step_level(self, stage, mesh, guess, quick=False):
-        """A continuation step's solve: load control, or the fold of W at the current V estimate."""
+    def step_level(self, stage, mesh, guess, quick=False, max_iter=NEWTON_ITERATIONS):
+        """A continuation step's solve: load control (Newton with ``max_iter`` iterations), or the fold of W at
+        the current V estimate."""
         if stage.pulloff:
             return self.pulloff.fold(stage.tabor, mesh, guess, quick)
-        return self.solve_level(stage, mesh, guess, cold=False)
+        return self.solve_load(self.system(stage.tabor, mesh), stage.target, guess, cold=False, max_iter=max_iter)
 
     def uniform_levels(self, half, guess):
         """The levels on uniform meshes of N/4, N/2 and N elements (a mesh fixed by the user)."""
