@@ -133,13 +133,13 @@ def plain_steps_fail_above(monkeypatch):
 @pytest.fixture
 def hasty_steps_fail_above(monkeypatch):
     """Above lam = 13 a tracked step of the continuation in lam fails unless it has LEVEL_RETRY_ITERATIONS Newton
-    iterations; the steps made are counted by their iteration limit."""
+    iterations; each step made is recorded as (iteration limit, state extrapolated, factor on lam)."""
     original, limits = rolling.CaseSolver.tracked_step, []
 
     def tracked_step(self, stage, level, path, half, quick=False, previous=None,
                      max_iter=rolling.NEWTON_ITERATIONS):
         if stage.tabor > 13.0:
-            limits.append((max_iter, previous is not None))
+            limits.append((max_iter, previous is not None, stage.tabor / level.system.tabor))
             if max_iter < rolling.LEVEL_RETRY_ITERATIONS:
                 raise SolveFailure("forced: a step with the usual Newton iterations")
         return original(self, stage, level, path, half, quick, previous, max_iter)
@@ -162,16 +162,19 @@ def test_a_loaded_continuation_that_would_stall_when_extrapolated_goes_on_with_m
         hasty_steps_fail_above):
     """lam = 20, k = 1e-3, W = 0.1, V0 = 1: with every step above lam = 13 failing in NEWTON_ITERATIONS, the
     continuation extrapolates the state, then (stalling again) gives each step LEVEL_RETRY_ITERATIONS from the
-    largest factor, and reaches lam = 20 without the route through W = 1; F_T* is the reference 50.3384."""
+    factor PATIENT_TABOR_STEP at most, and reaches lam = 20 without the route through W = 1; F_T* is the reference
+    50.3384."""
     res = solve(Problem(20.0, 1e-3, 0.1, 1.0))
     assert res.converged and res.accuracy_met, res.reason
     assert "state extrapolated from lam = " in res.reason
     assert f"{rolling.LEVEL_RETRY_ITERATIONS} Newton iterations per step from lam = " in res.reason
     assert "continued in lam at W = " not in res.reason
-    hasty = [limit for limit, _ in hasty_steps_fail_above if limit < rolling.LEVEL_RETRY_ITERATIONS]
-    patient = [extrapolated for limit, extrapolated in hasty_steps_fail_above
+    hasty = [limit for limit, _, _ in hasty_steps_fail_above if limit < rolling.LEVEL_RETRY_ITERATIONS]
+    patient = [(extrapolated, factor) for limit, extrapolated, factor in hasty_steps_fail_above
                if limit == rolling.LEVEL_RETRY_ITERATIONS]
-    assert hasty and patient and all(patient)  # the patient steps extrapolate the state too
+    assert hasty and patient and all(extrapolated for extrapolated, _ in patient)  # extrapolated too
+    assert max(factor for _, factor in patient) <= rolling.PATIENT_TABOR_STEP * (1 + 1e-12)
+    assert max(factor for _, _, factor in hasty_steps_fail_above) > rolling.PATIENT_TABOR_STEP  # a real bound
     assert res.FT_star == pytest.approx(50.3384, abs=res.error_estimate + 1e-3 * 50.3384)
 
 

@@ -129,13 +129,17 @@ MIN_TABOR_STEP = 1.005
 #: while still converging at that limit (:meth:`rollsweep.bem.equations.BemSystem.newton`)
 NEWTON_ITERATIONS = 40
 NEWTON_PATIENCE = 40
-#: a loaded case's Richardson level whose solve fails where the refinement would stop is tried once more from
-#: the level before with this many Newton iterations (:meth:`CaseSolver._patient_level`), and so are the steps
+#: a loaded case's Richardson level whose solve fails is tried once more from the level before (or the adapted
+#: one) with this many Newton iterations (:meth:`CaseSolver._patient_level`), and so are the steps
 #: of a loaded continuation in lam from where it would stall with the state extrapolated
 #: (:meth:`CaseSolver.continue_in_tabor`): at large lam Newton's updates stay at 0.1-0.4 for 20-35 iterations
 #: before its quadratic phase (lam = 50, k = 1e-3, W = 1, V0 = 1e-3), as it moves a tensile peak by about one
 #: element per iteration; at lam = 100, k = 1e-4, W = -1, V0 = 1e-5 the fifth level converged in 72
 LEVEL_RETRY_ITERATIONS = 100
+#: largest factor on lam of those patient steps: at lam = 100, k = 1e-4, W = 1, V0 = 1e-5 the patient steps from
+#: lam = 82.35 that converged were by 1.102, 1.05, 1.025 and 1.025, and the first, by 1.21 from the largest
+#: factor, failed after 131 s (the rest of the phase took 59 s)
+PATIENT_TABOR_STEP = 1.1
 #: resolution multiplier of the continuation's meshes (the adapted mesh of the target has 1)
 TRACK_MULTIPLIER = 1.0
 #: above this lam the continuation in lam tracks the contact edges (:meth:`CaseSolver.continue_in_tabor`), and every
@@ -895,14 +899,14 @@ class CaseSolver:
                         raise TaborStall(stage.tabor, level) from None
                     # a loaded continuation: go on from the state extrapolated from its last two steps, and
                     # where that would stall too, with more Newton iterations per step
-                    factor = largest
                     if not extrapolated:
                         extrapolated = True
                         self.note(f"continuation in lam: the state extrapolated from lam = {stage.tabor:.4g} on")
                     else:
-                        max_iter = LEVEL_RETRY_ITERATIONS
+                        max_iter, largest = LEVEL_RETRY_ITERATIONS, PATIENT_TABOR_STEP
                         self.note(f"continuation in lam: {max_iter} Newton iterations per step from lam = "
                                   f"{stage.tabor:.4g} on")
+                    factor = largest
                 continue
             stage = trial
             log.debug("continuation in lam: lam = %.6g, W = %.7g, N = %d, %d iterations", stage.tabor,
@@ -1109,11 +1113,11 @@ class CaseSolver:
             except NumericalFailure as exc:
                 if mult < 1.0 or (not levels and mult < LATEST_FIRST_LEVEL):  # too coarse: start the sequence finer
                     raise RestartFiner from None
-                if len(levels) < 3:
-                    raise
-                patient = self._patient_level(mesh, levels[-1])
+                patient = self._patient_level(mesh, levels[-1] if levels else adapted)
                 if patient is not None:
                     return patient
+                if len(levels) < 3:
+                    raise
                 self.note(f"refinement stopped at N = {levels[-1].mesh.size}: {exc}")
                 raise StopRefinement from None
 
@@ -1137,15 +1141,22 @@ class CaseSolver:
     def _patient_level(self, mesh, previous):
         """The loaded case's level on ``mesh`` from the ``previous`` one with LEVEL_RETRY_ITERATIONS Newton
         iterations, or None (a pull-off's levels, or Newton fails again): the last try before the refinement
-        stops.  At lam = 100, k = 1e-4, W = -1, V0 = 1e-5 the refinement had stopped at four levels, F_T* =
-        0.2501 +- 0.0094 at order 0.61, because Newton failed on the fifth (N = 1605) from the fourth."""
+        stops, or (with fewer than three levels) before the path fails.  At lam = 100, k = 1e-4, W = -1,
+        V0 = 1e-5 the refinement had stopped at four levels, F_T* = 0.2501 +- 0.0094 at order 0.61, because
+        Newton failed on the fifth (N = 1605) from the fourth; at W = 1 the low-speed path's first level failed
+        in 40 iterations from the adapted level, and with this retry the case meets (docs/model.md §4)."""
         if self.stage.pulloff:
             return None
         try:
-            return self.solve_load(self.system(self.stage.tabor, mesh), self.stage.target, previous.guess(),
-                                   cold=False, max_iter=LEVEL_RETRY_ITERATIONS)
-        except NumericalFailure:
+            level = self.solve_load(self.system(self.stage.tabor, mesh), self.stage.target, previous.guess(),
+                                    cold=False, max_iter=LEVEL_RETRY_ITERATIONS)
+        except NumericalFailure as exc:
+            log.debug("lam = %.4g: the level at N = %d failed with %d Newton iterations too (%s)",
+                      self.stage.tabor, mesh.size, LEVEL_RETRY_ITERATIONS, exc)
             return None
+        log.debug("lam = %.4g: the level at N = %d converged in %d Newton iterations", self.stage.tabor, mesh.size,
+                  level.iterations)
+        return level
 
     def pulloff_load_met(self, levels):
         """True when the pull-off load extrapolated over ``levels`` meets the settings."""
