@@ -403,3 +403,35 @@ def test_a_level_whose_solve_fails_where_the_refinement_would_stop_is_tried_once
     allowed = math.inf
     stopped = solve(problem)
     assert "refinement stopped at N = " in stopped.reason and stopped.N < plain.N
+
+
+def test_a_level_that_fails_before_three_are_solved_is_tried_once_more_with_more_iterations(monkeypatch):
+    """rolling.CaseSolver._patient_level before the third level.  The second level made to fail, the sequence
+    starts again at m = 1 (the adapted level); with every level after that made to fail in its usual solve
+    too, each is solved again from the one before with LEVEL_RETRY_ITERATIONS, and the case is the restarted
+    one to the last bit (before, a failure with fewer than three levels failed the path)."""
+    from rollsweep.solvers import rolling
+
+    problem = Problem(3.0, 1e-3, 0.1, V0=1.0)
+    family_level, sizes, forced = rolling.CaseSolver._family_level, [], []
+
+    def failing(fails):
+        def family_level_or_fail(self, mesh, previous, adapted):
+            sizes.append(mesh.size)
+            if fails(mesh.size):
+                forced.append(mesh.size)
+                raise rolling.SolveFailure("forced")
+            return family_level(self, mesh, previous, adapted)
+        return family_level_or_fail
+
+    monkeypatch.setattr(rolling.CaseSolver, "_family_level", failing(lambda size: False))
+    solve(problem)
+    second, third = sizes[1], sizes[2]  # the plain solve's levels (m = 0.71 and 1.41; m = 1 is the adapted one)
+    monkeypatch.setattr(rolling.CaseSolver, "_family_level", failing(lambda size: size == second))
+    restarted = solve(problem)
+    forced.clear()
+    monkeypatch.setattr(rolling.CaseSolver, "_family_level",
+                        failing(lambda size: size == second or size >= third))
+    patient = solve(problem)
+    assert third in forced and len(forced) >= 3 and patient.accuracy_met, patient.reason
+    assert (patient.FT_star, patient.N, patient.reason) == (restarted.FT_star, restarted.N, restarted.reason)

@@ -848,12 +848,14 @@ class CaseSolver:
         stops as before (:class:`~rollsweep.solvers.level.TaborStall`).
 
         Where the extrapolated steps would stall too, the steps go on with
-        LEVEL_RETRY_ITERATIONS Newton iterations each, from the largest factor
-        again.  At lam = 100, k = 1e-4, W = 1, V0 = 1e-5 the extrapolated steps
-        stalled at lam = 95.39: there Newton moves the leading tensile peak
-        by about one element (1.6e-5, a tenth of the peak's width) per
-        iteration, and a change of W by 1e-3 on the same mesh took 115
-        iterations, the tip moving 1.1e-3 (docs/model.md §4).
+        LEVEL_RETRY_ITERATIONS Newton iterations each and factors of at most
+        PATIENT_TABOR_STEP.  At lam = 100, k = 1e-4, W = 1, V0 = 1e-5 one run's
+        extrapolated steps stalled at lam = 95.39: there Newton moves the leading
+        tensile peak by about one element (1.6e-5, a tenth of the peak's width)
+        per iteration, and a change of W by 1e-3 on the same mesh took 115
+        iterations, the tip moving 1.1e-3.  The low-speed path of that corner
+        stalls at 82.35 and reaches lam = 100 this way in 42 s, and lam = 100,
+        k = 1e-3, W = 0.1, V0 = 1e-3 from its stall at 54.77 (docs/model.md §4).
         """
         tracked = tabor > TRACKING_TABOR
         # along a fold found directly (PulloffSearch.fold), from V >= FAST_FOLD_SPEED: quick steps from an
