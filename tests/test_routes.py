@@ -178,7 +178,6 @@ def test_a_loaded_continuation_that_would_stall_when_extrapolated_goes_on_with_m
     assert res.FT_star == pytest.approx(50.3384, abs=res.error_estimate + 1e-3 * 50.3384)
 
 
-
 def stall_light_loads(monkeypatch, below=rolling.ROUTE_LOAD):
     """From here on a continuation in lam at a load below ``below`` stalls where it starts."""
     original = rolling.CaseSolver.continue_in_tabor

@@ -390,7 +390,7 @@ def test_a_level_whose_solve_fails_where_the_refinement_would_stop_is_tried_once
     plain = solve(problem)
     solve_load, sizes = rolling.CaseSolver.solve_load, []
 
-    def failing_on_fine_levels(self, system, target, guess, cold=True, max_iter=40):
+    def failing_on_fine_levels(self, system, target, guess, cold=True, max_iter=rolling.NEWTON_ITERATIONS):
         if system.size >= limit and max_iter < allowed:
             sizes.append(system.size)
             raise rolling.SolveFailure("forced")

@@ -357,16 +357,17 @@ class CaseSolver:
             self._matrices[key] = (system.G, system.D)
         return system
 
-    def solve_level(self, stage, mesh, guess=None, cold=True):
+    def solve_level(self, stage, mesh, guess=None, cold=True, max_iter=NEWTON_ITERATIONS):
         """Solve ``stage`` on ``mesh``; ``guess`` = (X, s, Delta) of a neighbouring solution or None.
 
         With ``cold`` the curve is traced from a separated state when there is
         no guess or the warm start fails; otherwise that failure is raised.
-        For a pull-off target, see :meth:`PulloffSearch.solve`.
+        A loaded target's warm start gets ``max_iter`` Newton iterations
+        (:meth:`solve_load`); for a pull-off target, see :meth:`PulloffSearch.solve`.
         """
         if stage.pulloff:
             return self.pulloff.solve(stage.tabor, mesh, guess, cold)
-        return self.solve_load(self.system(stage.tabor, mesh), stage.target, guess, cold)
+        return self.solve_load(self.system(stage.tabor, mesh), stage.target, guess, cold, max_iter)
 
     def solve_load(self, system, target, guess, cold=True, max_iter=NEWTON_ITERATIONS):
         """Load control at W = ``target``: Newton from ``guess`` (``max_iter`` iterations and NEWTON_PATIENCE),
@@ -982,7 +983,7 @@ class CaseSolver:
         the current V estimate."""
         if stage.pulloff:
             return self.pulloff.fold(stage.tabor, mesh, guess, quick)
-        return self.solve_load(self.system(stage.tabor, mesh), stage.target, guess, cold=False, max_iter=max_iter)
+        return self.solve_level(stage, mesh, guess, cold=False, max_iter=max_iter)
 
     def uniform_levels(self, half, guess):
         """The levels on uniform meshes of N/4, N/2 and N elements (a mesh fixed by the user)."""
@@ -1150,8 +1151,7 @@ class CaseSolver:
         if self.stage.pulloff:
             return None
         try:
-            level = self.solve_load(self.system(self.stage.tabor, mesh), self.stage.target, previous.guess(),
-                                    cold=False, max_iter=LEVEL_RETRY_ITERATIONS)
+            level = self.solve_level(self.stage, mesh, previous.guess(), cold=False, max_iter=LEVEL_RETRY_ITERATIONS)
         except NumericalFailure as exc:
             log.debug("lam = %.4g: the level at N = %d failed with %d Newton iterations too (%s)",
                       self.stage.tabor, mesh.size, LEVEL_RETRY_ITERATIONS, exc)
