@@ -118,6 +118,41 @@ def test_a_warm_start_from_a_neighbour_gives_the_cases_own_pulloff_to_the_last_b
     assert (warm.W, warm.FT_star, warm.N) == (cold.W, cold.FT_star, cold.N)
 
 
+def recorded_multipliers(monkeypatch):
+    """The multiplier of each solve with both edges pinned from now on: a list that fills as they are made."""
+    multipliers = []
+    branch_solve = two_edge.TwoEdgeBranch.solve
+
+    def recorded(self, edge, guess):
+        multipliers.append(self.multiplier)
+        return branch_solve(self, edge, guess)
+
+    monkeypatch.setattr(two_edge.TwoEdgeBranch, "solve", recorded)
+    return multipliers
+
+
+def test_the_levels_start_one_coarser_than_a_loaded_cases_and_land_within_the_estimates_of_those_from_m_half(
+        monkeypatch):
+    """The levels with both edges pinned start at m = 0.354 (TWO_EDGE_COARSER_LEVELS), one level below a loaded
+    case's first: their family puts about 2.4 times the loaded case's elements on each level, and from m = 0.5
+    the estimates lay far inside the tolerance.  The march stays on m = 0.25.  Against the levels from m = 0.5
+    (lam = 5, V0 = 1): W and F_T* within the two estimates, on coarser meshes."""
+    problem = Problem(5.0, K, "pulloff", V0=1.0)
+    multipliers = recorded_multipliers(monkeypatch)
+    coarser = solve(problem)
+    assert coarser.converged and coarser.accuracy_met
+    first = rolling.FIRST_LEVEL / rolling.LEVEL_RATIO
+    assert sorted(set(multipliers))[:2] == pytest.approx([first / rolling.LEVEL_RATIO, first], rel=1e-12)
+    monkeypatch.setattr(rolling, "TWO_EDGE_COARSER_LEVELS", 0)
+    multipliers.clear()
+    from_half = solve(problem)
+    assert from_half.converged and from_half.accuracy_met
+    assert min(multipliers) == pytest.approx(rolling.FIRST_LEVEL * two_edge.MARCH_MULTIPLIER, rel=1e-12)
+    assert coarser.N < from_half.N
+    assert abs(coarser.W - from_half.W) <= coarser.W_error_estimate + from_half.W_error_estimate
+    assert abs(coarser.FT_star - from_half.FT_star) <= coarser.error_estimate + from_half.error_estimate
+
+
 def test_a_quantity_converging_like_h_squared_is_predicted_exactly_from_the_two_levels_before():
     def x(m):
         return 0.25 - 3e-3 / m ** 2
@@ -131,14 +166,7 @@ def test_the_later_levels_are_solved_once_at_the_predicted_minimum_and_give_the_
     the levels minimised each (the prediction switched off): W within the two estimates, F_T* within them (c
     moves F_T* at first order, but the prediction misses c by O(h^4))."""
     problem = Problem(5.0, K, "pulloff", V0=1.0)
-    solves = []
-    branch_solve = two_edge.TwoEdgeBranch.solve
-
-    def counted(self, edge, guess):
-        solves.append(self.multiplier)
-        return branch_solve(self, edge, guess)
-
-    monkeypatch.setattr(two_edge.TwoEdgeBranch, "solve", counted)
+    solves = recorded_multipliers(monkeypatch)
     predicted = solve(problem)
     finest = sorted(set(solves))[-2:]
     assert predicted.converged and predicted.accuracy_met
@@ -223,20 +251,16 @@ def test_the_first_level_found_by_parabolas_from_the_marchs_vertex_is_brents_min
     FIRST_PARABOLA_STEP, then from PARABOLA_STEP (12 solves at lam = 5, V0 = 1, against 18 by bracket, Brent and
     a minimisation after the first round in V).  Brent on the same branch, bracketed about it, finds a load at
     most MINIMUM_RTOL |W| lower (the tolerance both searches stop at)."""
-    found, solves = {}, []
-    first_minimum, branch_solve = two_edge.TwoEdgeSearch.first_minimum, two_edge.TwoEdgeBranch.solve
+    found = {}
+    first_minimum = two_edge.TwoEdgeSearch.first_minimum
 
     def kept(self, multiplier):
         found["branch"], found["best"] = first_minimum(self, multiplier)
         found["multiplier"] = multiplier
         return found["branch"], found["best"]
 
-    def counted(self, edge, guess):
-        solves.append(self.multiplier)
-        return branch_solve(self, edge, guess)
-
     monkeypatch.setattr(two_edge.TwoEdgeSearch, "first_minimum", kept)
-    monkeypatch.setattr(two_edge.TwoEdgeBranch, "solve", counted)
+    solves = recorded_multipliers(monkeypatch)
     res = solve(Problem(5.0, K, "pulloff", V0=1.0))
     assert res.converged and res.accuracy_met
     assert solves.count(found["multiplier"]) <= 12
@@ -255,7 +279,7 @@ def test_where_the_marchs_vertex_does_not_solve_at_once_its_lowest_state_is_carr
     branch_solve, failed = two_edge.TwoEdgeBranch.solve, []
 
     def first_fails(self, edge, guess):
-        if self.multiplier == 0.5 and not failed:
+        if self.multiplier == rolling.FIRST_LEVEL / rolling.LEVEL_RATIO and not failed:
             failed.append(edge)
             return None
         return branch_solve(self, edge, guess)

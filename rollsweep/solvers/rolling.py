@@ -77,6 +77,13 @@ FIRST_LEVEL = 0.5
 #: walked down at lam = 50, k = 1e-3, V0 = 0.1 has a contact 0.12 wide and its trailing peak 3.3 behind it, and
 #: the pull-off search failed on the family's mesh at m = 1 (743 elements) and converged at m = 1.41, 2, 2.83.
 LATEST_FIRST_LEVEL = 2.0
+#: the Richardson levels of a pull-off with both edges pinned (:meth:`CaseSolver.two_edge_levels`) start this many
+#: levels coarser than the others: its family puts about 2.4 times a loaded case's elements on each level (a
+#: uniform core about each pinned peak), and from m = 0.5 its estimates of F_T* lay 50-300 times inside the
+#: tolerance.  At lam = 5 and 10, k = 1e-3, V0 = 0.1-1e3 the levels from m = 0.354 took 18-39 % less time, and
+#: every load and F_T* lay within its estimate of a reference on the same domain with levels up to N = 3400; from
+#: m = 0.25, 4 of those 16 values missed their estimates by up to 1.6 times (docs/measurements.md)
+TWO_EDGE_COARSER_LEVELS = 1
 #: the multipliers of the Richardson levels, coarsest first.
 LEVEL_MULTIPLIERS = tuple(FIRST_LEVEL * LEVEL_RATIO ** i for i in range(64))
 #: largest number of elements on the finest mesh: at lam = 30 and 50, k = 1e-3, W = 0.1, V0 = 1e-3 the levels up to
@@ -1045,7 +1052,7 @@ class CaseSolver:
         """The Richardson levels of a viscoelastic pull-off found with both edges pinned
         (:class:`rollsweep.solvers.two_edge.TwoEdgeSearch`), from the first level on to where F_T*'s estimate
         and the pull-off load's meet the settings over at least four levels, or the size cap."""
-        multipliers = [m for m in LEVEL_MULTIPLIERS if m > self.first_level - 1e-9]
+        multipliers = [self.first_level * LEVEL_RATIO ** (i - TWO_EDGE_COARSER_LEVELS) for i in range(64)]
         levels = refine(multipliers, TwoEdgeSearch(self, half).level, self.observable, self.accepts, min_levels=4,
                         last=at_size_cap, also_met=self.pulloff_load_met)
         if len(levels) < 3:

@@ -91,8 +91,9 @@ MARCH_MAX_STEP = 0.1
 #: plateau before it
 MARCH_FLAT_STEP = 0.3
 MARCH_FLAT_SLOPE = 0.05
-#: the march is made on the family's mesh of this times the first level's multiplier
-MARCH_MULTIPLIER = 0.5
+#: the march is made on the family's mesh of this times the first level's multiplier: one level coarser
+#: (:data:`rollsweep.solvers.rolling.LEVEL_RATIO`), m = 0.25 (on m = 0.175 or 0.125 it took as many solves or more)
+MARCH_MULTIPLIER = 2.0 ** -0.5
 #: the largest number of solves of one branch (a march from the loaded state takes about 45)
 MAX_SOLVES = 400
 #: V = V0 a0(W)/beta holds when |ln(V(W)/V)| is below this.  At 1e-6 each level's load could be off by about
