@@ -78,11 +78,13 @@ FIRST_LEVEL = 0.5
 #: the pull-off search failed on the family's mesh at m = 1 (743 elements) and converged at m = 1.41, 2, 2.83.
 LATEST_FIRST_LEVEL = 2.0
 #: the Richardson levels of a pull-off with both edges pinned (:meth:`CaseSolver.two_edge_levels`) start this many
-#: levels coarser than the others: its family puts about 2.4 times a loaded case's elements on each level (a
+#: levels coarser than a loaded case's: its family puts about 2.4 times a loaded case's elements on each level (a
 #: uniform core about each pinned peak), and from m = 0.5 its estimates of F_T* lay 50-300 times inside the
 #: tolerance.  At lam = 5 and 10, k = 1e-3, V0 = 0.1-1e3 the levels from m = 0.354 took 18-39 % less time, and
-#: every load and F_T* lay within its estimate of a reference on the same domain with levels up to N = 3400; from
-#: m = 0.25, 4 of those 16 values missed their estimates by up to 1.6 times (docs/measurements.md)
+#: every load and F_T* lay within its estimate of a reference on the same domain with levels up to N = 3400 (from
+#: m = 0.5 one load missed, by 5.8 times; from m = 0.25 four of the 16 values, by up to 1.6 times).  At lam = 20-50
+#: three of 24 values missed from m = 0.354 (by 1.2-2.9 times, at most 3e-7 |W|) and three from m = 0.5 (1.25-2.8
+#: times): estimates of 1e-7 |W| that the last two extrapolations can undercut either way (docs/measurements.md)
 TWO_EDGE_COARSER_LEVELS = 1
 #: the multipliers of the Richardson levels, coarsest first.
 LEVEL_MULTIPLIERS = tuple(FIRST_LEVEL * LEVEL_RATIO ** i for i in range(64))

@@ -91,9 +91,10 @@ MARCH_MAX_STEP = 0.1
 #: plateau before it
 MARCH_FLAT_STEP = 0.3
 MARCH_FLAT_SLOPE = 0.05
-#: the march is made on the family's mesh of this times the first level's multiplier: one level coarser
-#: (:data:`rollsweep.solvers.rolling.LEVEL_RATIO`), m = 0.25 (on m = 0.175 or 0.125 it took as many solves or more)
-MARCH_MULTIPLIER = 2.0 ** -0.5
+#: the march is made on the family's mesh of this times the first multiplier of a loaded case's levels
+#: (:attr:`rollsweep.solvers.rolling.CaseSolver.first_level`), m = 0.25 (on m = 0.175 or 0.125 it took as many
+#: solves or more), wherever the pinned levels start
+MARCH_MULTIPLIER = 0.5
 #: the largest number of solves of one branch (a march from the loaded state takes about 45)
 MAX_SOLVES = 400
 #: V = V0 a0(W)/beta holds when |ln(V(W)/V)| is below this.  At 1e-6 each level's load could be off by about
@@ -379,8 +380,8 @@ class TwoEdgeSearch:
 
     def first_minimum(self, multiplier):
         """(branch, its lowest sample) of the first level: the loaded start pinned at its peaks, marched on the
-        family's member of MARCH_MULTIPLIER times ``multiplier`` (:meth:`TwoEdgeBranch.march`), and its lowest
-        load found again at ``multiplier`` and at its own V.
+        family's member of MARCH_MULTIPLIER times the solver's ``first_level`` (:meth:`TwoEdgeBranch.march`), and
+        its lowest load found again at ``multiplier`` and at its own V.
 
         The march's vertex is solved on the level's mesh and carried to the V of its own load at that c
         (:meth:`settled`, without finding the minimum again: W is stationary in c there, so a c a few % off
@@ -393,7 +394,8 @@ class TwoEdgeSearch:
         by up to 0.74 of its estimate against the same levels minimised to 1e-13 |W|; with it, within 0.006."""
         speed = self.speed_of(math.inf)
         start, half = self.loaded_start(speed)
-        branch = TwoEdgeBranch(self.owner, self.problem.tabor, speed, half, MARCH_MULTIPLIER * multiplier, start[3])
+        branch = TwoEdgeBranch(self.owner, self.problem.tabor, speed, half, MARCH_MULTIPLIER * self.owner.first_level,
+                               start[3])
         first = branch.first(start)
         if first is None:
             raise SolveFailure("pull-off: the loaded start could not be pinned at its peaks")
