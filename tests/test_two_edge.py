@@ -279,7 +279,7 @@ def test_where_the_marchs_vertex_does_not_solve_at_once_its_lowest_state_is_carr
     branch_solve, failed = two_edge.TwoEdgeBranch.solve, []
 
     def first_fails(self, edge, guess):
-        if self.multiplier == rolling.FIRST_LEVEL / rolling.LEVEL_RATIO and not failed:
+        if self.multiplier == pytest.approx(rolling.FIRST_LEVEL / rolling.LEVEL_RATIO, rel=1e-12) and not failed:
             failed.append(edge)
             return None
         return branch_solve(self, edge, guess)

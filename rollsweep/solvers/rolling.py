@@ -1052,8 +1052,9 @@ class CaseSolver:
 
     def two_edge_levels(self, half):
         """The Richardson levels of a viscoelastic pull-off found with both edges pinned
-        (:class:`rollsweep.solvers.two_edge.TwoEdgeSearch`), from the first level on to where F_T*'s estimate
-        and the pull-off load's meet the settings over at least four levels, or the size cap."""
+        (:class:`rollsweep.solvers.two_edge.TwoEdgeSearch`), from TWO_EDGE_COARSER_LEVELS below the solver's first
+        level on to where F_T*'s estimate and the pull-off load's meet the settings over at least four levels, or
+        the size cap."""
         multipliers = [self.first_level * LEVEL_RATIO ** (i - TWO_EDGE_COARSER_LEVELS) for i in range(64)]
         levels = refine(multipliers, TwoEdgeSearch(self, half).level, self.observable, self.accepts, min_levels=4,
                         last=at_size_cap, also_met=self.pulloff_load_met)
